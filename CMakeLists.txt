@@ -1,0 +1,106 @@
+cmake_minimum_required(VERSION 3.21)
+project(femdem VERSION 0.1.0
+        DESCRIPTION "FEM/DEM coupled and evolved model for the failure of rock and soil"
+        LANGUAGES CXX)
+
+option(FEMDEM_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(FEMDEM_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
+option(FEMDEM_BUILD_BENCHMARKS "Build the Google Benchmark suite" ${PROJECT_IS_TOP_LEVEL})
+option(FEMDEM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(FEMDEM_NATIVE "Optimise for the build machine (-march=native)" OFF)
+
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_EXTENSIONS OFF)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(FemdemWarnings)
+include(GNUInstallDirs)
+
+# Dependencies: Debian 12 packages only (tools/install-dependencies.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt 9 REQUIRED)
+find_package(OpenMP COMPONENTS CXX)
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL 5.5 REQUIRED)
+find_package(tomlplusplus 3 REQUIRED)
+
+# ---- femdem::headers: the header-only core (templates on Dim and on the policies) ----------
+add_library(femdem_headers INTERFACE)
+add_library(femdem::headers ALIAS femdem_headers)
+set_target_properties(femdem_headers PROPERTIES EXPORT_NAME headers)
+target_include_directories(femdem_headers INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(femdem_headers INTERFACE cxx_std_20)
+target_link_libraries(femdem_headers INTERFACE Eigen3::Eigen fmt::fmt)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(femdem_headers INTERFACE OpenMP::OpenMP_CXX)
+endif()
+if(FEMDEM_NATIVE)
+  target_compile_options(femdem_headers INTERFACE $<BUILD_INTERFACE:-march=native>)
+endif()
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/femdem/version.hpp @ONLY)
+
+# ---- femdem::femdem: compiled parts (CGAL glue, I/O, explicit instantiations, driver) --------
+# CGAL's exact predicates need -frounding-math: keep it (and CGAL's headers) in one object
+# library, so that the rest of femdem is optimised normally.
+add_library(femdem_cgal_glue OBJECT src/geometry/predicates.cpp)
+target_link_libraries(femdem_cgal_glue PRIVATE femdem_headers CGAL::CGAL)
+if(BUILD_SHARED_LIBS)
+  set_target_properties(femdem_cgal_glue PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
+femdem_set_warnings(femdem_cgal_glue)
+
+add_library(femdem
+  $<TARGET_OBJECTS:femdem_cgal_glue>
+  src/mesh/mesh.cpp
+  src/mesh/skin.cpp
+  src/mesh/generators.cpp
+  src/fem/boundary_conditions.cpp
+  src/io/atomic_file.cpp
+  src/io/gmsh.cpp
+  src/io/vtk.cpp
+  src/io/history.cpp
+  src/io/json.cpp
+  src/io/probes.cpp
+  src/io/particles_csv.cpp
+  src/io/scene.cpp
+  src/driver/driver.cpp
+  src/instantiations.cpp)
+add_library(femdem::femdem ALIAS femdem)
+set_target_properties(femdem PROPERTIES EXPORT_NAME femdem OUTPUT_NAME femdem
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_link_libraries(femdem PUBLIC femdem_headers PRIVATE $<LINK_ONLY:CGAL::CGAL> tomlplusplus::tomlplusplus)
+femdem_set_warnings(femdem)
+
+add_executable(femdem_cli src/driver/main.cpp)
+set_target_properties(femdem_cli PROPERTIES OUTPUT_NAME femdem RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_link_libraries(femdem_cli PRIVATE femdem::femdem)
+femdem_set_warnings(femdem_cli)
+
+# ---- install and package -------------------------------------------------------------------
+install(TARGETS femdem_headers femdem femdem_cli EXPORT femdemTargets
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/femdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PROJECT_BINARY_DIR}/include/femdem/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/femdem)
+set(FEMDEM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/femdem)
+install(EXPORT femdemTargets NAMESPACE femdem:: DESTINATION ${FEMDEM_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/femdemConfig.cmake.in ${PROJECT_BINARY_DIR}/femdemConfig.cmake
+  INSTALL_DESTINATION ${FEMDEM_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/femdemConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/femdemConfig.cmake ${PROJECT_BINARY_DIR}/femdemConfigVersion.cmake
+  DESTINATION ${FEMDEM_CMAKE_DIR})
+
+if(FEMDEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FEMDEM_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,215 @@
+#pragma once
+/// \file fem/internal_force.hpp
+/// The element kernel: the seed's Eq. 1 on every Gauss point of every element of one shape.
+///
+///   Δε = B Δu,  σ ← Q σ Qᵀ (objective),  σ ← σ + Δσ(Δε) (the material),  f = Σ Bᵀ σ w J
+///
+/// B for the strain increment is taken on the mid-step configuration x^{n+½} (see rotation.hpp:
+/// rigid rotation gives exactly zero strain); B for the force on the end configuration x^{n+1},
+/// where the new Cauchy stress acts. Both are rebuilt every step, as the seed requires.
+///
+/// Forces leave the kernel in one of two ways with the same bits: with one thread they are
+/// added to the nodes element by element (ascending element id); with several, each element
+/// writes its own forces and gather_forces() adds them per node in ascending element id.
+#include "femdem/core/parallel.hpp"
+#include "femdem/fem/rotation.hpp"
+#include "femdem/fem/shapes.hpp"
+#include "femdem/material/concepts.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+namespace femdem::fem {
+
+/// How the kernel treats the third direction: a 3D solid, or a 2D model in plane strain
+/// (ε_zz = 0) or plane stress (σ_zz = 0, ε_zz found so that it holds).
+enum class PlaneMode { solid, plane_strain, plane_stress };
+
+/// The per-point data of one shape block, owned by the Simulator (struct-of-arrays).
+template <ElementShape S, class M>
+struct BlockState {
+  static constexpr bool stores_state = !std::is_empty_v<typename M::State>;
+  std::vector<Real> stress;                   ///< size × n_points × voigt_size
+  std::vector<typename M::State> state;       ///< size × n_points; empty when State is empty
+  std::vector<std::uint16_t> material;        ///< material index of each element
+};
+
+/// Node arrays the kernel reads (x^{n+1}, v^{n+½}) and writes (internal forces).
+struct NodeArrays {
+  const Real* position = nullptr;
+  const Real* velocity = nullptr;
+  Real* internal_force = nullptr;
+};
+
+struct ElementPassResult {
+  Real strain_energy = 0;  ///< Σ w(σ^{n+1}) dV (only when requested)
+  Real shadow = 0;         ///< Σ w(Δσ) dV = ½ Δuᵀ K Δu (only when requested; see energy_ledger.hpp)
+  Real plastic_work = 0;   ///< Σ plastic work of the step
+  Index inverted = -1;     ///< smallest global id of an element with det J ≤ 0, or -1
+};
+
+namespace detail {
+
+template <int Dim, PlaneMode P, class M>
+inline Real update_point(const M& mat, Voigt<Dim>& stress, Voigt<Dim>& de, typename M::State& st) {
+  if constexpr (P != PlaneMode::plane_stress) {
+    return static_cast<Real>(mat.update(stress, de, st));
+  } else {
+    // σ_zz = 0: the elastic estimate of ε_zz is exact for elastic materials; plastic ones are
+    // corrected with the elastic tangent (λ + 2G) until σ_zz vanishes.
+    const ElasticModuli em = mat.elastic_moduli();
+    const Real pw = em.p_wave(), lam = em.lame();
+    de[2] = -lam / pw * (de[0] + de[1]);
+    if constexpr (M::is_elastic) {
+      const Real w = static_cast<Real>(mat.update(stress, de, st));
+      stress[2] = 0;
+      return w;
+    } else {
+      const Voigt<Dim> s0 = stress;
+      const typename M::State st0 = st;
+      Real w = 0;
+      for (int it = 0; it < 20; ++it) {
+        stress = s0;
+        st = st0;
+        w = static_cast<Real>(mat.update(stress, de, st));
+        const Real scale = std::max({std::abs(stress[0]), std::abs(stress[1]), std::abs(stress[3])});
+        if (std::abs(stress[2]) <= 1e-12 * scale) break;
+        de[2] -= stress[2] / pw;
+      }
+      stress[2] = 0;
+      return w;
+    }
+  }
+}
+
+}  // namespace detail
+
+/// Eq. 1 for one element. xe: x^{n+1} of its nodes; du: Δu = Δt v^{n+½}. Writes the element's
+/// internal nodal forces f (Dim × n_nodes); returns false when a Jacobian is not positive.
+template <ElementShape S, int Dim, PlaneMode P, bool Energy, class M>
+inline bool element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
+                         const Eigen::Matrix<Real, Dim, S::n_nodes>& du, Real thickness,
+                         const M& mat, Real* stress, typename M::State* state,
+                         Eigen::Matrix<Real, Dim, S::n_nodes>& f, Real& strain_energy,
+                         Real& shadow, Real& plastic_work) {
+  using Tables = ShapeTables<S>;
+  using Grad = Eigen::Matrix<Real, Dim, S::n_nodes>;
+  const Grad xm = xe - 0.5 * du;  // mid-step configuration
+  f.setZero();
+  bool ok = true;
+  for (int g = 0; g < S::n_points; ++g) {
+    const Grad dN = Tables::gradient_matrix(g);
+    // strain increment and spin on x^{n+½}
+    const Mat<Dim> Jm = xm * dN.transpose();
+    const Grad Gm = Jm.transpose().inverse() * dN;
+    const Mat<Dim> L = du * Gm.transpose();
+    Voigt<Dim> de = symmetric_part<Dim>(L);
+    Eigen::Map<Voigt<Dim>> s(stress + std::size_t(g) * voigt_size<Dim>);
+    Voigt<Dim> sig = s;
+    rotate_objectively<Dim>(sig, L);
+    [[maybe_unused]] const Voigt<Dim> sig_rotated = sig;
+    typename M::State dummy{};
+    typename M::State& st = state ? state[g] : dummy;
+    const Real w_plastic = detail::update_point<Dim, P>(mat, sig, de, st);
+    s = sig;
+    // nodal forces on x^{n+1}
+    const Mat<Dim> Je = xe * dN.transpose();
+    const Real det = Je.determinant();
+    ok = ok && det > 0;
+    const Grad Ge = Je.transpose().inverse() * dN;
+    const Real dV = S::weights[std::size_t(g)] * det * thickness;
+    Mat<Dim> sm;
+    if constexpr (Dim == 2) {
+      sm << sig[0], sig[3], sig[3], sig[1];
+    } else {
+      sm << sig[0], sig[3], sig[5], sig[3], sig[1], sig[4], sig[5], sig[4], sig[2];
+    }
+    f.noalias() += (dV * sm) * Ge;
+    if constexpr (!M::is_elastic) plastic_work += w_plastic * dV;
+    if constexpr (Energy) {
+      strain_energy += static_cast<Real>(mat.strain_energy_density(sig, st)) * dV;
+      shadow += static_cast<Real>(mat.strain_energy_density(Voigt<Dim>(sig - sig_rotated), st)) * dV;
+    }
+  }
+  return ok;
+}
+
+/// Runs Eq. 1 over one block. With element_forces == nullptr the forces are added to the nodes
+/// at once (one thread only); otherwise each element stores its forces there (n_nodes × Dim
+/// per element) for gather_forces().
+template <ElementShape S, int Dim, PlaneMode P, bool Energy, class M>
+ElementPassResult element_pass(Index first, Index size, const Index* connectivity,
+                               const std::uint8_t* alive, BlockState<S, M>& bs, const M* materials,
+                               const NodeArrays& nodes, Real dt, Real thickness, int threads,
+                               Real* element_forces) {
+  static_assert(S::dim == Dim, "femdem: element shape and model dimension differ");
+  using Grad = Eigen::Matrix<Real, Dim, S::n_nodes>;
+  constexpr int nv = voigt_size<Dim>;
+  const auto parts = parallel::map_chunks<ElementPassResult>(size, threads, [&](Index lo, Index hi) {
+    ElementPassResult r;
+    Grad xe, du, f;
+    for (Index e = lo; e < hi; ++e) {
+      if (!alive[first + e]) continue;
+      const Index* en = connectivity + std::size_t(e) * S::n_nodes;
+      for (int a = 0; a < S::n_nodes; ++a) {
+        const std::size_t o = std::size_t(en[a]) * Dim;
+        for (int k = 0; k < Dim; ++k) {
+          xe(k, a) = nodes.position[o + k];
+          du(k, a) = dt * nodes.velocity[o + k];
+        }
+      }
+      const std::size_t p0 = std::size_t(e) * S::n_points;
+      typename M::State* st = BlockState<S, M>::stores_state ? bs.state.data() + p0 : nullptr;
+      const bool ok = element_step<S, Dim, P, Energy>(xe, du, thickness, materials[bs.material[std::size_t(e)]],
+                                                      bs.stress.data() + p0 * nv, st, f,
+                                                      r.strain_energy, r.shadow, r.plastic_work);
+      if (!ok && r.inverted < 0) r.inverted = first + e;
+      if (element_forces) {
+        Real* out = element_forces + std::size_t(e) * S::n_nodes * Dim;
+        for (int a = 0; a < S::n_nodes; ++a)
+          for (int k = 0; k < Dim; ++k) out[a * Dim + k] = f(k, a);
+      } else {
+        for (int a = 0; a < S::n_nodes; ++a)
+          for (int k = 0; k < Dim; ++k) nodes.internal_force[std::size_t(en[a]) * Dim + k] += f(k, a);
+      }
+    }
+    return r;
+  });
+  ElementPassResult total;
+  for (const auto& p : parts) {
+    total.strain_energy += p.strain_energy;
+    total.shadow += p.shadow;
+    total.plastic_work += p.plastic_work;
+    if (total.inverted < 0) total.inverted = p.inverted;
+  }
+  return total;
+}
+
+/// Node → element-force adjacency: for node i, offsets[i]..offsets[i+1] index `slots`, each the
+/// position (in the concatenated element-force buffer) of one element's force on that node, in
+/// ascending element id — the order in which the one-thread path adds them.
+struct ForceGather {
+  std::vector<Index> offsets;
+  std::vector<std::int64_t> slots;
+};
+
+/// f_int[i] = Σ (in slot order) of the element forces on node i.
+template <int Dim>
+void gather_forces(const ForceGather& g, const Real* element_forces, Real* internal_force,
+                   Index n_nodes, int threads) {
+  parallel::for_chunks(n_nodes, threads, [&](Index lo, Index hi) {
+    for (Index i = lo; i < hi; ++i) {
+      Real acc[Dim] = {};
+      for (Index s = g.offsets[std::size_t(i)]; s < g.offsets[std::size_t(i) + 1]; ++s) {
+        const Real* f = element_forces + g.slots[std::size_t(s)];
+        for (int k = 0; k < Dim; ++k) acc[k] += f[k];
+      }
+      for (int k = 0; k < Dim; ++k) internal_force[std::size_t(i) * Dim + k] = acc[k];
+    }
+  });
+}
+
+}  // namespace femdem::fem

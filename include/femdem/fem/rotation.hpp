@@ -1,0 +1,62 @@
+#pragma once
+/// \file fem/rotation.hpp
+/// Objective stress update (Hughes & Winget 1980).
+///
+/// With the velocity gradient of the step taken on the mid-step configuration,
+/// L = ∂Δu/∂x^{n+½}, a rigid rotation R gives L = 2 (R − I)(R + I)⁻¹, which is exactly
+/// skew-symmetric: the strain increment sym(L) vanishes and Q = (I − ½W)⁻¹(I + ½W), W = skew(L),
+/// equals R. So a rigid rotation of any size per step creates no stress and carries an existing
+/// stress with the body: σ ← Q σ Qᵀ, then σ ← σ + Δσ(Δε).
+#include "femdem/core/sym_tensor.hpp"
+
+namespace femdem::fem {
+
+/// Rotates a Voigt stress by the incremental rotation of the skew part W of L (only W's upper
+/// triangle is read: w01, w02, w12). 2D rotates the in-plane part; σ_zz is unchanged.
+template <int Dim>
+inline void rotate_objectively(Voigt<Dim>& s, const Mat<Dim>& L) {
+  if constexpr (Dim == 2) {
+    const Real w = 0.5 * (L(0, 1) - L(1, 0));
+    const Real q = 0.25 * w * w, inv = 1 / (1 + q);
+    const Real c = (1 - q) * inv, sn = w * inv;  // Q = [[c, sn], [-sn, c]]
+    // σ' = Q σ Qᵀ written out for the symmetric 2 × 2 block
+    const Real xx = s[0], yy = s[1], xy = s[3];
+    const Real c2 = c * c, s2 = sn * sn, cs = c * sn;
+    s[0] = c2 * xx + 2 * cs * xy + s2 * yy;
+    s[1] = s2 * xx - 2 * cs * xy + c2 * yy;
+    s[3] = (c2 - s2) * xy + cs * (yy - xx);
+  } else {
+    Mat<3> W = 0.5 * (L - L.transpose());
+    const Mat<3> I = Mat<3>::Identity();
+    const Mat<3> Q = (I - 0.5 * W).inverse() * (I + 0.5 * W);
+    Mat<3> S;
+    S << s[0], s[3], s[5], s[3], s[1], s[4], s[5], s[4], s[2];
+    const Mat<3> R = Q * S * Q.transpose();
+    s[0] = R(0, 0);
+    s[1] = R(1, 1);
+    s[2] = R(2, 2);
+    s[3] = 0.5 * (R(0, 1) + R(1, 0));
+    s[4] = 0.5 * (R(1, 2) + R(2, 1));
+    s[5] = 0.5 * (R(0, 2) + R(2, 0));
+  }
+}
+
+/// Voigt strain increment (tensor components) of sym(L); 2D: ε_zz left to the caller.
+template <int Dim>
+inline Voigt<Dim> symmetric_part(const Mat<Dim>& L) {
+  Voigt<Dim> e;
+  e[0] = L(0, 0);
+  e[1] = L(1, 1);
+  if constexpr (Dim == 2) {
+    e[2] = 0;
+    e[3] = 0.5 * (L(0, 1) + L(1, 0));
+  } else {
+    e[2] = L(2, 2);
+    e[3] = 0.5 * (L(0, 1) + L(1, 0));
+    e[4] = 0.5 * (L(1, 2) + L(2, 1));
+    e[5] = 0.5 * (L(0, 2) + L(2, 0));
+  }
+  return e;
+}
+
+}  // namespace femdem::fem

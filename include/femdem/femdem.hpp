@@ -1,0 +1,18 @@
+#pragma once
+/// \file femdem.hpp
+/// The umbrella header: everything a custom driver needs.
+#include "femdem/core/error.hpp"
+#include "femdem/core/types.hpp"
+#include "femdem/fem/shapes.hpp"
+#include "femdem/material/concepts.hpp"
+#include "femdem/material/linear_elastic.hpp"
+#include "femdem/mesh/element.hpp"
+#include "femdem/mesh/generators.hpp"
+#include "femdem/mesh/mesh.hpp"
+#include "femdem/simulator.hpp"
+#include "femdem/time/damping.hpp"
+
+namespace femdem {
+extern template class Simulator<2, LinearElastic>;
+extern template class Simulator<3, LinearElastic>;
+}  // namespace femdem

@@ -1,0 +1,110 @@
+#pragma once
+/// \file io/scene.hpp
+/// Scene files (TOML): the contract of docs/scene-format.md, parsed and validated. Every
+/// error names the file, the line and the key, and suggests the fix (a misspelt key gets the
+/// nearest known one).
+#include "femdem/core/types.hpp"
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace femdem::io {
+
+struct SceneMaterial {
+  std::string group, model;
+  Real density = 0, young_modulus = 0, poisson_ratio = 0;
+  // mohr-coulomb-softening
+  Real cohesion = 0, tensile_strength = 0, friction_angle = 0, dilation_angle = 0;
+  Real shear_strain_limit = 0, tensile_strain_limit = 0;
+  int line = 0;
+};
+
+struct SceneBoundary {
+  std::string group;
+  std::vector<int> fix;                           ///< axes 0, 1, 2
+  std::array<std::optional<Real>, 3> velocity{};  ///< prescribed components
+  Real ramp_time = 0;
+  std::optional<std::array<Real, 3>> traction;
+  std::optional<Real> pressure;
+  int line = 0;
+};
+
+struct SceneInitialStress {
+  std::string group;
+  std::array<Real, 6> stress{};  ///< xx, yy, zz, xy, yz, xz
+  int line = 0;
+};
+
+struct SceneParticles {
+  std::filesystem::path file;  ///< absolute; empty when generated
+  bool generated = false;
+  std::array<Real, 3> box_min{}, box_max{};
+  Real radius_min = 0, radius_max = 0;
+  long count = 0, seed = 0;
+  Real density = 0;
+  int line = 0;
+};
+
+struct SceneContact {
+  Real normal_stiffness = 0, shear_stiffness = 0, friction_angle = 0, cohesion = 0, tensile_strength = 0,
+       damping_ratio = 0;
+  int line = 0;
+};
+
+struct SceneCrack {
+  std::array<Real, 3> from{}, to{};
+  int line = 0;
+};
+
+struct SceneProbe {
+  std::string name, group, quantity;
+  int line = 0;
+};
+
+struct Scene {
+  std::filesystem::path file;       ///< the scene file
+  std::filesystem::path directory;  ///< where relative paths start
+  // [model]
+  int dimension = 2;
+  Plane plane = Plane::strain;
+  Real thickness = 1;
+  std::array<Real, 3> gravity{};
+  // [mesh]
+  std::optional<std::filesystem::path> mesh_file;  ///< absolute
+  std::vector<SceneCrack> cracks;
+  std::vector<SceneMaterial> materials;
+  std::vector<SceneBoundary> boundaries;
+  std::vector<SceneInitialStress> initial_stresses;
+  std::vector<SceneParticles> particles;
+  std::optional<SceneContact> contact;
+  std::string conversion_rule = "none";
+  // [damping]
+  std::string damping = "none";
+  Real damping_alpha = 0.8;
+  Real damping_ratio = 0, damping_frequency = 0;
+  // [time]
+  std::optional<Real> end_time;
+  std::optional<long> steps;
+  std::optional<Real> dt;  ///< empty: "auto"
+  Real safety = 0.5;
+  // [output]
+  std::filesystem::path output_directory;  ///< absolute
+  Real vtk_interval = 0;
+  std::optional<Real> history_interval;
+  std::vector<SceneProbe> probes;
+  // [checks] (femdem's addition)
+  Real energy_tolerance = 0.1;
+  long energy_interval = 100;
+  long time_step_interval = 100;
+  bool enforce_stable_step = true;
+};
+
+/// Parses and validates a scene file. Throws InputError (file:line: what. Fix: how).
+[[nodiscard]] Scene read_scene(const std::filesystem::path& file);
+/// The same from text; `file` names it and anchors relative paths.
+[[nodiscard]] Scene parse_scene(std::string_view text, const std::filesystem::path& file);
+
+}  // namespace femdem::io

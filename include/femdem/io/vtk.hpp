@@ -1,0 +1,67 @@
+#pragma once
+/// \file io/vtk.hpp
+/// VTK XML output for ParaView (and meshio): one .vtu per saved state, and a .pvd collection
+/// that lists them with their times. Arrays are written binary (base64, UInt64 headers).
+///
+/// Point data: displacement, velocity, reaction (3 components in 2D and 3D).
+/// Cell data (alive elements only): stress and strain (Green–Lagrange at the element centre)
+/// as full 3 × 3 tensors, the material's state fields, the material index, the element's
+/// status and its tag in the mesh file.
+#include "femdem/simulator.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace femdem::io {
+
+/// Writes the current state of the blocks (elements) as one .vtu file.
+template <int Dim>
+void write_blocks_vtu(const SimulatorView<Dim>& sim, const std::filesystem::path& file);
+
+/// A .pvd collection file: (time, relative file name) entries, rewritten whole on each add.
+class PvdCollection {
+ public:
+  explicit PvdCollection(std::filesystem::path file) : file_(std::move(file)) {}
+  void add(double time, const std::string& relative_file);
+  [[nodiscard]] std::size_t size() const { return entries_.size(); }
+
+ private:
+  std::filesystem::path file_;
+  std::vector<std::pair<double, std::string>> entries_;
+};
+
+/// An observer that writes DIR/vtk/blocks_NNNNNN.vtu at every scheduled time and keeps
+/// DIR/blocks.pvd up to date; finish() writes the final state if it is not saved yet.
+/// A schedule of at_end() saves the final state only.
+template <int Dim>
+class VtkSeries {
+ public:
+  VtkSeries(std::filesystem::path directory, Schedule schedule);
+  /// The Observer to give Simulator::add_observer (it shares this series' state).
+  [[nodiscard]] Observer<Dim> observer() const;
+  operator Observer<Dim>() const { return observer(); }  // NOLINT: reads like the design card
+
+ private:
+  struct State {
+    std::filesystem::path directory;
+    PvdCollection pvd;
+    Index last_step = -1;
+    void write(const SimulatorView<Dim>& sim);
+  };
+  Schedule schedule_;
+  std::shared_ptr<State> state_;
+};
+
+/// Green–Lagrange strain ½(FᵀF − I) of an element at its centre (Voigt, tensor components).
+template <int Dim>
+[[nodiscard]] Voigt<Dim> element_green_lagrange_strain(const Mesh<Dim>& mesh, std::span<const Real> positions,
+                                                       ElementId e);
+
+extern template void write_blocks_vtu<2>(const SimulatorView<2>&, const std::filesystem::path&);
+extern template void write_blocks_vtu<3>(const SimulatorView<3>&, const std::filesystem::path&);
+extern template class VtkSeries<2>;
+extern template class VtkSeries<3>;
+
+}  // namespace femdem::io

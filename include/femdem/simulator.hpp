@@ -1,0 +1,754 @@
+#pragma once
+/// \file simulator.hpp
+/// The Simulator: composes mesh, material policy, damping, boundary conditions, time-step
+/// control, energy ledger and observers into an explicit FEM(/DEM) run. The user owns the loop:
+///
+///     Simulator<2, LinearElastic> sim(std::move(mesh), {.plane = Plane::strain});
+///     sim.set_material("rock", LinearElastic{2700, 30e9, 0.25});
+///     sim.fix("bottom", Axis::y);
+///     sim.prescribe_velocity("top", Axis::y, -0.05);
+///     while (sim.time() < 4e-3) sim.step();
+///
+/// Slots for the contact law and the conversion rule are template parameters; with NoContact
+/// and NoConversion (the defaults) no contact search and no conversion check are compiled in.
+/// A scene with only elastic elements pays for the element kernel and the node update only.
+#include "femdem/core/error.hpp"
+#include "femdem/core/parallel.hpp"
+#include "femdem/fem/boundary_conditions.hpp"
+#include "femdem/fem/internal_force.hpp"
+#include "femdem/fem/mass.hpp"
+#include "femdem/material/concepts.hpp"
+#include "femdem/mesh/mesh.hpp"
+#include "femdem/simulator_view.hpp"
+#include "femdem/time/central_difference.hpp"
+#include "femdem/time/damping.hpp"
+#include "femdem/time/energy_ledger.hpp"
+#include "femdem/time/stable_time_step.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <variant>
+#include <vector>
+
+namespace femdem {
+
+/// The empty contact slot: no particles, no contact detection (the DEM component fills it).
+struct NoContact {};
+/// The empty conversion slot: elements are never converted (the conversion component fills it).
+struct NoConversion {};
+
+/// When an observer is called: every `seconds` of simulated time, or every `steps` steps.
+struct Schedule {
+  Real seconds = 0;
+  Index steps = 0;
+};
+[[nodiscard]] inline Schedule every_seconds(Real s) { return {s, 0}; }
+[[nodiscard]] inline Schedule every_steps(Index n) { return {0, n}; }
+/// Only at finish(): the final state.
+[[nodiscard]] inline Schedule at_end() { return {0, 0}; }
+
+template <int Dim>
+struct Observer {
+  Schedule schedule;
+  std::function<void(const SimulatorView<Dim>&)> observe;
+  std::function<void(const SimulatorView<Dim>&)> finish;  ///< optional, called by finish()
+};
+
+template <int Dim>
+struct SimulatorOptions {
+  Plane plane = Plane::strain;  ///< 2D only
+  Real thickness = 1;           ///< 2D only; 3D uses 1
+  Vec<Dim> gravity = Vec<Dim>::Zero();
+  int threads = 1;
+};
+
+/// The checks that stop a run (NumericalError, exit status 2) before it produces garbage.
+struct NumericalChecks {
+  Real energy_tolerance = 0.1;      ///< largest balance error accepted
+  Index energy_interval = 100;      ///< steps between ledger evaluations (and at observations)
+  Index time_step_interval = 100;   ///< steps between stable-step evaluations
+  bool enforce_stable_step = true;  ///< a fixed Δt above the stable bound stops the run
+};
+
+/// Dim: 2 or 3. M: the Material. ContactLaw, ConversionRule: the DEM and conversion slots.
+/// DampingPolicy: a Damping model, or ShippedDamping (none, local or viscous, set at run time).
+template <int Dim, class M, class ContactLaw = NoContact, class ConversionRule = NoConversion,
+          class DampingPolicy = ShippedDamping>
+class Simulator final : public SimulatorView<Dim> {
+  static_assert(Dim == 2 || Dim == 3, "femdem::Simulator<Dim, ...>: Dim must be 2 or 3");
+  // A policy that fails its check is reported once (the static_assert inside the check); the
+  // class then compiles with a stand-in so that no cascade of errors follows the message.
+  using Mat = std::conditional_t<check_material<M, Dim>(), M, detail::StandInMaterial>;
+  using Damp = std::conditional_t<check_damping<DampingPolicy>(), DampingPolicy, ShippedDamping>;
+  static_assert(std::is_same_v<ContactLaw, NoContact>,
+                "femdem::Simulator: this version has no contact laws yet; use NoContact");
+  static_assert(std::is_same_v<ConversionRule, NoConversion>,
+                "femdem::Simulator: this version has no conversion rules yet; use NoConversion");
+
+ public:
+  using Options = SimulatorOptions<Dim>;
+  using Material = Mat;
+  using DampingModel = Damp;
+
+  explicit Simulator(Mesh<Dim> mesh, Options options = {})
+      : mesh_(std::move(mesh)), options_(std::move(options)) {
+    if constexpr (Dim == 3) options_.thickness = 1;
+    if (!(options_.thickness > 0) || !std::isfinite(options_.thickness))
+      throw InputError("Simulator options", fmt::format("thickness must be positive (got {})", options_.thickness),
+                       "give the out-of-plane thickness of the 2D model in m");
+    if (!options_.gravity.allFinite())
+      throw InputError("Simulator options", "gravity is not finite", "give gravity in m/s^2");
+    element_material_.assign(std::size_t(mesh_.n_elements()), unassigned);
+  }
+
+  // ------------------------------------------------------------------------- set-up --------
+  /// Gives the elements of a group this material (a later call on an element overrides).
+  void set_material(std::string_view group, const Mat& material) {
+    require_not_started("set_material");
+    if (materials_.size() >= unassigned)
+      throw InputError("set_material", "too many materials", "use at most 65535 material sets");
+    const Group& g = mesh_.group(group);
+    if (g.elements.empty())
+      throw InputError(mesh_.source(), fmt::format("group '{}' has no elements to take a material", group),
+                       "a material goes on a physical surface (2D) or volume (3D) group");
+    materials_.push_back(material);
+    for (ElementId e : g.elements) element_material_[std::size_t(e.value)] = std::uint16_t(materials_.size() - 1);
+  }
+
+  void fix(std::string_view group, Axis axis) { bcs_.fix(std::string(group), axis); }
+  void fix(std::string_view group, std::initializer_list<Axis> axes) {
+    for (Axis a : axes) fix(group, a);
+  }
+  void prescribe_velocity(std::string_view group, Axis axis, Real v, Real ramp_time = 0) {
+    bcs_.prescribe_velocity(std::string(group), axis, v, ramp_time);
+  }
+  void prescribe_velocity(std::string_view group, Axis axis,
+                          typename BoundaryConditions<Dim>::VelocityFunction v) {
+    bcs_.prescribe_velocity(std::string(group), axis, std::move(v));
+  }
+  void apply_traction(std::string_view group, const Vec<Dim>& t, Real ramp_time = 0) {
+    bcs_.apply_traction(std::string(group), t, ramp_time);
+  }
+  void apply_traction(std::string_view group, typename BoundaryConditions<Dim>::TractionFunction t) {
+    bcs_.apply_traction(std::string(group), std::move(t));
+  }
+  void apply_pressure(std::string_view group, Real p, Real ramp_time = 0) {
+    bcs_.apply_pressure(std::string(group), p, ramp_time);
+  }
+  /// Initial stress of a group's elements (Voigt; compression negative).
+  void set_initial_stress(std::string_view group, const Voigt<Dim>& stress) {
+    require_not_started("set_initial_stress");
+    if (!stress.allFinite())
+      throw InputError(fmt::format("initial stress of group '{}'", group), "a component is not finite",
+                       "give the stress components in Pa");
+    (void)mesh_.group(group);
+    initial_stress_.emplace_back(std::string(group), stress);
+  }
+  /// Initial velocity v(X) of every node.
+  void set_initial_velocity(std::function<Vec<Dim>(const Vec<Dim>& X)> v) {
+    require_not_started("set_initial_velocity");
+    initial_velocity_ = std::move(v);
+  }
+  void set_damping(DampingModel d) {
+    damping_ = d;
+    if (prepared_) update_stable_step();
+  }
+  /// A fixed time step (checked against the stable bound, see NumericalChecks).
+  void set_time_step(Real dt) {
+    if (!(dt > 0) || !std::isfinite(dt))
+      throw InputError("time step", fmt::format("Δt must be positive (got {})", dt), "or use the automatic step");
+    automatic_dt_ = false;
+    fixed_dt_ = dt;
+    if (prepared_) dt_ = dt;
+  }
+  /// Δt = safety × the stable bound, re-evaluated as the model changes.
+  void use_automatic_time_step(Real safety = 0.5) {
+    if (!(safety > 0 && safety <= 1))
+      throw InputError("time step", fmt::format("the safety factor must lie in (0, 1] (got {})", safety),
+                       "0.5 is a robust choice; up to 0.9 for elastic runs");
+    automatic_dt_ = true;
+    safety_ = safety;
+  }
+  void set_checks(const NumericalChecks& c) { checks_ = c; }
+  [[nodiscard]] const NumericalChecks& checks() const { return checks_; }
+
+  void add_observer(Observer<Dim> o) {
+    ObserverState s{std::move(o), 0, 0};
+    observers_.push_back(std::move(s));
+  }
+  void add_observer(Schedule s, std::function<void(const SimulatorView<Dim>&)> f) {
+    add_observer(Observer<Dim>{s, std::move(f), {}});
+  }
+
+  // ---------------------------------------------------------------------- stepping --------
+  /// Validates the set-up and computes masses, initial forces and the time step. Called by the
+  /// first step(); call it yourself to read stable_time_step() before stepping.
+  void prepare() {
+    if (prepared_) return;
+    for (Index e = 0; e < mesh_.n_elements(); ++e)
+      if (element_material_[std::size_t(e)] == unassigned)
+        throw InputError(mesh_.describe(ElementId(e)), "has no material",
+                         "give every element group a material (set_material / [[material]]); groups: " +
+                             group_names());
+    bcs_.resolve(mesh_);
+    allocate_state();
+    compute_masses();
+    apply_initial_conditions();
+    refresh_external_forces(0);
+    internal_forces_at_rest();
+    ledger_.kinetic = kinetic_energy_now();
+    ledger_.strain = strain_energy_now();
+    ledger_.initial = ledger_.kinetic + ledger_.strain;
+    update_stable_step();
+    dt_ = automatic_dt_ ? safety_ * stable_.dt : fixed_dt_;
+    prepared_ = true;
+    for (auto& o : observers_) {
+      o.next_time = 0;
+      o.next_step = 0;
+    }
+    observe_due(true);
+    check_time_step();  // after the initial observation: the outputs show the state that failed
+  }
+
+  /// One step of central differences: loads, constraints, node update, element pass, checks,
+  /// observers. Throws NumericalError when a check fails (the state stays as it was found).
+  void step() {
+    prepare();
+    const bool ledger_due = force_ledger_ || observers_due_after_step() ||
+                            (checks_.energy_interval > 0 && (step_ + 1) % checks_.energy_interval == 0);
+    force_ledger_ = false;
+    const Real strain_before = ledger_due ? strain_energy_now() : 0;
+    const Real dt_v = 0.5 * (dt_prev_ + dt_);
+    if (bcs_.has_loads()) refresh_external_forces(time_);
+    const auto cw = bcs_.apply_constraints(time_ + 0.5 * dt_, dt_v, mass_.data(), mesh_.reference_positions().data(),
+                                           f_ext_.data(), f_int_.data(), v_.data());
+    time::NodeArrays na{mass_.data(), inv_mass_.data(), f_ext_.data(), f_int_.data(), v_.data(), x_.data(), u_.data()};
+    time::NodeStepSums sums;
+    if constexpr (is_shipped_damping<Damp>)
+      sums = std::visit([&](const auto& d) { return time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, d, options_.threads); },
+                        damping_);
+    else
+      sums = time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, damping_, options_.threads);
+    const auto pass = ledger_due ? element_pass_all<true>(dt_) : element_pass_all<false>(dt_);
+    ledger_.external_work += sums.external_work + cw.reaction_work + cw.external_correction;
+    ledger_.damping += sums.damping_work;
+    ledger_.internal_work += sums.internal_work;
+    ledger_.plastic += pass.plastic_work;
+    ledger_.kinetic = sums.kinetic;
+    if (ledger_due) {
+      ledger_.strain = 0.5 * (strain_before + pass.strain_energy) - 0.5 * pass.shadow;
+      ledger_step_ = step_ + 1;
+    }
+    time_ += dt_;
+    ++step_;
+    dt_prev_ = dt_;
+    run_checks(pass, ledger_due);
+    if (checks_.time_step_interval > 0 && step_ % checks_.time_step_interval == 0) {
+      update_stable_step();
+      if (automatic_dt_) dt_ = safety_ * stable_.dt;
+      check_time_step();
+    }
+    observe_due(false);
+  }
+
+  /// Steps until time() reaches t_end; the last step evaluates the energy ledger.
+  void run_until(Real t_end) {
+    prepare();
+    while (time_ < t_end * (1 - 1e-12)) {
+      if (time_ + dt_ >= t_end * (1 - 1e-12)) force_ledger_ = true;
+      step();
+    }
+  }
+  /// Asks the next step to evaluate the energy ledger.
+  void request_energy() { force_ledger_ = true; }
+
+  /// Calls the observers' finish hooks (last outputs, collection files).
+  void finish() {
+    prepare();
+    for (auto& o : observers_)
+      if (o.observer.finish) o.observer.finish(*this);
+  }
+
+  // ------------------------------------------------------------------------ queries --------
+  const Mesh<Dim>& mesh() const override { return mesh_; }
+  Real time() const override { return time_; }
+  Index step_count() const override { return step_; }
+  /// The step the next call to step() takes.
+  Real time_step() const override { return dt_; }
+  Real thickness() const override { return options_.thickness; }
+  /// The stable step bound (safety 1, including the damping's factor) and the element that sets it.
+  [[nodiscard]] time::StableStep stable_time_step() const { return stable_; }
+  [[nodiscard]] const Options& options() const { return options_; }
+  [[nodiscard]] const std::vector<Mat>& materials() const { return materials_; }
+
+  std::span<const Real> positions() const override { return x_; }
+  std::span<const Real> displacements() const override { return u_; }
+  std::span<const Real> velocities() const override { return v_; }
+  [[nodiscard]] Vec<Dim> position(NodeId n) const { return node_vec(x_, n); }
+  [[nodiscard]] Vec<Dim> displacement(NodeId n) const { return node_vec(u_, n); }
+  [[nodiscard]] Vec<Dim> velocity(NodeId n) const { return node_vec(v_, n); }
+  [[nodiscard]] Vec<Dim> internal_force(NodeId n) const { return node_vec(f_int_, n); }
+  [[nodiscard]] Vec<Dim> external_force(NodeId n) const { return node_vec(f_ext_, n); }
+  [[nodiscard]] Real nodal_mass(NodeId n) const { return mass_[std::size_t(n.value)]; }
+  Vec<Dim> reaction(NodeId n) const override { return bcs_.reaction(n); }
+
+  /// Stress at one Gauss point of an element.
+  [[nodiscard]] Voigt<Dim> stress(ElementId e, int point = 0) const {
+    Voigt<Dim> s = Voigt<Dim>::Zero();
+    with_element(e, [&](const auto& b, const auto& bs, Index local) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      s = Eigen::Map<const Voigt<Dim>>(bs.stress.data() + (std::size_t(local) * S::n_points + std::size_t(point)) * voigt_size<Dim>);
+    });
+    return s;
+  }
+  Voigt<Dim> element_stress(ElementId e) const override {
+    Voigt<Dim> s = Voigt<Dim>::Zero();
+    with_element(e, [&](const auto& b, const auto& bs, Index local) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      for (int g = 0; g < S::n_points; ++g)
+        s += Eigen::Map<const Voigt<Dim>>(bs.stress.data() + (std::size_t(local) * S::n_points + std::size_t(g)) * voigt_size<Dim>);
+      s /= S::n_points;
+    });
+    return s;
+  }
+  std::span<const std::string_view> state_field_names() const override { return Mat::state_field_names; }
+  Real element_state_field(ElementId e, int field) const override {
+    Real v = 0;
+    with_element(e, [&](const auto& b, const auto& bs, Index local) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      using BS = std::decay_t<decltype(bs)>;
+      if constexpr (BS::stores_state) {
+        const Mat& m = materials_[bs.material[std::size_t(local)]];
+        for (int g = 0; g < S::n_points; ++g)
+          v += static_cast<Real>(m.state_field(bs.state[std::size_t(local) * S::n_points + std::size_t(g)], field));
+        v /= S::n_points;
+      }
+    });
+    return v;
+  }
+
+  /// The energy ledger as of the last step that evaluated it (see NumericalChecks and
+  /// request_energy()); works and kinetic energy are always current.
+  EnergyLedger energy() const override { return ledger_; }
+  [[nodiscard]] Index energy_step() const { return ledger_step_; }
+
+  Real unbalanced_force_ratio() const override {
+    Real max_unbalanced = 0, sum_force = 0;
+    for (Index i = 0; i < mesh_.n_nodes(); ++i) {
+      Real fu = 0, fi = 0;
+      for (int k = 0; k < Dim; ++k) {
+        const std::size_t d = std::size_t(i) * Dim + k;
+        if (inv_mass_[d] != 0) fu += (f_ext_[d] - f_int_[d]) * (f_ext_[d] - f_int_[d]);
+        fi += f_int_[d] * f_int_[d];
+      }
+      max_unbalanced = std::max(max_unbalanced, std::sqrt(fu));
+      sum_force += std::sqrt(fi);
+    }
+    const Real mean = sum_force / std::max<Index>(1, mesh_.n_nodes());
+    return mean > 0 ? max_unbalanced / mean : 0;
+  }
+
+  Index n_elements_alive() const override {
+    Index n = 0;
+    for (auto a : mesh_.alive_flags()) n += a;
+    return n;
+  }
+  Index n_converted() const override { return 0; }
+  Index n_particles() const override { return 0; }
+  Index n_contacts() const override { return 0; }
+
+ private:
+  static constexpr std::uint16_t unassigned = 0xffff;
+  template <class Tuple>
+  struct StatesOf;
+  template <class... S>
+  struct StatesOf<std::tuple<S...>> {
+    using type = std::tuple<fem::BlockState<S, Mat>...>;
+  };
+  struct ObserverState {
+    Observer<Dim> observer;
+    Real next_time;
+    Index next_step;
+  };
+
+  static Vec<Dim> node_vec(const std::vector<Real>& a, NodeId n) {
+    return Eigen::Map<const Vec<Dim>>(a.data() + std::size_t(n.value) * Dim);
+  }
+
+  void require_not_started(const char* what) const {
+    if (prepared_)
+      throw InputError(what, "called after the run started", "set the model up before the first step()");
+  }
+
+  std::string group_names() const {
+    std::string s;
+    for (const auto& g : mesh_.groups()) s += (s.empty() ? "'" : ", '") + g.name + "'";
+    return s.empty() ? "(none)" : s;
+  }
+
+  /// Calls f(block, block_state, local index) for the block holding element e.
+  template <class F>
+  void with_element(ElementId e, F&& f) const {
+    with_blocks([&](const auto& b, const auto& bs) {
+      if (e.value >= b.first && e.value < b.first + b.size()) f(b, bs, e.value - b.first);
+    });
+  }
+  template <class F>
+  void with_blocks(F&& f) const {
+    with_blocks_impl(std::forward<F>(f), std::make_index_sequence<std::tuple_size_v<typename Mesh<Dim>::Shapes>>{});
+  }
+  template <class F, std::size_t... I>
+  void with_blocks_impl(F&& f, std::index_sequence<I...>) const {
+    using Shapes = typename Mesh<Dim>::Shapes;
+    (f(mesh_.template block<std::tuple_element_t<I, Shapes>>(), std::get<I>(blocks_)), ...);
+  }
+  template <class F>
+  void with_blocks_mut(F&& f) {
+    with_blocks_mut_impl(std::forward<F>(f), std::make_index_sequence<std::tuple_size_v<typename Mesh<Dim>::Shapes>>{});
+  }
+  template <class F, std::size_t... I>
+  void with_blocks_mut_impl(F&& f, std::index_sequence<I...>) {
+    using Shapes = typename Mesh<Dim>::Shapes;
+    (f(mesh_.template block<std::tuple_element_t<I, Shapes>>(), std::get<I>(blocks_)), ...);
+  }
+
+  /// The material state of point p of a block (a shared empty one when Mat stores none).
+  template <class BS>
+  static const typename Mat::State& point_state(const BS& bs, std::size_t p) {
+    static const typename Mat::State none{};
+    if constexpr (BS::stores_state) return bs.state[p];
+    else return none;
+  }
+
+  template <ElementShape S>
+  Eigen::Matrix<Real, Dim, S::n_nodes> gather(const std::vector<Real>& field, const Index* nodes) const {
+    Eigen::Matrix<Real, Dim, S::n_nodes> m;
+    for (int a = 0; a < S::n_nodes; ++a)
+      for (int k = 0; k < Dim; ++k) m(k, a) = field[std::size_t(nodes[a]) * Dim + k];
+    return m;
+  }
+
+  void allocate_state() {
+    const std::size_t nd = std::size_t(mesh_.n_nodes()) * Dim;
+    x_ = mesh_.reference_positions();
+    u_.assign(nd, 0);
+    v_.assign(nd, 0);
+    f_int_.assign(nd, 0);
+    f_ext_.assign(nd, 0);
+    f_gravity_.assign(nd, 0);
+    mass_.assign(std::size_t(mesh_.n_nodes()), 0);
+    inv_mass_.assign(nd, 0);
+    std::size_t buffer = 0;
+    with_blocks_mut([&](const auto& b, auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      const std::size_t np = std::size_t(b.size()) * S::n_points;
+      bs.stress.assign(np * voigt_size<Dim>, 0);
+      bs.material.resize(std::size_t(b.size()));
+      for (Index e = 0; e < b.size(); ++e) bs.material[std::size_t(e)] = element_material_[std::size_t(b.first + e)];
+      if constexpr (std::decay_t<decltype(bs)>::stores_state) {
+        bs.state.resize(np);
+        for (std::size_t p = 0; p < np; ++p) bs.state[p] = materials_[bs.material[p / S::n_points]].initial_state();
+      }
+      buffer += std::size_t(b.size()) * S::n_nodes * Dim;
+    });
+    if (options_.threads > 1) {
+      element_forces_.assign(buffer, 0);
+      build_gather();
+    }
+  }
+
+  void build_gather() {
+    // node -> (element force slot) in ascending element id: the blocks are in id order
+    std::vector<Index> count(std::size_t(mesh_.n_nodes()) + 1, 0);
+    std::int64_t offset = 0;
+    std::vector<std::pair<Index, std::int64_t>> entries;
+    with_blocks([&](const auto& b, const auto&) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      for (Index e = 0; e < b.size(); ++e) {
+        if (mesh_.alive(ElementId(b.first + e)))
+          for (int a = 0; a < S::n_nodes; ++a)
+            entries.emplace_back(b.nodes(e)[a], offset + (std::int64_t(e) * S::n_nodes + a) * Dim);
+      }
+      offset += std::int64_t(b.size()) * S::n_nodes * Dim;
+    });
+    std::stable_sort(entries.begin(), entries.end(),
+                     [](const auto& p, const auto& q) { return p.first < q.first; });
+    gather_.offsets.assign(std::size_t(mesh_.n_nodes()) + 1, 0);
+    for (const auto& en : entries) ++gather_.offsets[std::size_t(en.first) + 1];
+    for (std::size_t i = 1; i < gather_.offsets.size(); ++i) gather_.offsets[i] += gather_.offsets[i - 1];
+    gather_.slots.resize(entries.size());
+    for (std::size_t i = 0; i < entries.size(); ++i) gather_.slots[i] = entries[i].second;
+  }
+
+  void compute_masses() {
+    with_blocks([&](const auto& b, const auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      for (Index e = 0; e < b.size(); ++e) {
+        if (!mesh_.alive(ElementId(b.first + e))) continue;
+        const Index* n = b.nodes(e);
+        const auto me = fem::lumped_mass<S, Dim>(gather<S>(x_, n), materials_[bs.material[std::size_t(e)]].density(),
+                                                 options_.thickness);
+        for (int a = 0; a < S::n_nodes; ++a) mass_[std::size_t(n[a])] += me[a];
+      }
+    });
+    for (Index i = 0; i < mesh_.n_nodes(); ++i)
+      for (int k = 0; k < Dim; ++k) {
+        const Real m = mass_[std::size_t(i)];
+        inv_mass_[std::size_t(i) * Dim + k] = m > 0 ? 1 / m : 0;  // a node of no element stays put
+        f_gravity_[std::size_t(i) * Dim + k] = m * options_.gravity[k];
+      }
+    bcs_.constrain_inverse_mass(inv_mass_.data());
+  }
+
+  void apply_initial_conditions() {
+    for (const auto& [group, s0] : initial_stress_) {
+      const Group& g = mesh_.group(group);
+      for (ElementId e : g.elements)
+        with_blocks_mut([&](const auto& b, auto& bs) {
+          using S = typename std::decay_t<decltype(b)>::Shape;
+          if (e.value < b.first || e.value >= b.first + b.size()) return;
+          for (int p = 0; p < S::n_points; ++p) {
+            Eigen::Map<Voigt<Dim>> s(bs.stress.data() + (std::size_t(e.value - b.first) * S::n_points + std::size_t(p)) * voigt_size<Dim>);
+            s = s0;
+            if (Dim == 2 && options_.plane == Plane::stress) s[2] = 0;
+          }
+        });
+    }
+    if (initial_velocity_)
+      for (Index i = 0; i < mesh_.n_nodes(); ++i) {
+        const Vec<Dim> v = initial_velocity_(mesh_.reference_position(NodeId(i)));
+        for (int k = 0; k < Dim; ++k) v_[std::size_t(i) * Dim + k] = v[k];
+      }
+    // constrained dofs start at their prescribed velocity
+    for (Index i = 0; i < mesh_.n_nodes(); ++i)
+      for (int k = 0; k < Dim; ++k)
+        if (bcs_.constrained(NodeId(i), k))
+          v_[std::size_t(i) * Dim + k] = bcs_.prescribed_velocity(NodeId(i), k, 0, mesh_.reference_position(NodeId(i)));
+  }
+
+  void refresh_external_forces(Real t) {
+    f_ext_ = f_gravity_;
+    bcs_.add_surface_loads(t, x_.data(), options_.thickness, f_ext_.data());
+  }
+
+  /// f_int of the initial state (initial stress), without advancing anything.
+  void internal_forces_at_rest() {
+    std::fill(f_int_.begin(), f_int_.end(), 0);
+    const auto r = element_pass_all<false>(0);
+    if (r.inverted >= 0)
+      throw InputError(mesh_.describe(ElementId(r.inverted)), "is inverted in the initial configuration",
+                       "check the node order of the element");
+  }
+
+  template <bool Energy>
+  fem::ElementPassResult element_pass_all(Real dt) {
+    fem::ElementPassResult total;
+    fem::NodeArrays nodes{x_.data(), v_.data(), f_int_.data()};
+    std::size_t offset = 0;
+    const bool buffered = options_.threads > 1;
+    with_blocks_mut([&](const auto& b, auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      if (b.size() > 0) {
+        Real* buf = buffered ? element_forces_.data() + offset : nullptr;
+        auto run = [&]<fem::PlaneMode P>() {
+          return fem::element_pass<S, Dim, P, Energy>(b.first, b.size(), b.connectivity.data(), mesh_.alive_flags().data(),
+                                                      bs, materials_.data(), nodes, dt, options_.thickness,
+                                                      options_.threads, buf);
+        };
+        fem::ElementPassResult r;
+        if constexpr (Dim == 3) r = run.template operator()<fem::PlaneMode::solid>();
+        else if (options_.plane == Plane::strain) r = run.template operator()<fem::PlaneMode::plane_strain>();
+        else r = run.template operator()<fem::PlaneMode::plane_stress>();
+        total.strain_energy += r.strain_energy;
+        total.shadow += r.shadow;
+        total.plastic_work += r.plastic_work;
+        if (total.inverted < 0) total.inverted = r.inverted;
+      }
+      offset += std::size_t(b.size()) * S::n_nodes * Dim;
+    });
+    if (buffered) fem::gather_forces<Dim>(gather_, element_forces_.data(), f_int_.data(), mesh_.n_nodes(), options_.threads);
+    return total;
+  }
+
+  Real kinetic_energy_now() const {
+    Real k = 0;
+    for (Index i = 0; i < mesh_.n_nodes(); ++i)
+      for (int d = 0; d < Dim; ++d) k += mass_[std::size_t(i)] * v_[std::size_t(i) * Dim + d] * v_[std::size_t(i) * Dim + d];
+    return 0.5 * k;
+  }
+
+  /// Σ w(σ) dV of the current stresses on the current configuration.
+  Real strain_energy_now() const {
+    Real total = 0;
+    with_blocks([&](const auto& b, const auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      using Tables = ShapeTables<S>;
+      const auto part = parallel::sum_chunks<1>(b.size(), options_.threads, [&](Index lo, Index hi) {
+        std::array<Real, 1> acc{};
+        for (Index e = lo; e < hi; ++e) {
+          if (!mesh_.alive(ElementId(b.first + e))) continue;
+          const auto xe = gather<S>(x_, b.nodes(e));
+          const Mat& m = materials_[bs.material[std::size_t(e)]];
+          for (int g = 0; g < S::n_points; ++g) {
+            const std::size_t p = std::size_t(e) * S::n_points + std::size_t(g);
+            const Real dV = S::weights[std::size_t(g)] * (xe * Tables::gradient_matrix(g).transpose()).determinant() *
+                            options_.thickness;
+            const Voigt<Dim> s = Eigen::Map<const Voigt<Dim>>(bs.stress.data() + p * voigt_size<Dim>);
+            acc[0] += static_cast<Real>(m.strain_energy_density(s, point_state(bs, p))) * dV;
+          }
+        }
+        return acc;
+      });
+      total += part[0];
+    });
+    return total;
+  }
+
+  void update_stable_step() {
+    time::StableStep best;
+    const bool plane_stress = Dim == 2 && options_.plane == Plane::stress;
+    with_blocks([&](const auto& b, const auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      const auto parts = parallel::map_chunks<time::StableStep>(b.size(), options_.threads, [&](Index lo, Index hi) {
+        time::StableStep s;
+        for (Index e = lo; e < hi; ++e) {
+          if (!mesh_.alive(ElementId(b.first + e))) continue;
+          const Mat& m = materials_[bs.material[std::size_t(e)]];
+          const Real lmax = time::element_max_eigenvalue<S, Dim>(gather<S>(x_, b.nodes(e)), m.elastic_moduli(),
+                                                                 m.density(), plane_stress);
+          const Real dt = std::isfinite(lmax) ? 2 / std::sqrt(lmax) : 0;
+          if (dt < s.dt) s = {dt, b.first + e};
+        }
+        return s;
+      });
+      for (const auto& p : parts) best = time::min_step(best, p);
+    });
+    best.dt *= damping_time_step_factor();
+    stable_ = best;
+  }
+
+  Real damping_time_step_factor() const {
+    if constexpr (is_shipped_damping<Damp>)
+      return std::visit([](const auto& d) { return static_cast<Real>(d.time_step_factor()); }, damping_);
+    else
+      return static_cast<Real>(damping_.time_step_factor());
+  }
+
+  void check_time_step() const {
+    if (stable_.element < 0) return;  // no element: nothing bounds the step
+    if (stable_.dt <= 0)
+      throw NumericalError(fmt::format("step {}", step_), mesh_.describe(ElementId(stable_.element)) + " is inverted",
+                           "reduce the time step or the loading rate; a collapsed element cannot continue");
+    if (!automatic_dt_ && checks_.enforce_stable_step && fixed_dt_ > stable_.dt)
+      throw NumericalError(
+          fmt::format("step {}", step_),
+          fmt::format("the time step {:.6g} s exceeds the stable step bound {:.6g} s set by {}", fixed_dt_, stable_.dt,
+                      mesh_.describe(ElementId(stable_.element))),
+          fmt::format("use dt = \"auto\" (safety × the bound), or a step below {:.6g} s; a sliver element "
+                      "lowers the bound: remesh it",
+                      stable_.dt));
+  }
+
+  void run_checks(const fem::ElementPassResult& pass, bool ledger_due) {
+    if (!std::isfinite(ledger_.kinetic) || (ledger_due && !std::isfinite(ledger_.strain))) {
+      Index bad = -1;
+      for (std::size_t d = 0; d < v_.size() && bad < 0; ++d)
+        if (!std::isfinite(v_[d]) || !std::isfinite(x_[d])) bad = Index(d / Dim);
+      throw NumericalError(fmt::format("step {} (t = {:.6g} s)", step_, time_),
+                           fmt::format("a velocity became NaN or infinite{}",
+                                       bad >= 0 ? " at " + mesh_.describe(NodeId(bad)) : std::string{}),
+                           fmt::format("reduce the time step (stable bound {:.6g} s) or the loading rate", stable_.dt));
+    }
+    if (pass.inverted >= 0)
+      throw NumericalError(fmt::format("step {} (t = {:.6g} s)", step_, time_),
+                           mesh_.describe(ElementId(pass.inverted)) + " turned inside out (det J ≤ 0)",
+                           "the deformation is too large for the mesh: reduce the loading rate or the "
+                           "time step, or let failed elements convert");
+    if (ledger_due) {
+      const Real scale = std::max(std::abs(ledger_.work_in()), std::abs(ledger_.stored_and_dissipated()));
+      if (scale > energy_floor() && ledger_.balance_error() > checks_.energy_tolerance)
+        throw NumericalError(
+            fmt::format("step {} (t = {:.6g} s)", step_, time_),
+            fmt::format("the energy balance error is {:.3g} (work in {:.6g} J, stored + dissipated {:.6g} J, "
+                        "tolerance {:.3g}): the integration is unstable",
+                        ledger_.balance_error(), ledger_.work_in(), ledger_.stored_and_dissipated(),
+                        checks_.energy_tolerance),
+            fmt::format("reduce the time step: Δt = {:.6g} s, stable bound {:.6g} s set by {}", dt_, stable_.dt,
+                        stable_.element >= 0 ? mesh_.describe(ElementId(stable_.element)) : std::string("-")));
+    }
+  }
+
+  /// Energies below this are round-off: the balance of a body strained by ~1e-7 or less.
+  Real energy_floor() const {
+    if (floor_ < 0) {
+      Real emax = 0, volume = 0;
+      for (const auto& m : materials_) emax = std::max(emax, m.elastic_moduli().young());
+      with_blocks([&](const auto& b, const auto&) {
+        using S = typename std::decay_t<decltype(b)>::Shape;
+        for (Index e = 0; e < b.size(); ++e)
+          volume += fem::element_volume<S, Dim>(gather<S>(mesh_.reference_positions(), b.nodes(e)), options_.thickness);
+      });
+      floor_ = 1e-14 * emax * volume;
+    }
+    return floor_;
+  }
+
+  bool observers_due_after_step() const {
+    const Real t_next = time_ + dt_;
+    for (const auto& o : observers_) {
+      if (o.observer.schedule.seconds > 0 && t_next >= o.next_time - 1e-9 * o.observer.schedule.seconds) return true;
+      if (o.observer.schedule.steps > 0 && step_ + 1 >= o.next_step) return true;
+    }
+    return false;
+  }
+
+  void observe_due(bool initial) {
+    for (auto& o : observers_) {
+      const Schedule& s = o.observer.schedule;
+      bool due = false;
+      if (s.seconds > 0 && time_ >= o.next_time - 1e-9 * s.seconds) {
+        due = true;
+        while (o.next_time <= time_ + 1e-9 * s.seconds) o.next_time += s.seconds;
+      }
+      if (s.steps > 0 && step_ >= o.next_step) {
+        due = true;
+        o.next_step = step_ + s.steps;
+      }
+      if (initial && (s.seconds > 0 || s.steps > 0)) due = true;
+      if (due && o.observer.observe) o.observer.observe(*this);
+    }
+  }
+
+  Mesh<Dim> mesh_;
+  Options options_;
+  std::vector<Mat> materials_;
+  std::vector<std::uint16_t> element_material_;
+  typename StatesOf<typename Mesh<Dim>::Shapes>::type blocks_;
+  std::vector<Real> x_, u_, v_, f_int_, f_ext_, f_gravity_, mass_, inv_mass_;
+  std::vector<Real> element_forces_;
+  fem::ForceGather gather_;
+  BoundaryConditions<Dim> bcs_;
+  DampingModel damping_{};
+  std::vector<std::pair<std::string, Voigt<Dim>>> initial_stress_;
+  std::function<Vec<Dim>(const Vec<Dim>&)> initial_velocity_;
+  bool automatic_dt_ = true;
+  Real safety_ = 0.5, fixed_dt_ = 0;
+  NumericalChecks checks_;
+  time::StableStep stable_;
+  EnergyLedger ledger_;
+  Index ledger_step_ = 0;
+  bool force_ledger_ = false;
+  bool prepared_ = false;
+  Real time_ = 0, dt_ = 0, dt_prev_ = 0;
+  Index step_ = 0;
+  mutable Real floor_ = -1;
+  std::vector<ObserverState> observers_;
+};
+
+}  // namespace femdem

@@ -1,0 +1,65 @@
+#pragma once
+/// \file time/central_difference.hpp
+/// The node update of the explicit central-difference scheme (velocities at half steps):
+///
+///   v^{n+½} = v^{n-½} + Δt_n (f_ext − f_int + f_damp) / m,   x^{n+1} = x^n + Δt_{n+½} v^{n+½}
+///
+/// with Δt_n = ½(Δt_{n-½} + Δt_{n+½}). Constrained dofs carry 1/m = 0 and the prescribed velocity
+/// already in v (see Simulator), so one branch-free loop serves every node. The loop also
+/// zeroes f_int for the next element pass and sums the energy terms of the step:
+/// the work of a force F^n over the step is Δt_n F^n · v^n, v^n = ½(v^{n-½} + v^{n+½}), which
+/// makes Σ works = ΔKE exactly (kinetic energy at half steps).
+#include "femdem/core/parallel.hpp"
+#include "femdem/time/damping.hpp"
+
+#include <array>
+
+namespace femdem::time {
+
+struct NodeArrays {
+  const Real* mass = nullptr;            ///< n
+  const Real* inverse_mass = nullptr;    ///< n × Dim; 0 on constrained dofs
+  const Real* external_force = nullptr;  ///< n × Dim
+  Real* internal_force = nullptr;        ///< n × Dim; read, then zeroed
+  Real* velocity = nullptr;              ///< n × Dim: v^{n-½} in, v^{n+½} out
+  Real* position = nullptr;              ///< n × Dim
+  Real* displacement = nullptr;          ///< n × Dim
+};
+
+struct NodeStepSums {
+  Real kinetic = 0;        ///< ½ Σ m |v^{n+½}|² (at the half step, where Σ works = ΔKE exactly)
+  Real external_work = 0;  ///< Δt_n Σ f_ext · v^n
+  Real internal_work = 0;  ///< Δt_n Σ f_int · v^n
+  Real damping_work = 0;   ///< −Δt_n Σ f_damp · v^n (energy removed by damping, ≥ 0)
+};
+
+template <int Dim, Damping D>
+NodeStepSums update_nodes(Index n_nodes, const NodeArrays& a, Real dt_velocity, Real dt_position,
+                          const D& damping, int threads) {
+  const auto s = parallel::sum_chunks<4>(n_nodes, threads, [&](Index lo, Index hi) {
+    std::array<Real, 4> acc{};
+    for (Index i = lo; i < hi; ++i) {
+      const Real m = a.mass[i];
+      for (int k = 0; k < Dim; ++k) {
+        const std::size_t d = std::size_t(i) * Dim + k;
+        const Real fe = a.external_force[d], fi = a.internal_force[d];
+        const Real v0 = a.velocity[d];
+        const DampedUpdate u = damping.update(v0, fe - fi, a.inverse_mass[d], m, dt_velocity);
+        const Real vn = 0.5 * (v0 + u.velocity);
+        a.velocity[d] = u.velocity;
+        const Real dx = dt_position * u.velocity;
+        a.position[d] += dx;
+        a.displacement[d] += dx;
+        a.internal_force[d] = 0;
+        acc[0] += m * u.velocity * u.velocity;
+        acc[1] += fe * vn;
+        acc[2] += fi * vn;
+        acc[3] -= u.force * vn;
+      }
+    }
+    return acc;
+  });
+  return {0.5 * s[0], dt_velocity * s[1], dt_velocity * s[2], dt_velocity * s[3]};
+}
+
+}  // namespace femdem::time

@@ -1,0 +1,119 @@
+#pragma once
+/// \file time/stable_time_step.hpp
+/// The critical time step of central differences with lumped mass: Δt ≤ 2 / ω_max.
+///
+/// The bound used is the element eigenvalue inequality (Irons 1970; Hughes 1987, §9.3):
+/// for K = Σ K_e and a lumped M = Σ M_e, every Rayleigh quotient uᵀKu / uᵀMu is a weighted mean
+/// of element quotients, so ω_max² ≤ max_e λ_max(M_e⁻¹ K_e). Each element's λ_max is computed
+/// exactly (a small symmetric eigenproblem), hence Δt_bound = 2 / sqrt(max_e λ_max) is a
+/// provable lower bound of the true critical step of the assembled mesh — unlike h/c_p, which
+/// is 10-20 % too large for triangles and far too large for slivers.
+#include "femdem/fem/shapes.hpp"
+#include "femdem/material/concepts.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+
+namespace femdem::time {
+
+/// Elasticity matrix in engineering Voigt order (2D: xx, yy, γxy; 3D: xx, yy, zz, γyz, γxz, γxy).
+template <int Dim>
+Eigen::Matrix<Real, Dim == 2 ? 3 : 6, Dim == 2 ? 3 : 6> engineering_elasticity(
+    const ElasticModuli& em, bool plane_stress) {
+  constexpr int n = Dim == 2 ? 3 : 6;
+  Eigen::Matrix<Real, n, n> D = Eigen::Matrix<Real, n, n>::Zero();
+  const Real mu = em.shear;
+  Real lam = em.lame();
+  if (Dim == 2 && plane_stress) lam = 2 * lam * mu / (lam + 2 * mu);
+  for (int i = 0; i < Dim; ++i) {
+    for (int j = 0; j < Dim; ++j) D(i, j) = lam;
+    D(i, i) = lam + 2 * mu;
+  }
+  for (int i = Dim; i < n; ++i) D(i, i) = mu;
+  return D;
+}
+
+/// Strain-displacement matrix (engineering Voigt) from spatial gradients G (Dim × n_nodes).
+template <int Dim, int N>
+Eigen::Matrix<Real, Dim == 2 ? 3 : 6, Dim * N> strain_displacement(const Eigen::Matrix<Real, Dim, N>& G) {
+  Eigen::Matrix<Real, Dim == 2 ? 3 : 6, Dim * N> B = Eigen::Matrix<Real, Dim == 2 ? 3 : 6, Dim * N>::Zero();
+  for (int a = 0; a < N; ++a) {
+    const int c = Dim * a;
+    for (int k = 0; k < Dim; ++k) B(k, c + k) = G(k, a);
+    if constexpr (Dim == 2) {
+      B(2, c) = G(1, a);
+      B(2, c + 1) = G(0, a);
+    } else {
+      B(3, c + 1) = G(2, a);  // γyz
+      B(3, c + 2) = G(1, a);
+      B(4, c) = G(2, a);  // γxz
+      B(4, c + 2) = G(0, a);
+      B(5, c) = G(1, a);  // γxy
+      B(5, c + 1) = G(0, a);
+    }
+  }
+  return B;
+}
+
+/// λ_max(M_e⁻¹ K_e) of one element at configuration xe: its squared highest frequency.
+/// Thickness cancels. Returns +∞ for an element with a non-positive Jacobian.
+template <ElementShape S, int Dim>
+Real element_max_eigenvalue(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe, const ElasticModuli& em,
+                            Real density, bool plane_stress) {
+  using Tables = ShapeTables<S>;
+  constexpr int nv = Dim == 2 ? 3 : 6;
+  constexpr int ndof = Dim * S::n_nodes;
+  const auto D = engineering_elasticity<Dim>(em, plane_stress);
+  if constexpr (is_simplex<S>) {
+    // K_e = V BᵀDB, M_e = ρV/n I: λ_max = n/ρ · λ_max(Lᵀ (B Bᵀ) L) with D = L Lᵀ (same spectrum)
+    const Eigen::Matrix<Real, S::dim, S::n_nodes> dN = Tables::gradient_matrix(0);
+    const Mat<Dim> J = xe * dN.transpose();
+    if (!(J.determinant() > 0)) return infinity;
+    const auto B = strain_displacement<Dim, S::n_nodes>(Eigen::Matrix<Real, Dim, S::n_nodes>(J.transpose().inverse() * dN));
+    const Eigen::Matrix<Real, nv, nv> L = D.llt().matrixL();
+    const Eigen::Matrix<Real, nv, nv> A = L.transpose() * (B * B.transpose()) * L;
+    Real lmax;
+    if constexpr (nv == 3) {
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Real, 3, 3>> es;
+      es.computeDirect(A, Eigen::EigenvaluesOnly);
+      lmax = es.eigenvalues().maxCoeff();
+    } else {
+      lmax = Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Real, nv, nv>>(A, Eigen::EigenvaluesOnly)
+                 .eigenvalues()
+                 .maxCoeff();
+    }
+    return S::n_nodes / density * lmax;
+  } else {
+    Eigen::Matrix<Real, ndof, ndof> K = Eigen::Matrix<Real, ndof, ndof>::Zero();
+    Eigen::Matrix<Real, S::n_nodes, 1> m = Eigen::Matrix<Real, S::n_nodes, 1>::Zero();
+    for (int g = 0; g < S::n_points; ++g) {
+      const Eigen::Matrix<Real, S::dim, S::n_nodes> dN = Tables::gradient_matrix(g);
+      const Mat<Dim> J = xe * dN.transpose();
+      const Real det = J.determinant();
+      if (!(det > 0)) return infinity;
+      const Real dV = S::weights[std::size_t(g)] * det;
+      const auto B = strain_displacement<Dim, S::n_nodes>(Eigen::Matrix<Real, Dim, S::n_nodes>(J.transpose().inverse() * dN));
+      K.noalias() += dV * B.transpose() * D * B;
+      for (int a = 0; a < S::n_nodes; ++a) m[a] += density * Tables::N[std::size_t(g)][std::size_t(a)] * dV;
+    }
+    Eigen::Matrix<Real, ndof, 1> s;
+    for (int a = 0; a < S::n_nodes; ++a)
+      for (int k = 0; k < Dim; ++k) s[Dim * a + k] = 1 / std::sqrt(m[a]);
+    const Eigen::Matrix<Real, ndof, ndof> A = s.asDiagonal() * K * s.asDiagonal();
+    return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Real, ndof, ndof>>(A, Eigen::EigenvaluesOnly)
+        .eigenvalues()
+        .maxCoeff();
+  }
+}
+
+/// The smallest element critical step and the element that sets it.
+struct StableStep {
+  Real dt = infinity;
+  Index element = -1;
+};
+
+inline StableStep min_step(StableStep a, StableStep b) { return b.dt < a.dt ? b : a; }
+
+}  // namespace femdem::time

@@ -1,0 +1,350 @@
+// The femdem driver: reads a scene, builds the Simulator the scene needs (the policies are
+// chosen here, once, never inside the step), runs it and writes the outputs of the contract.
+#include "femdem/cli.hpp"
+
+#include "femdem/femdem.hpp"
+#include "femdem/io/atomic_file.hpp"
+#include "femdem/io/gmsh.hpp"
+#include "femdem/io/history.hpp"
+#include "femdem/io/json.hpp"
+#include "femdem/io/particles_csv.hpp"
+#include "femdem/io/probes.hpp"
+#include "femdem/io/scene.hpp"
+#include "femdem/io/vtk.hpp"
+#include "femdem/version.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <ostream>
+
+#include <unistd.h>
+
+namespace femdem::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct Arguments {
+  std::string command;
+  fs::path scene;
+  std::optional<fs::path> out;
+  int threads = 1;
+  bool quiet = false;
+};
+
+const char* usage =
+    "usage: femdem run SCENE.toml [--out DIR] [--threads N] [--quiet]\n"
+    "       femdem check SCENE.toml\n"
+    "       femdem --version\n";
+
+Arguments parse_arguments(const std::vector<std::string>& args) {
+  Arguments a;
+  if (args.empty()) throw InputError("femdem", "no command given", std::string("run femdem --help\n") + usage);
+  a.command = args[0];
+  if (a.command == "--version" || a.command == "--help" || a.command == "-h") return a;
+  if (a.command != "run" && a.command != "check")
+    throw InputError("femdem", fmt::format("unknown command '{}'", a.command), std::string("\n") + usage);
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& s = args[i];
+    auto value = [&](const char* what) {
+      if (i + 1 >= args.size()) throw InputError("femdem", fmt::format("{} needs a value", s), what);
+      return args[++i];
+    };
+    if (s == "--out") a.out = value("give the output directory: --out DIR");
+    else if (s == "--threads") {
+      const std::string v = value("give the number of threads: --threads 4");
+      try {
+        a.threads = std::stoi(v);
+      } catch (...) {
+        a.threads = 0;
+      }
+      if (a.threads < 1) throw InputError("femdem", fmt::format("--threads {} is not a positive integer", v), "e.g. --threads 2");
+    } else if (s == "--quiet") a.quiet = true;
+    else if (!s.empty() && s[0] == '-')
+      throw InputError("femdem", fmt::format("unknown option '{}'", s), std::string("\n") + usage);
+    else if (a.scene.empty()) a.scene = s;
+    else throw InputError("femdem", fmt::format("unexpected argument '{}'", s), "give one scene file");
+  }
+  if (a.scene.empty()) throw InputError("femdem", fmt::format("{} needs a scene file", a.command), std::string("\n") + usage);
+  if (a.command == "check" && (a.out || a.quiet))
+    throw InputError("femdem", "check takes only the scene file", "femdem check SCENE.toml");
+  return a;
+}
+
+/// Re-throws an InputError raised while applying a scene entry with the scene's file:line.
+template <class F>
+void in_scene(const io::Scene& sc, int line, const std::string& entry, F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}:{}", sc.file.string(), line),
+                     fmt::format("{}: {}", entry, e.where().empty() ? e.problem() : e.where() + ": " + e.problem()), e.fix());
+  }
+}
+
+template <int Dim>
+Mesh<Dim> load_mesh(const io::Scene& sc, const fs::path& work_dir) {
+  const fs::path& f = *sc.mesh_file;
+  if (f.extension() == ".geo") {
+    const fs::path msh = work_dir / (f.stem().string() + ".msh");
+    io::mesh_geo(f, msh, Dim);
+    return io::read_gmsh<Dim>(msh);
+  }
+  return io::read_gmsh<Dim>(f);
+}
+
+template <int Dim>
+Vec<Dim> vec_of(const std::array<Real, 3>& a) {
+  Vec<Dim> v;
+  for (int k = 0; k < Dim; ++k) v[k] = a[std::size_t(k)];
+  return v;
+}
+
+struct RunResult {
+  int status = 0;
+  std::string message;
+};
+
+class Progress {
+ public:
+  Progress(std::ostream& err, bool quiet) : err_(err), quiet_(quiet), tty_(::isatty(2) != 0) {}
+  void update(Index step, Real t, double fraction, double elapsed, Index converted, Index contacts, bool final = false) {
+    if (quiet_) return;
+    const auto now = Clock::now();
+    if (!final && std::chrono::duration<double>(now - last_).count() < (tty_ ? 0.5 : 10.0)) return;
+    last_ = now;
+    const double eta = fraction > 0 ? elapsed * (1 - fraction) / fraction : 0;
+    const std::string line = fmt::format("step {:>9}  t = {:.4e} s  {:5.1f} %  ETA {:>6.0f} s  converted {}  contacts {}",
+                                         step, t, 100 * fraction, eta, converted, contacts);
+    if (tty_) fmt::print(err_, "\r{}{}", line, final ? "\n" : "");
+    else fmt::print(err_, "{}\n", line);
+    err_.flush();
+  }
+
+ private:
+  std::ostream& err_;
+  bool quiet_, tty_;
+  Clock::time_point last_ = Clock::now() - std::chrono::hours(1);
+};
+
+template <int Dim, class M>
+RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> materials, const Arguments& args,
+                    const fs::path& out_dir, std::ostream& out, std::ostream& err) {
+  SimulatorOptions<Dim> opt;
+  opt.plane = sc.plane;
+  opt.thickness = Dim == 2 ? sc.thickness : 1.0;
+  opt.gravity = vec_of<Dim>(sc.gravity);
+  opt.threads = args.threads;
+  Simulator<Dim, M> sim(std::move(mesh), opt);
+  for (std::size_t i = 0; i < sc.materials.size(); ++i)
+    in_scene(sc, sc.materials[i].line, "[[material]]", [&] { sim.set_material(sc.materials[i].group, materials[i]); });
+  for (const auto& b : sc.boundaries)
+    in_scene(sc, b.line, "[[boundary]]", [&] {
+      (void)sim.mesh().group(b.group);
+      for (int ax : b.fix) sim.fix(b.group, Axis(ax));
+      for (int k = 0; k < Dim; ++k)
+        if (b.velocity[std::size_t(k)]) sim.prescribe_velocity(b.group, Axis(k), *b.velocity[std::size_t(k)], b.ramp_time);
+      if (b.traction) sim.apply_traction(b.group, vec_of<Dim>(*b.traction), b.ramp_time);
+      if (b.pressure) sim.apply_pressure(b.group, *b.pressure, b.ramp_time);
+    });
+  for (const auto& is : sc.initial_stresses)
+    in_scene(sc, is.line, "[[initial_stress]]", [&] {
+      Voigt<Dim> s;
+      for (int k = 0; k < voigt_size<Dim>; ++k) s[k] = is.stress[std::size_t(k)];
+      sim.set_initial_stress(is.group, s);
+    });
+  if (sc.damping == "local") sim.set_damping(LocalDamping{sc.damping_alpha});
+  else if (sc.damping == "viscous")
+    sim.set_damping(ViscousDamping{2 * sc.damping_ratio * 2 * std::numbers::pi * sc.damping_frequency});
+  if (sc.dt) sim.set_time_step(*sc.dt);
+  else sim.use_automatic_time_step(sc.safety);
+  NumericalChecks checks;
+  checks.energy_tolerance = sc.energy_tolerance;
+  checks.energy_interval = Index(sc.energy_interval);
+  checks.time_step_interval = Index(sc.time_step_interval);
+  checks.enforce_stable_step = sc.enforce_stable_step;
+  sim.set_checks(checks);
+  std::vector<io::Probe<Dim>> probes;
+  for (const auto& p : sc.probes)
+    in_scene(sc, p.line, "[[probe]]", [&] { probes.emplace_back(sim.mesh(), p.name, p.group, p.quantity); });
+  std::optional<std::string> unstable_start;
+  try {
+    in_scene(sc, 0, "the model", [&] { sim.prepare(); });
+  } catch (const NumericalError& e) {
+    if (args.command == "check") {
+      fmt::print(err, "femdem: error: {}\n", e.what());
+      return {1, e.what()};
+    }
+    unstable_start = e.what();
+  }
+
+  const auto stable = sim.stable_time_step();
+  const Real dt = sim.time_step();
+  const double n_steps = sc.steps ? double(*sc.steps) : std::ceil(*sc.end_time / dt);
+  if (args.command == "check") {
+    const Mesh<Dim>& m = sim.mesh();
+    std::string shapes;
+    m.for_each_block([&](const auto& b) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      if (b.size()) shapes += fmt::format("{}{} {}", shapes.empty() ? "" : ", ", b.size(), S::name);
+    });
+    std::string groups;
+    for (const auto& g : m.groups()) groups += (groups.empty() ? "" : ", ") + g.name;
+    fmt::print(out, "femdem check: {}\n", sc.file.string());
+    fmt::print(out, "  model      {}D{}\n", Dim,
+               Dim == 2 ? fmt::format(" plane {}, thickness {} m", sc.plane == Plane::strain ? "strain" : "stress", sc.thickness)
+                        : std::string{});
+    fmt::print(out, "  mesh       {}: {} nodes, {} elements ({})\n", m.source(), m.n_nodes(), m.n_elements(), shapes);
+    fmt::print(out, "  groups     {}\n", groups);
+    fmt::print(out, "  materials  {}\n", sc.materials.size());
+    if (stable.element >= 0)
+      fmt::print(out, "  stable Δt  {:.6g} s (set by {})\n", stable.dt, m.describe(ElementId(stable.element)));
+    fmt::print(out, "  Δt         {:.6g} s ({})\n", dt, sc.dt ? "fixed" : fmt::format("auto, safety {}", sc.safety));
+    fmt::print(out, "  run        {:.0f} steps{}\n", n_steps, sc.end_time ? fmt::format(" to t = {:.6g} s", *sc.end_time) : "");
+    fmt::print(out, "OK\n");
+    return {0, ""};
+  }
+
+  const Real end_time = sc.end_time.value_or(0);
+  const Real history_interval = sc.history_interval.value_or(sc.end_time ? end_time / 200 : 0);
+  const Schedule history_schedule =
+      sc.end_time || sc.history_interval ? every_seconds(history_interval) : every_steps(std::max<Index>(1, Index(*sc.steps / 200)));
+  io::VtkSeries<Dim> vtk(out_dir, sc.vtk_interval > 0 ? every_seconds(sc.vtk_interval) : at_end());
+  io::HistoryRecorder<Dim> history(out_dir / "history.csv", history_schedule, probes);
+  sim.add_observer(vtk);
+  sim.add_observer(history);
+
+  RunResult result;
+  Progress progress(err, args.quiet);
+  const auto start = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  try {
+    if (unstable_start) throw NumericalError("", *unstable_start);
+    if (sc.end_time) {
+      while (sim.time() < end_time * (1 - 1e-12)) {
+        if (sim.time() + sim.time_step() >= end_time * (1 - 1e-12)) sim.request_energy();
+        sim.step();
+        progress.update(sim.step_count(), sim.time(), sim.time() / end_time, elapsed(), sim.n_converted(), sim.n_contacts());
+      }
+    } else {
+      for (long n = 0; n < *sc.steps; ++n) {
+        if (n + 1 == *sc.steps) sim.request_energy();
+        sim.step();
+        progress.update(sim.step_count(), sim.time(), double(n + 1) / double(*sc.steps), elapsed(), sim.n_converted(),
+                        sim.n_contacts());
+      }
+    }
+    progress.update(sim.step_count(), sim.time(), 1.0, elapsed(), sim.n_converted(), sim.n_contacts(), true);
+  } catch (const NumericalError& e) {
+    progress.update(sim.step_count(), sim.time(), sc.end_time ? sim.time() / end_time : 0, elapsed(), sim.n_converted(),
+                    sim.n_contacts(), true);
+    result = {2, e.what()};
+    fmt::print(err, "femdem: {}\n", e.what());
+  }
+  const double wall = elapsed();
+  sim.finish();
+
+  const EnergyLedger e = sim.energy();
+  io::JsonObject energy;
+  energy.set("external_work", e.external_work).set("kinetic", e.kinetic).set("strain", e.strain).set("plastic", e.plastic);
+  energy.set("damping", e.damping).set("contact", e.contact).set("friction", e.friction).set("conversion", e.conversion);
+  energy.set("balance_error", e.balance_error()).set("initial", e.initial).set("internal_work", e.internal_work);
+  io::JsonObject probe_values;
+  for (const auto& [name, value] : history.last_probe_values()) probe_values.set(name, value);
+  io::JsonObject summary;
+  summary.set("status", result.status == 0 ? "finished" : "failed").set("message", result.message);
+  summary.set("steps", static_cast<long long>(sim.step_count())).set("time", sim.time()).set("wall_seconds", wall);
+  summary.set("dt", sim.time_step()).set("n_nodes", static_cast<long long>(sim.mesh().n_nodes()));
+  summary.set("n_elements", static_cast<long long>(sim.mesh().n_elements()));
+  summary.set("n_elements_deleted", static_cast<long long>(sim.mesh().n_elements() - sim.n_elements_alive()));
+  summary.set("n_particles", static_cast<long long>(sim.n_particles()));
+  summary.set("n_contacts", static_cast<long long>(sim.n_contacts()));
+  summary.set("element_steps_per_second", wall > 0 ? double(sim.mesh().n_elements()) * double(sim.step_count()) / wall : 0.0);
+  summary.set("energy", energy).set("probes", probe_values);
+  summary.set("stable_dt", stable.dt).set("unbalanced_force_ratio", sim.unbalanced_force_ratio());
+  summary.set("threads", args.threads).set("femdem_version", FEMDEM_VERSION_STRING);
+  io::write_file_atomically(out_dir / "summary.json", summary.dump() + "\n");
+  if (!args.quiet && result.status == 0)
+    fmt::print(out, "finished {} steps to t = {:.6g} s in {:.2f} s; energy balance error {:.2e}; outputs in {}\n",
+               sim.step_count(), sim.time(), wall, e.balance_error(), out_dir.string());
+  return result;
+}
+
+template <int Dim>
+RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& out_dir, std::ostream& out,
+                    std::ostream& err) {
+  for (const auto& p : sc.particles)
+    if (!p.generated) (void)io::read_particles_csv<Dim>(p.file);
+  if (!sc.particles.empty())
+    throw InputError(fmt::format("{}:{}", sc.file.string(), sc.particles.front().line),
+                     "[[particles]]: discrete particles (DEM) are not available in this version of femdem",
+                     "run the scene without [[particles]]; DEM support is planned");
+  if (!sc.cracks.empty())
+    throw InputError(fmt::format("{}:{}", sc.file.string(), sc.cracks.front().line),
+                     "[[crack]]: pre-existing cracks are not available in this version of femdem",
+                     "run the scene without [[crack]]");
+  if (!sc.mesh_file) throw InputError(sc.file.string(), "the scene has no [mesh]", "add [mesh] file = \"...\"");
+  if (sc.materials.empty())
+    throw InputError(sc.file.string(), "the scene has no [[material]]", "give each element group a [[material]]");
+  for (const auto& m : sc.materials)
+    if (m.model != "linear-elastic")
+      throw InputError(fmt::format("{}:{}", sc.file.string(), m.line),
+                       fmt::format("[[material]] model \"{}\" is not available in this version of femdem", m.model),
+                       "use model = \"linear-elastic\"");
+  // The mesh of a .geo scene is made in the output directory (run) or a scratch one (check).
+  fs::path work = args.command == "check" ? fs::temp_directory_path() / fmt::format("femdem-check-{}", ::getpid()) : out_dir;
+  Mesh<Dim> mesh = [&] {
+    try {
+      return load_mesh<Dim>(sc, work);
+    } catch (...) {
+      if (args.command == "check") fs::remove_all(work);
+      throw;
+    }
+  }();
+  if (args.command == "check") fs::remove_all(work);
+  std::vector<LinearElastic> materials;
+  for (const auto& m : sc.materials)
+    in_scene(sc, m.line, "[[material]]", [&] { materials.emplace_back(m.density, m.young_modulus, m.poisson_ratio); });
+  return run_model<Dim, LinearElastic>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+}
+
+}  // namespace
+
+int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  try {
+    const Arguments a = parse_arguments(args);
+    if (a.command == "--version") {
+      fmt::print(out, "femdem {}\n", FEMDEM_VERSION_STRING);
+      return 0;
+    }
+    if (a.command == "--help" || a.command == "-h") {
+      fmt::print(out, "{}", usage);
+      return 0;
+    }
+    const io::Scene sc = io::read_scene(a.scene);
+    const fs::path out_dir = a.out ? fs::absolute(*a.out) : sc.output_directory;
+    const RunResult r = sc.dimension == 2 ? run_scene<2>(sc, a, out_dir, out, err) : run_scene<3>(sc, a, out_dir, out, err);
+    return r.status;
+  } catch (const InputError& e) {
+    fmt::print(err, "femdem: error: {}\n", e.what());
+    return 1;
+  } catch (const NumericalError& e) {
+    fmt::print(err, "femdem: numerical failure: {}\n", e.what());
+    return 2;
+  } catch (const Error& e) {
+    fmt::print(err, "femdem: error: {}\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    fmt::print(err, "femdem: internal error: {}. Please report it with the scene file.\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace femdem::cli

@@ -1,0 +1,223 @@
+#include "femdem/io/vtk.hpp"
+
+#include "femdem/io/atomic_file.hpp"
+
+#include <fmt/format.h>
+
+#include <cstring>
+
+namespace femdem::io {
+
+namespace {
+
+std::string base64(const unsigned char* data, std::size_t n) {
+  static constexpr char table[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((n + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < n; i += 3) {
+    const unsigned v = (unsigned(data[i]) << 16) | (unsigned(data[i + 1]) << 8) | data[i + 2];
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += table[(v >> 6) & 63];
+    out += table[v & 63];
+  }
+  if (i < n) {
+    unsigned v = unsigned(data[i]) << 16;
+    if (i + 1 < n) v |= unsigned(data[i + 1]) << 8;
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += i + 1 < n ? table[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+/// VTK's inline binary encoding: base64(UInt64 byte count) followed by base64(bytes).
+template <class T>
+std::string encode(const std::vector<T>& v) {
+  const std::uint64_t bytes = v.size() * sizeof(T);
+  return base64(reinterpret_cast<const unsigned char*>(&bytes), sizeof bytes) +
+         base64(reinterpret_cast<const unsigned char*>(v.data()), bytes);
+}
+
+template <class T>
+const char* vtk_type();
+template <>
+const char* vtk_type<double>() { return "Float64"; }
+template <>
+const char* vtk_type<std::int64_t>() { return "Int64"; }
+template <>
+const char* vtk_type<std::uint8_t>() { return "UInt8"; }
+template <>
+const char* vtk_type<std::int32_t>() { return "Int32"; }
+
+template <class T>
+void array(std::string& out, const std::string& name, int components, const std::vector<T>& v) {
+  out += fmt::format("        <DataArray type=\"{}\"{} NumberOfComponents=\"{}\" format=\"binary\">\n", vtk_type<T>(),
+                     name.empty() ? std::string{} : fmt::format(" Name=\"{}\"", name), components);
+  out += "          " + encode(v) + "\n        </DataArray>\n";
+}
+
+template <int Dim>
+std::vector<double> padded(std::span<const Real> a) {
+  const std::size_t n = a.size() / Dim;
+  std::vector<double> out(n * 3, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < Dim; ++k) out[i * 3 + k] = a[i * Dim + k];
+  return out;
+}
+
+template <int Dim>
+void push_tensor(std::vector<double>& out, const Voigt<Dim>& v) {
+  const Eigen::Matrix3d m = to_matrix3<Dim>(v);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out.push_back(m(i, j));
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '&') o += "&amp;";
+    else if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '"') o += "&quot;";
+    else o += c;
+  }
+  return o;
+}
+
+}  // namespace
+
+template <int Dim>
+Voigt<Dim> element_green_lagrange_strain(const Mesh<Dim>& mesh, std::span<const Real> x, ElementId e) {
+  Voigt<Dim> out = Voigt<Dim>::Zero();
+  mesh.for_each_block([&](const auto& b) {
+    using S = typename std::decay_t<decltype(b)>::Shape;
+    if (e.value < b.first || e.value >= b.first + b.size()) return;
+    const Index* n = b.nodes(e.value - b.first);
+    typename S::Point centre{};
+    if constexpr (is_simplex<S>) centre = S::points[0];
+    Eigen::Matrix<Real, Dim, S::n_nodes> dN, X, xc;
+    for (int a = 0; a < S::n_nodes; ++a) {
+      for (int k = 0; k < Dim; ++k) dN(k, a) = S::shape_gradient(a, k, centre);
+      X.col(a) = mesh.reference_position(NodeId(n[a]));
+      for (int k = 0; k < Dim; ++k) xc(k, a) = x[std::size_t(n[a]) * Dim + k];
+    }
+    const Mat<Dim> J0 = X * dN.transpose();
+    const Mat<Dim> F = (xc * dN.transpose()) * J0.inverse();
+    const Mat<Dim> E = 0.5 * (F.transpose() * F - Mat<Dim>::Identity());
+    out[0] = E(0, 0);
+    out[1] = E(1, 1);
+    out[3] = E(0, 1);
+    if constexpr (Dim == 3) {
+      out[2] = E(2, 2);
+      out[4] = E(1, 2);
+      out[5] = E(0, 2);
+    }
+  });
+  return out;
+}
+
+template <int Dim>
+void write_blocks_vtu(const SimulatorView<Dim>& sim, const std::filesystem::path& file) {
+  const Mesh<Dim>& mesh = sim.mesh();
+  std::vector<std::int64_t> connectivity, offsets, tags;
+  std::vector<std::uint8_t> types;
+  std::vector<std::int32_t> ids;
+  std::vector<double> stress, strain;
+  const auto field_names = sim.state_field_names();
+  std::vector<std::vector<double>> fields(field_names.size());
+  std::vector<std::int32_t> status;
+  mesh.for_each_block([&](const auto& b) {
+    using S = typename std::decay_t<decltype(b)>::Shape;
+    for (Index e = 0; e < b.size(); ++e) {
+      const ElementId id(b.first + e);
+      if (!mesh.alive(id)) continue;
+      for (int a = 0; a < S::n_nodes; ++a) connectivity.push_back(b.nodes(e)[a]);
+      offsets.push_back(std::int64_t(connectivity.size()));
+      types.push_back(std::uint8_t(S::vtk_type));
+      ids.push_back(id.value);
+      tags.push_back(mesh.element_tag(id));
+      push_tensor<Dim>(stress, sim.element_stress(id));
+      push_tensor<Dim>(strain, element_green_lagrange_strain<Dim>(mesh, sim.positions(), id));
+      for (std::size_t f = 0; f < fields.size(); ++f) fields[f].push_back(sim.element_state_field(id, int(f)));
+      status.push_back(0);
+    }
+  });
+  std::vector<double> reaction(std::size_t(mesh.n_nodes()) * 3, 0.0);
+  for (Index i = 0; i < mesh.n_nodes(); ++i) {
+    const Vec<Dim> r = sim.reaction(NodeId(i));
+    for (int k = 0; k < Dim; ++k) reaction[std::size_t(i) * 3 + k] = r[k];
+  }
+  std::string out;
+  out += "<?xml version=\"1.0\"?>\n";
+  out += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
+  out += fmt::format("  <UnstructuredGrid>\n    <FieldData>\n");
+  out += fmt::format("      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:.17g}</DataArray>\n",
+                     sim.time());
+  out += "    </FieldData>\n";
+  out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", mesh.n_nodes(), types.size());
+  out += "      <PointData Vectors=\"displacement\">\n";
+  array(out, "displacement", 3, padded<Dim>(sim.displacements()));
+  array(out, "velocity", 3, padded<Dim>(sim.velocities()));
+  array(out, "reaction", 3, reaction);
+  out += "      </PointData>\n";
+  out += "      <CellData Tensors=\"stress\">\n";
+  array(out, "stress", 9, stress);
+  array(out, "strain", 9, strain);
+  for (std::size_t f = 0; f < fields.size(); ++f) array(out, xml_escape(std::string(field_names[f])), 1, fields[f]);
+  array(out, "status", 1, status);
+  array(out, "element_id", 1, ids);
+  array(out, "element_tag", 1, tags);
+  out += "      </CellData>\n";
+  out += "      <Points>\n";
+  array(out, "", 3, padded<Dim>(sim.positions()));
+  out += "      </Points>\n";
+  out += "      <Cells>\n";
+  array(out, "connectivity", 1, connectivity);
+  array(out, "offsets", 1, offsets);
+  array(out, "types", 1, types);
+  out += "      </Cells>\n";
+  out += "    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+  write_file_atomically(file, out);
+}
+
+void PvdCollection::add(double time, const std::string& relative_file) {
+  entries_.emplace_back(time, relative_file);
+  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
+  for (const auto& [t, f] : entries_)
+    out += fmt::format("    <DataSet timestep=\"{:.17g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, xml_escape(f));
+  out += "  </Collection>\n</VTKFile>\n";
+  write_file_atomically(file_, out);
+}
+
+template <int Dim>
+VtkSeries<Dim>::VtkSeries(std::filesystem::path directory, Schedule schedule)
+    : schedule_(schedule),
+      state_(std::make_shared<State>(State{directory, PvdCollection(directory / "blocks.pvd"), -1})) {}
+
+template <int Dim>
+void VtkSeries<Dim>::State::write(const SimulatorView<Dim>& sim) {
+  if (last_step == sim.step_count()) return;
+  const std::string name = fmt::format("vtk/blocks_{:06d}.vtu", pvd.size());
+  write_blocks_vtu<Dim>(sim, directory / name);
+  pvd.add(sim.time(), name);
+  last_step = sim.step_count();
+}
+
+template <int Dim>
+Observer<Dim> VtkSeries<Dim>::observer() const {
+  auto s = state_;
+  return Observer<Dim>{schedule_, [s](const SimulatorView<Dim>& sim) { s->write(sim); },
+                       [s](const SimulatorView<Dim>& sim) { s->write(sim); }};
+}
+
+template void write_blocks_vtu<2>(const SimulatorView<2>&, const std::filesystem::path&);
+template void write_blocks_vtu<3>(const SimulatorView<3>&, const std::filesystem::path&);
+template Voigt<2> element_green_lagrange_strain<2>(const Mesh<2>&, std::span<const Real>, ElementId);
+template Voigt<3> element_green_lagrange_strain<3>(const Mesh<3>&, std::span<const Real>, ElementId);
+template class VtkSeries<2>;
+template class VtkSeries<3>;
+
+}  // namespace femdem::io

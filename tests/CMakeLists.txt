@@ -1,0 +1,65 @@
+# femdem's tests: Catch2 test cases, each registered with CTest and labelled
+#   unit        fast checks of one component
+#   validation  numbers against closed-form or published values
+#   slow        the long validation runs (still part of the full suite)
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+add_executable(femdem_tests
+  main.cpp
+  unit/test_shapes.cpp
+  unit/test_mesh.cpp
+  unit/test_gmsh.cpp
+  unit/test_scene.cpp
+  unit/test_material.cpp
+  unit/test_kernel.cpp
+  unit/test_boundary.cpp
+  unit/test_stable_step.cpp
+  unit/test_determinism.cpp
+  unit/test_output.cpp
+  unit/test_cli.cpp
+  validation/test_patch.cpp
+  validation/test_rotation.cpp
+  validation/test_dynamics.cpp
+  validation/test_static.cpp
+  validation/test_stability.cpp)
+target_link_libraries(femdem_tests PRIVATE femdem::femdem Catch2::Catch2)
+target_include_directories(femdem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(femdem_tests PRIVATE
+  FEMDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FEMDEM_EXECUTABLE="$<TARGET_FILE:femdem_cli>"
+  FEMDEM_SYSTEM_PYTHON="/usr/bin/python3")
+femdem_set_warnings(femdem_tests)
+add_dependencies(femdem_tests femdem_cli)
+
+catch_discover_tests(femdem_tests TEST_SPEC "[unit]" PROPERTIES LABELS unit)
+catch_discover_tests(femdem_tests TEST_SPEC "[validation]~[slow]" PROPERTIES LABELS validation)
+catch_discover_tests(femdem_tests TEST_SPEC "[slow]" PROPERTIES LABELS "validation;slow")
+
+# ---- compile-fail tests: a policy that misses a member is rejected with one readable message
+function(femdem_compile_fail name source expected)
+  add_library(${name} OBJECT EXCLUDE_FROM_ALL ${source})
+  target_link_libraries(${name} PRIVATE femdem::headers)
+  add_test(NAME compile_fail.${name}
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DTARGET=${name} "-DEXPECTED=${expected}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/expect_one_error.cmake)
+  set_tests_properties(compile_fail.${name} PROPERTIES LABELS unit RESOURCE_LOCK build_tree)
+endfunction()
+femdem_compile_fail(material_without_state compile_fail/material_without_state.cpp
+  "femdem::Material: the material has no nested type `State`")
+femdem_compile_fail(material_without_update compile_fail/material_without_update.cpp
+  "femdem::Material: the material lacks `Real update")
+femdem_compile_fail(material_without_moduli compile_fail/material_without_moduli.cpp
+  "femdem::Material: the material lacks `ElasticModuli elastic_moduli")
+femdem_compile_fail(damping_without_update compile_fail/damping_without_update.cpp
+  "femdem::Damping: the damping model lacks `DampedUpdate update")
+femdem_compile_fail(shape_without_faces compile_fail/shape_without_faces.cpp
+  "femdem::ElementShape: the shape lacks `faces`")
+
+# ---- packaging: a consumer project builds against the installed package
+add_test(NAME packaging.find_package_consumer
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/packaging -DCONFIG=$<CONFIG>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging/consumer.cmake)
+set_tests_properties(packaging.find_package_consumer PROPERTIES LABELS "slow" RESOURCE_LOCK build_tree
+  PASS_REGULAR_EXPRESSION "custom driver: tip deflection")

@@ -1,0 +1,156 @@
+// The femdem command: exit codes, messages and outputs of the scene-format contract.
+#include "support.hpp"
+
+#include <fmt/format.h>
+
+using namespace femdem;
+using Catch::Matchers::Contains;
+
+namespace {
+const char* plate_geo = R"(
+Point(1) = {0, 0, 0, 0.05}; Point(2) = {0.1, 0, 0, 0.05}; Point(3) = {0.1, 0.2, 0, 0.05}; Point(4) = {0, 0.2, 0, 0.05};
+Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};
+Curve Loop(1) = {1, 2, 3, 4}; Plane Surface(1) = {1};
+Physical Surface("rock") = {1}; Physical Curve("bottom") = {1}; Physical Curve("top") = {3};
+)";
+
+std::string plate_scene(const std::string& extra_material = "", const std::string& time = "end_time = 2e-4") {
+  return fmt::format(R"([model]
+dimension = 2
+plane = "strain"
+
+[mesh]
+file = "plate.geo"
+
+[[material]]
+group = "rock"
+density = 2700.0
+young_modulus = 30e9
+poisson_ratio = 0.25
+{}
+[[boundary]]
+group = "bottom"
+fix = ["x", "y"]
+
+[[boundary]]
+group = "top"
+velocity = {{ y = -0.05 }}
+ramp_time = 5e-5
+
+[damping]
+type = "local"
+
+[time]
+{}
+
+[output]
+vtk_interval = 1e-4
+
+[[probe]]
+name = "top_force_y"
+group = "top"
+quantity = "reaction_y"
+)",
+                     extra_material, time);
+}
+}  // namespace
+
+TEST_CASE("femdem --version and usage errors", "[unit][cli]") {
+  auto r = test::run_femdem("--version");
+  CHECK(r.status == 0);
+  CHECK_THAT(r.output, Contains("femdem 0.1"));
+  r = test::run_femdem("frobnicate");
+  CHECK(r.status == 1);
+  CHECK_THAT(r.output, Contains("unknown command 'frobnicate'") && Contains("usage:"));
+  r = test::run_femdem("run");
+  CHECK(r.status == 1);
+  CHECK_THAT(r.output, Contains("run needs a scene file"));
+  r = test::run_femdem("run /nonexistent.toml");
+  CHECK(r.status == 1);
+  CHECK_THAT(r.output, Contains("cannot open the scene file"));
+}
+
+TEST_CASE("femdem check accepts every example scene", "[unit][cli]") {
+  int n = 0;
+  for (const auto& dir : std::filesystem::directory_iterator(test::source_dir / "examples"))
+    for (const auto& f : std::filesystem::directory_iterator(dir.path()))
+      if (f.path().extension() == ".toml") {
+        const auto r = test::run_femdem("check '" + f.path().string() + "'");
+        INFO(f.path() << "\n" << r.output);
+        CHECK(r.status == 0);
+        CHECK_THAT(r.output, Contains("stable Δt") && Contains("OK"));
+        ++n;
+      }
+  CHECK(n >= 1);
+}
+
+TEST_CASE("femdem run writes the contract's outputs and exits 0", "[unit][cli]") {
+  test::TempDir dir("run");
+  dir.write("plate.geo", plate_geo);
+  const auto scene = dir.write("scene.toml", plate_scene());
+  const auto r = test::run_femdem("run '" + scene.string() + "' --out '" + (dir.path() / "res").string() + "' --quiet");
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  for (const char* f : {"summary.json", "history.csv", "blocks.pvd", "vtk/blocks_000000.vtu", "vtk/blocks_000002.vtu"})
+    CHECK(std::filesystem::exists(dir.path() / "res" / f));
+  // summary.json: every key of the contract, read by Python's json module
+  const auto py = dir.write("keys.py", fmt::format(R"(import json
+s = json.load(open('{}'))
+keys = ["status", "message", "steps", "time", "wall_seconds", "dt", "n_nodes", "n_elements", "n_elements_deleted",
+        "n_particles", "n_contacts", "element_steps_per_second", "energy", "probes"]
+energy = ["external_work", "kinetic", "strain", "plastic", "damping", "contact", "friction", "conversion", "balance_error"]
+missing = [k for k in keys if k not in s] + [k for k in energy if k not in s["energy"]]
+print(s["status"], len(missing), s["probes"]["top_force_y"] < 0, s["energy"]["balance_error"] < 1e-3, s["time"] >= 2e-4 * (1 - 1e-9))
+)",
+                                                        (dir.path() / "res/summary.json").string()));
+  const auto p = test::run_command(std::string(FEMDEM_SYSTEM_PYTHON) + " '" + py.string() + "'");
+  INFO(p.output);
+  CHECK(p.status == 0);
+  CHECK_THAT(p.output, Contains("finished 0 True True True"));
+}
+
+TEST_CASE("bad scene input exits 1 with the file, line and fix, computing nothing", "[unit][cli][errors]") {
+  test::TempDir dir("bad");
+  dir.write("plate.geo", plate_geo);
+  SECTION("a physical group named in the scene but absent from the mesh") {
+    std::string s = plate_scene();
+    s.replace(s.find("group = \"top\""), 13, "group = \"lid\"");
+    const auto scene = dir.write("scene.toml", s);
+    const auto r = test::run_femdem("run '" + scene.string() + "'");
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Contains("scene.toml:19") && Contains("no group named 'lid'") && Contains("'top'"));
+    CHECK(!std::filesystem::exists(dir.path() / "out" / "summary.json"));
+  }
+  SECTION("a particle file with a bad row") {
+    dir.write("grains.csv", "x,y,radius\n0.05,0.3,0.01\n0.05,0.35\n");
+    const auto scene = dir.write("scene.toml", plate_scene() + "\n[[particles]]\nfile = \"grains.csv\"\ndensity = 2000.0\n");
+    const auto r = test::run_femdem("check '" + scene.string() + "'");
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Contains("grains.csv:3:") && Contains("the row has 2 fields"));
+  }
+  SECTION("a negative modulus") {
+    std::string s = plate_scene();
+    s.replace(s.find("young_modulus = 30e9"), 20, "young_modulus = -30e9");
+    const auto r = test::run_femdem("check '" + dir.write("scene.toml", s).string() + "'");
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Contains("scene.toml:11:") && Contains("young_modulus: must be positive"));
+  }
+  SECTION("a mesh file that does not exist") {
+    std::string s = plate_scene();
+    s.replace(s.find("plate.geo"), 9, "missing.msh");
+    const auto r = test::run_femdem("check '" + dir.write("scene.toml", s).string() + "'");
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Contains("missing.msh") && Contains("cannot open the mesh file"));
+  }
+}
+
+TEST_CASE("a fixed step above the stable bound stops the run with exit 2 and a failed summary", "[unit][cli]") {
+  test::TempDir dir("unstable");
+  dir.write("plate.geo", plate_geo);
+  const auto scene = dir.write("scene.toml", plate_scene("", "end_time = 2e-4\ndt = 1e-5"));
+  const auto r = test::run_femdem("run '" + scene.string() + "' --quiet");
+  CHECK(r.status == 2);
+  CHECK_THAT(r.output, Contains("exceeds the stable step bound") && Contains("dt = \"auto\""));
+  const std::string summary = test::read_text(dir.path() / "out" / "summary.json");
+  CHECK_THAT(summary, Contains("\"status\": \"failed\"") && Contains("exceeds the stable step bound"));
+}

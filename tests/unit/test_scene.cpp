@@ -1,0 +1,156 @@
+// Scene files: the contract's keys parse; misspelt keys, wrong types and bad values are
+// rejected with the file, the line and a fix.
+#include "femdem/core/error.hpp"
+#include "femdem/io/particles_csv.hpp"
+#include "femdem/io/scene.hpp"
+
+#include "support.hpp"
+
+using namespace femdem;
+using Catch::Matchers::Contains;
+
+namespace {
+const std::string good = R"([model]
+dimension = 2
+plane = "strain"
+thickness = 1.0
+gravity = [0.0, -9.81]
+
+[mesh]
+file = "sample.msh"
+
+[[material]]
+group = "rock"
+model = "linear-elastic"
+density = 2700.0
+young_modulus = 30e9
+poisson_ratio = 0.25
+
+[[boundary]]
+group = "bottom"
+fix = ["y"]
+
+[[boundary]]
+group = "top"
+velocity = { y = -0.05 }
+ramp_time = 1e-4
+
+[[boundary]]
+group = "left"
+traction = [1e6, 0.0]
+
+[[boundary]]
+group = "right"
+pressure = 2e5
+
+[contact]
+normal_stiffness = 2e9
+shear_stiffness = 0.83e9
+friction_angle = 26.0
+cohesion = 0.0
+tensile_strength = 0.0
+damping_ratio = 0.0
+
+[conversion]
+rule = "inscribed-particle"
+
+[damping]
+type = "local"
+alpha = 0.8
+
+[time]
+end_time = 0.004
+dt = "auto"
+safety = 0.5
+
+[output]
+directory = "out"
+vtk_interval = 1e-4
+history_interval = 1e-6
+
+[[probe]]
+name = "top_force_y"
+group = "top"
+quantity = "reaction_y"
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto p = s.find(from);
+  REQUIRE(p != std::string::npos);
+  return s.replace(p, from.size(), to);
+}
+}  // namespace
+
+TEST_CASE("the scene-format contract's example parses into the values it states", "[unit][scene]") {
+  const io::Scene sc = io::parse_scene(good, "/data/case/scene.toml");
+  CHECK(sc.dimension == 2);
+  CHECK(sc.plane == Plane::strain);
+  CHECK(sc.gravity[1] == -9.81);
+  CHECK(sc.mesh_file->string() == "/data/case/sample.msh");
+  REQUIRE(sc.materials.size() == 1);
+  CHECK(sc.materials[0].young_modulus == 30e9);
+  CHECK(sc.materials[0].line == 11);  // the line of its group key
+  REQUIRE(sc.boundaries.size() == 4);
+  CHECK(sc.boundaries[0].fix == std::vector<int>{1});
+  CHECK(*sc.boundaries[1].velocity[1] == -0.05);
+  CHECK(!sc.boundaries[1].velocity[0]);
+  CHECK(sc.boundaries[1].ramp_time == 1e-4);
+  CHECK((*sc.boundaries[2].traction)[0] == 1e6);
+  CHECK(*sc.boundaries[3].pressure == 2e5);
+  CHECK(sc.contact->shear_stiffness == 0.83e9);
+  CHECK(sc.conversion_rule == "inscribed-particle");
+  CHECK(sc.damping == "local");
+  CHECK(*sc.end_time == 0.004);
+  CHECK(!sc.dt);
+  CHECK(sc.output_directory.string() == "/data/case/out");
+  CHECK(sc.probes.at(0).quantity == "reaction_y");
+}
+
+TEST_CASE("an unknown scene key is reported with its line and the nearest known key", "[unit][scene][errors]") {
+  const auto bad = replace(good, "young_modulus = 30e9", "youngs_modulus = 30e9");
+  REQUIRE_THROWS_AS(io::parse_scene(bad, "scene.toml"), InputError);
+  REQUIRE_THROWS_WITH(io::parse_scene(bad, "scene.toml"),
+                      Contains("scene.toml:14:") && Contains("unknown key 'youngs_modulus' in [[material]]") &&
+                          Contains("did you mean 'young_modulus'?"));
+  REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "[damping]", "[dampening]"), "scene.toml"),
+                      Contains("unknown key 'dampening' in the scene") && Contains("did you mean 'damping'?"));
+}
+
+TEST_CASE("a scene value of the wrong type is reported with its line", "[unit][scene][errors]") {
+  REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "density = 2700.0", "density = \"2700\""), "scene.toml"),
+                      Contains("scene.toml:13:") && Contains("[[material]] density: must be a number, not a string"));
+  REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "fix = [\"y\"]", "fix = \"y\""), "scene.toml"),
+                      Contains("scene.toml:19:") && Contains("fix: must be an array"));
+  REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "gravity = [0.0, -9.81]", "gravity = [0.0, -9.81, 0.0]"), "scene.toml"),
+                      Contains("scene.toml:5:") && Contains("must have 2 components"));
+  REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "dimension = 2", "dimension = 2.5"), "scene.toml"),
+                      Contains("dimension: must be an integer"));
+  REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "end_time = 0.004", "end_time = 0.004\nsteps = 10"), "scene.toml"),
+                      Contains("exactly one of end_time and steps"));
+  REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "[model]", "model]"), "scene.toml"),
+                      Contains("scene.toml:1:") && Contains("not valid TOML"));
+}
+
+TEST_CASE("negative density or modulus and Poisson's ratio of 0.5 or more are rejected", "[unit][scene][errors]") {
+  REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "density = 2700.0", "density = -2700.0"), "scene.toml"),
+                      Contains("scene.toml:13:") && Contains("density: must be positive (got -2700)"));
+  REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "young_modulus = 30e9", "young_modulus = -1"), "scene.toml"),
+                      Contains("scene.toml:14:") && Contains("young_modulus: must be positive"));
+  REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "poisson_ratio = 0.25", "poisson_ratio = 0.5"), "scene.toml"),
+                      Contains("scene.toml:15:") && Contains("poisson_ratio: must lie in (-1, 0.5) (got 0.5)") &&
+                          Contains("incompressible"));
+}
+
+TEST_CASE("a particle file with a bad row is rejected with its line and column", "[unit][scene][errors]") {
+  const std::string ok = "x,y,radius\n0.0,0.0,0.01\n0.1,0.0,0.012\n";
+  CHECK(io::parse_particles_csv<2>(ok, "p.csv").size() == 2);
+  const auto p3 = io::parse_particles_csv<3>("x,y,z,radius,vx,vy,vz\n1,2,3,0.5,0,0,-1\n", "p3.csv");
+  CHECK(p3.at(0).velocity[2] == -1.0);
+  REQUIRE_THROWS_WITH(io::parse_particles_csv<2>("x,y,radius\n0.0,0.0,0.01\n0.1,abc,0.012\n", "p.csv"),
+                      Contains("p.csv:3:") && Contains("column 'y' holds 'abc', which is not a finite number"));
+  REQUIRE_THROWS_WITH(io::parse_particles_csv<2>("x,y,radius\n0.0,0.0\n", "p.csv"),
+                      Contains("p.csv:2:") && Contains("the row has 2 fields, the header 3"));
+  REQUIRE_THROWS_WITH(io::parse_particles_csv<2>("x,y,radius\n0.0,0.0,-0.01\n", "p.csv"),
+                      Contains("p.csv:2:") && Contains("the radius must be positive"));
+  REQUIRE_THROWS_WITH(io::parse_particles_csv<2>("x,y,r\n", "p.csv"), Contains("unknown column 'r'"));
+}

@@ -1,0 +1,72 @@
+// The stable time step: the element eigenvalue bound is exact per element, bounds the
+// assembled mesh's highest frequency from above, and follows slivers.
+#include "support_fem.hpp"
+
+#include <catch2/catch.hpp>
+
+using namespace femdem;
+
+
+TEST_CASE("the element bound never exceeds the assembled critical step and is tight", "[unit][stable_step]") {
+  const LinearElastic mat(2700, 30e9, 0.25);
+  auto check = [&]<int Dim>(const Mesh<Dim>& m, bool plane_stress, Real min_ratio) {
+    Simulator<Dim, LinearElastic> sim(Mesh<Dim>(m), {.plane = plane_stress ? Plane::stress : Plane::strain});
+    sim.set_material("body", mat);
+    sim.prepare();
+    const Real bound = sim.stable_time_step().dt;
+    const Real exact = 2 / std::sqrt(test::assembled_max_eigenvalue<Dim>(m, mat, plane_stress));
+    INFO("bound " << bound << " exact " << exact);
+    CHECK(bound <= exact * (1 + 1e-12));
+    CHECK(bound >= min_ratio * exact);
+  };
+  // regular meshes: the bound is within 6-25 % of the exact step
+  check.operator()<2>(test::jittered_mesh<2>(CellShape::triangle, 8, 1, 0.0), false, 0.93);
+  check.operator()<2>(test::jittered_mesh<2>(CellShape::triangle, 8, 1, 0.0), true, 0.9);
+  check.operator()<2>(test::jittered_mesh<2>(CellShape::quad, 8, 1, 0.0), false, 0.86);
+  check.operator()<3>(test::jittered_mesh<3>(CellShape::tet, 3, 1, 0.0), false, 0.75);
+  check.operator()<3>(test::jittered_mesh<3>(CellShape::hex, 3, 1, 0.0), false, 0.79);
+  // distorted meshes: still a bound, looser where small elements sit among large ones
+  check.operator()<2>(test::jittered_mesh<2>(CellShape::triangle, 6, 1), false, 0.4);
+  check.operator()<2>(test::jittered_mesh<2>(CellShape::triangle, 6, 2), true, 0.4);
+  check.operator()<2>(test::jittered_mesh<2>(CellShape::quad, 6, 3), false, 0.4);
+  check.operator()<3>(test::jittered_mesh<3>(CellShape::tet, 3, 4), false, 0.4);
+  check.operator()<3>(test::jittered_mesh<3>(CellShape::hex, 3, 5), false, 0.4);
+}
+
+TEST_CASE("h/c_p overestimates the critical step of triangles; the bound does not", "[unit][stable_step]") {
+  // An equilateral triangle of side h: h/c_p with the smallest height is still too large.
+  const LinearElastic mat(2700, 30e9, 0.25);
+  const Real h = 0.01;
+  Eigen::Matrix<Real, 2, 3> x;
+  x << 0, h, 0.5 * h, 0, 0, std::sqrt(3.0) / 2 * h;
+  const Real lmax = time::element_max_eigenvalue<Tri3, 2>(x, mat.elastic_moduli(), mat.density(), false);
+  const Real dt = 2 / std::sqrt(lmax);
+  const Real cp = std::sqrt(mat.elastic_moduli().p_wave() / mat.density());
+  const Real naive = std::sqrt(3.0) / 2 * h / cp;
+  CHECK(dt < naive);
+  // the highest mode is the breathing mode (uniform ε_xx = ε_yy): ω² = 12 (λ + G) / (ρ h²), so
+  // Δt / (height / c_p) = (2/3) sqrt((λ + 2G) / (λ + G)) = sqrt(2/3) for ν = 1/4
+  const Real lam = mat.elastic_moduli().lame(), G = mat.elastic_moduli().shear;
+  CHECK(dt / naive == Approx(2.0 / 3 * std::sqrt((lam + 2 * G) / (lam + G))).epsilon(1e-12));
+}
+
+TEST_CASE("a sliver element lowers the stable step, and the simulator names it", "[unit][stable_step]") {
+  MeshBuilder<2> b;
+  b.add_node({0, 0});
+  b.add_node({1, 0});
+  b.add_node({1, 1});
+  b.add_node({0, 1});
+  b.add_node({0.5, 1.0 - 1e-3});  // nearly on the top edge
+  b.add_element<Tri3>({NodeId(0), NodeId(1), NodeId(4)}, 1);
+  b.add_element<Tri3>({NodeId(1), NodeId(2), NodeId(4)}, 2);
+  b.add_element<Tri3>({NodeId(2), NodeId(3), NodeId(4)}, 3);  // the sliver
+  b.add_element<Tri3>({NodeId(3), NodeId(0), NodeId(4)}, 4);
+  for (Index e = 0; e < 4; ++e) b.add_to_group("body", ElementId(e));
+  Simulator<2, LinearElastic> sim(b.build());
+  sim.set_material("body", LinearElastic(2700, 30e9, 0.25));
+  sim.prepare();
+  CHECK(sim.mesh().element_tag(ElementId(sim.stable_time_step().element)) == 3);
+  const Real cp = std::sqrt(LinearElastic(2700, 30e9, 0.25).elastic_moduli().p_wave() / 2700);
+  CHECK(sim.stable_time_step().dt < 2e-3 / cp);
+  CHECK(sim.time_step() == Approx(0.5 * sim.stable_time_step().dt));
+}
