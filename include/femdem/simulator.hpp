@@ -72,7 +72,7 @@ struct SimulatorOptions {
 struct NumericalChecks {
   Real energy_tolerance = 0.1;      ///< largest balance error accepted
   Index energy_interval = 100;      ///< steps between ledger evaluations (and at observations)
-  Index time_step_interval = 100;   ///< steps between stable-step evaluations
+  Index time_step_interval = 1000;  ///< steps between stable-step evaluations (and on topology change)
   bool enforce_stable_step = true;  ///< a fixed Δt above the stable bound stops the run
 };
 

@@ -475,7 +475,7 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
     sc.energy_tolerance = s.number("energy_tolerance", 0.1);
     if (!(sc.energy_tolerance > 0)) s.fail(s.node("energy_tolerance"), "energy_tolerance", "must be positive", "e.g. 0.1");
     sc.energy_interval = s.integer("energy_interval").value_or(100);
-    sc.time_step_interval = s.integer("time_step_interval").value_or(100);
+    sc.time_step_interval = s.integer("time_step_interval").value_or(1000);
     if (sc.energy_interval < 1 || sc.time_step_interval < 1)
       throw InputError(s.where(), "[checks] intervals must be at least 1 step", "e.g. 100");
     sc.enforce_stable_step = s.boolean("enforce_stable_step").value_or(true);

@@ -265,12 +265,13 @@ Mesh<Dim> MeshBuilder<Dim>::build(bool spatial_order) const {
   };
   // --- elements: nodes exist, are distinct, and the measure is positive (exact predicates)
   for (const auto& e : elements_) {
-    const std::string owner = fmt::format("element tag {} ({})", e.tag, gmsh_type_name(e.gmsh_type));
-    for (Index n : e.nodes) check_node(n, owner);
+    auto owner = [&] { return fmt::format("element tag {} ({})", e.tag, gmsh_type_name(e.gmsh_type)); };
+    for (Index n : e.nodes)
+      if (n < 0 || n >= nn) check_node(n, owner());
     for (std::size_t a = 0; a < e.nodes.size(); ++a)
       for (std::size_t b = a + 1; b < e.nodes.size(); ++b)
         if (e.nodes[a] == e.nodes[b])
-          throw InputError(source_, fmt::format("{} uses node tag {} twice", owner, tags_[std::size_t(e.nodes[a])]),
+          throw InputError(source_, fmt::format("{} uses node tag {} twice", owner(), tags_[std::size_t(e.nodes[a])]),
                            "a collapsed element has no area/volume: remove it or remesh");
     const auto sign = element_measure_sign<Dim>(e.gmsh_type, e.nodes, X_);
     if (sign != geometry::Sign::positive) {
@@ -278,8 +279,8 @@ Mesh<Dim> MeshBuilder<Dim>::build(bool spatial_order) const {
       const char* measure = Dim == 2 ? "area" : "volume";
       std::string what =
           sign == geometry::Sign::zero
-              ? fmt::format("{} has zero {} at {}", owner, measure, simplex ? "all" : "a corner")
-              : fmt::format("{} has negative {}{}", owner, measure, simplex ? "" : " at a corner");
+              ? fmt::format("{} has zero {}{}", owner(), measure, simplex ? "" : " at a corner")
+              : fmt::format("{} has negative {}{}", owner(), measure, simplex ? "" : " at a corner");
       std::string fix =
           Dim == 2 ? "list the element's nodes counter-clockwise (in a .geo, orient the curve loop "
                      "counter-clockwise or use ReverseMesh Surface{...}); a degenerate or "
@@ -295,8 +296,11 @@ Mesh<Dim> MeshBuilder<Dim>::build(bool spatial_order) const {
         throw InputError(source_, fmt::format("group '{}' references an element that is not defined", g.name),
                          "add the element before adding it to a group");
     for (const Facet& f : g.facets)
-      for (int a = 0; a < f.size; ++a) check_node(f.nodes[std::size_t(a)], fmt::format("a facet of group '{}'", g.name));
-    for (Index n : g.nodes) check_node(n, fmt::format("group '{}'", g.name));
+      for (int a = 0; a < f.size; ++a)
+        if (f.nodes[std::size_t(a)] < 0 || f.nodes[std::size_t(a)] >= nn)
+          check_node(f.nodes[std::size_t(a)], fmt::format("a facet of group '{}'", g.name));
+    for (Index n : g.nodes)
+      if (n < 0 || n >= nn) check_node(n, fmt::format("group '{}'", g.name));
   }
 
   Mesh<Dim> mesh;

@@ -53,16 +53,27 @@ struct ElementPassResult {
 
 namespace detail {
 
+/// λ / (λ + 2G) and 1 / (λ + 2G) of a material, for the plane-stress ε_zz (cached per element run
+/// of one material, so that no division happens per Gauss point).
+struct PlaneStressFactors {
+  Real ratio = 0, inverse_p_wave = 0;
+  template <class M>
+  static PlaneStressFactors of(const M& mat) {
+    const ElasticModuli em = mat.elastic_moduli();
+    return {em.lame() / em.p_wave(), 1 / em.p_wave()};
+  }
+};
+
 template <int Dim, PlaneMode P, class M>
-inline Real update_point(const M& mat, Voigt<Dim>& stress, Voigt<Dim>& de, typename M::State& st) {
+inline Real update_point(const M& mat, Voigt<Dim>& stress, Voigt<Dim>& de, typename M::State& st,
+                         const PlaneStressFactors& ps) {
   if constexpr (P != PlaneMode::plane_stress) {
+    (void)ps;
     return static_cast<Real>(mat.update(stress, de, st));
   } else {
     // σ_zz = 0: the elastic estimate of ε_zz is exact for elastic materials; plastic ones are
     // corrected with the elastic tangent (λ + 2G) until σ_zz vanishes.
-    const ElasticModuli em = mat.elastic_moduli();
-    const Real pw = em.p_wave(), lam = em.lame();
-    de[2] = -lam / pw * (de[0] + de[1]);
+    de[2] = -ps.ratio * (de[0] + de[1]);
     if constexpr (M::is_elastic) {
       const Real w = static_cast<Real>(mat.update(stress, de, st));
       stress[2] = 0;
@@ -77,7 +88,7 @@ inline Real update_point(const M& mat, Voigt<Dim>& stress, Voigt<Dim>& de, typen
         w = static_cast<Real>(mat.update(stress, de, st));
         const Real scale = std::max({std::abs(stress[0]), std::abs(stress[1]), std::abs(stress[3])});
         if (std::abs(stress[2]) <= 1e-12 * scale) break;
-        de[2] -= stress[2] / pw;
+        de[2] -= stress[2] * ps.inverse_p_wave;
       }
       stress[2] = 0;
       return w;
@@ -87,25 +98,75 @@ inline Real update_point(const M& mat, Voigt<Dim>& stress, Voigt<Dim>& de, typen
 
 }  // namespace detail
 
+/// adj(J) = det(J) J⁻¹ of a 2 × 2 or 3 × 3 matrix (no division).
+template <int Dim>
+inline Mat<Dim> adjugate(const Mat<Dim>& J) {
+  Mat<Dim> A;
+  if constexpr (Dim == 2) {
+    A << J(1, 1), -J(0, 1), -J(1, 0), J(0, 0);
+  } else {
+    A(0, 0) = J(1, 1) * J(2, 2) - J(1, 2) * J(2, 1);
+    A(0, 1) = J(0, 2) * J(2, 1) - J(0, 1) * J(2, 2);
+    A(0, 2) = J(0, 1) * J(1, 2) - J(0, 2) * J(1, 1);
+    A(1, 0) = J(1, 2) * J(2, 0) - J(1, 0) * J(2, 2);
+    A(1, 1) = J(0, 0) * J(2, 2) - J(0, 2) * J(2, 0);
+    A(1, 2) = J(0, 2) * J(1, 0) - J(0, 0) * J(1, 2);
+    A(2, 0) = J(1, 0) * J(2, 1) - J(1, 1) * J(2, 0);
+    A(2, 1) = J(0, 1) * J(2, 0) - J(0, 0) * J(2, 1);
+    A(2, 2) = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
+  }
+  return A;
+}
+
+/// J = X ∂Nᵀ/∂ξ of node values X (Dim × n_nodes) at Gauss point g. For simplices the gradients
+/// are the constants (−1, …), (1, 0, …), … and J is the edge vectors from node 0: written out,
+/// because a general product would multiply by the zeros (IEEE forbids folding 0·x).
+template <ElementShape S, int Dim>
+inline Mat<Dim> reference_jacobian(const Eigen::Matrix<Real, Dim, S::n_nodes>& X, int g) {
+  if constexpr (is_simplex<S>) {
+    (void)g;
+    Mat<Dim> J;
+    for (int k = 0; k < Dim; ++k) J.col(k) = X.col(k + 1) - X.col(0);
+    return J;
+  } else {
+    return X * ShapeTables<S>::gradient_matrix(g).transpose();
+  }
+}
+
+/// F · ∂N/∂ξ (Dim × n_nodes) at Gauss point g: column a is F ∂N_a/∂ξ.
+template <ElementShape S, int Dim>
+inline Eigen::Matrix<Real, Dim, S::n_nodes> times_reference_gradients(const Mat<Dim>& F, int g) {
+  if constexpr (is_simplex<S>) {
+    (void)g;
+    Eigen::Matrix<Real, Dim, S::n_nodes> out;
+    out.template rightCols<Dim>() = F;
+    out.col(0) = -F.rowwise().sum();
+    return out;
+  } else {
+    return F * ShapeTables<S>::gradient_matrix(g);
+  }
+}
+
 /// Eq. 1 for one element. xe: x^{n+1} of its nodes; du: Δu = Δt v^{n+½}. Writes the element's
 /// internal nodal forces f (Dim × n_nodes); returns false when a Jacobian is not positive.
+///
+/// With ∂N/∂ξ the reference gradients and J = x ∂Nᵀ/∂ξ: L = (Δu ∂Nᵀ/∂ξ) J_m⁻¹ on x^{n+½}, and
+/// ∇N dV = w adj(J_e)ᵀ ∂N/∂ξ on x^{n+1}, so the force needs no division at all.
 template <ElementShape S, int Dim, PlaneMode P, bool Energy, class M>
 inline bool element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
                          const Eigen::Matrix<Real, Dim, S::n_nodes>& du, Real thickness,
                          const M& mat, Real* stress, typename M::State* state,
                          Eigen::Matrix<Real, Dim, S::n_nodes>& f, Real& strain_energy,
-                         Real& shadow, Real& plastic_work) {
-  using Tables = ShapeTables<S>;
+                         Real& shadow, Real& plastic_work,
+                         const detail::PlaneStressFactors& plane_stress = {}) {
   using Grad = Eigen::Matrix<Real, Dim, S::n_nodes>;
   const Grad xm = xe - 0.5 * du;  // mid-step configuration
   f.setZero();
   bool ok = true;
   for (int g = 0; g < S::n_points; ++g) {
-    const Grad dN = Tables::gradient_matrix(g);
     // strain increment and spin on x^{n+½}
-    const Mat<Dim> Jm = xm * dN.transpose();
-    const Grad Gm = Jm.transpose().inverse() * dN;
-    const Mat<Dim> L = du * Gm.transpose();
+    const Mat<Dim> Jm = reference_jacobian<S, Dim>(xm, g);
+    const Mat<Dim> L = reference_jacobian<S, Dim>(du, g) * (adjugate<Dim>(Jm) * (1 / Jm.determinant()));
     Voigt<Dim> de = symmetric_part<Dim>(L);
     Eigen::Map<Voigt<Dim>> s(stress + std::size_t(g) * voigt_size<Dim>);
     Voigt<Dim> sig = s;
@@ -113,25 +174,27 @@ inline bool element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
     [[maybe_unused]] const Voigt<Dim> sig_rotated = sig;
     typename M::State dummy{};
     typename M::State& st = state ? state[g] : dummy;
-    const Real w_plastic = detail::update_point<Dim, P>(mat, sig, de, st);
+    const Real w_plastic = detail::update_point<Dim, P>(mat, sig, de, st, plane_stress);
     s = sig;
-    // nodal forces on x^{n+1}
-    const Mat<Dim> Je = xe * dN.transpose();
+    // nodal forces on x^{n+1}: f = Σ σ ∇N dV
+    const Mat<Dim> Je = reference_jacobian<S, Dim>(xe, g);
     const Real det = Je.determinant();
     ok = ok && det > 0;
-    const Grad Ge = Je.transpose().inverse() * dN;
-    const Real dV = S::weights[std::size_t(g)] * det * thickness;
     Mat<Dim> sm;
     if constexpr (Dim == 2) {
       sm << sig[0], sig[3], sig[3], sig[1];
     } else {
       sm << sig[0], sig[3], sig[5], sig[3], sig[1], sig[4], sig[5], sig[4], sig[2];
     }
-    f.noalias() += (dV * sm) * Ge;
-    if constexpr (!M::is_elastic) plastic_work += w_plastic * dV;
-    if constexpr (Energy) {
-      strain_energy += static_cast<Real>(mat.strain_energy_density(sig, st)) * dV;
-      shadow += static_cast<Real>(mat.strain_energy_density(Voigt<Dim>(sig - sig_rotated), st)) * dV;
+    const Real w = S::weights[std::size_t(g)] * thickness;
+    f.noalias() += times_reference_gradients<S, Dim>(w * sm * adjugate<Dim>(Je).transpose(), g);
+    if constexpr (!M::is_elastic || Energy) {
+      const Real dV = w * det;
+      if constexpr (!M::is_elastic) plastic_work += w_plastic * dV;
+      if constexpr (Energy) {
+        strain_energy += static_cast<Real>(mat.strain_energy_density(sig, st)) * dV;
+        shadow += static_cast<Real>(mat.strain_energy_density(Voigt<Dim>(sig - sig_rotated), st)) * dV;
+      }
     }
   }
   return ok;
@@ -151,8 +214,13 @@ ElementPassResult element_pass(Index first, Index size, const Index* connectivit
   const auto parts = parallel::map_chunks<ElementPassResult>(size, threads, [&](Index lo, Index hi) {
     ElementPassResult r;
     Grad xe, du, f;
+    std::uint16_t last_material = 0xffff;
+    detail::PlaneStressFactors ps;
     for (Index e = lo; e < hi; ++e) {
       if (!alive[first + e]) continue;
+      const std::uint16_t mi = bs.material[std::size_t(e)];
+      if constexpr (P == PlaneMode::plane_stress)
+        if (mi != last_material) ps = detail::PlaneStressFactors::of(materials[mi]), last_material = mi;
       const Index* en = connectivity + std::size_t(e) * S::n_nodes;
       for (int a = 0; a < S::n_nodes; ++a) {
         const std::size_t o = std::size_t(en[a]) * Dim;
@@ -163,9 +231,8 @@ ElementPassResult element_pass(Index first, Index size, const Index* connectivit
       }
       const std::size_t p0 = std::size_t(e) * S::n_points;
       typename M::State* st = BlockState<S, M>::stores_state ? bs.state.data() + p0 : nullptr;
-      const bool ok = element_step<S, Dim, P, Energy>(xe, du, thickness, materials[bs.material[std::size_t(e)]],
-                                                      bs.stress.data() + p0 * nv, st, f,
-                                                      r.strain_energy, r.shadow, r.plastic_work);
+      const bool ok = element_step<S, Dim, P, Energy>(xe, du, thickness, materials[mi], bs.stress.data() + p0 * nv, st, f,
+                                                      r.strain_energy, r.shadow, r.plastic_work, ps);
       if (!ok && r.inverted < 0) r.inverted = first + e;
       if (element_forces) {
         Real* out = element_forces + std::size_t(e) * S::n_nodes * Dim;

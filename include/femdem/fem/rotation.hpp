@@ -17,7 +17,10 @@ template <int Dim>
 inline void rotate_objectively(Voigt<Dim>& s, const Mat<Dim>& L) {
   if constexpr (Dim == 2) {
     const Real w = 0.5 * (L(0, 1) - L(1, 0));
-    const Real q = 0.25 * w * w, inv = 1 / (1 + q);
+    const Real q = 0.25 * w * w;
+    // 1 / (1 + q): the spin of a stable explicit step is tiny, and the series to q³ is exact to
+    // rounding for q < 1e-5; a division (slow, on the critical path) only for large spins
+    const Real inv = q < 1e-5 ? 1 - q * (1 - q * (1 - q)) : 1 / (1 + q);
     const Real c = (1 - q) * inv, sn = w * inv;  // Q = [[c, sn], [-sn, c]]
     // σ' = Q σ Qᵀ written out for the symmetric 2 × 2 block
     const Real xx = s[0], yy = s[1], xy = s[3];
@@ -26,18 +29,23 @@ inline void rotate_objectively(Voigt<Dim>& s, const Mat<Dim>& L) {
     s[1] = s2 * xx - 2 * cs * xy + c2 * yy;
     s[3] = (c2 - s2) * xy + cs * (yy - xx);
   } else {
-    Mat<3> W = 0.5 * (L - L.transpose());
-    const Mat<3> I = Mat<3>::Identity();
-    const Mat<3> Q = (I - 0.5 * W).inverse() * (I + 0.5 * W);
+    // Cayley form of Hughes–Winget: Q = I + (W + ½ W²) / (1 + |w|²/4), w the axial vector of W
+    const Real w0 = 0.5 * (L(2, 1) - L(1, 2)), w1 = 0.5 * (L(0, 2) - L(2, 0)), w2 = 0.5 * (L(1, 0) - L(0, 1));
+    const Real q = 0.25 * (w0 * w0 + w1 * w1 + w2 * w2);
+    const Real inv = q < 1e-5 ? 1 - q * (1 - q * (1 - q)) : 1 / (1 + q);
+    Mat<3> W;
+    W << 0, -w2, w1, w2, 0, -w0, -w1, w0, 0;
+    const Mat<3> Q = Mat<3>::Identity() + inv * (W + 0.5 * W * W);
     Mat<3> S;
     S << s[0], s[3], s[5], s[3], s[1], s[4], s[5], s[4], s[2];
-    const Mat<3> R = Q * S * Q.transpose();
-    s[0] = R(0, 0);
-    s[1] = R(1, 1);
-    s[2] = R(2, 2);
-    s[3] = 0.5 * (R(0, 1) + R(1, 0));
-    s[4] = 0.5 * (R(1, 2) + R(2, 1));
-    s[5] = 0.5 * (R(0, 2) + R(2, 0));
+    const Mat<3> T = Q * S;
+    // σ' = T Qᵀ is symmetric: only its upper triangle is formed
+    s[0] = T.row(0).dot(Q.row(0));
+    s[1] = T.row(1).dot(Q.row(1));
+    s[2] = T.row(2).dot(Q.row(2));
+    s[3] = T.row(0).dot(Q.row(1));
+    s[4] = T.row(1).dot(Q.row(2));
+    s[5] = T.row(0).dot(Q.row(2));
   }
 }
 

@@ -98,7 +98,7 @@ struct Scene {
   // [checks] (femdem's addition)
   Real energy_tolerance = 0.1;
   long energy_interval = 100;
-  long time_step_interval = 100;
+  long time_step_interval = 1000;
   bool enforce_stable_step = true;
 };
 

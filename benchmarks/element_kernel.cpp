@@ -1,0 +1,143 @@
+// The element kernel (Eq. 1) and the node update, bare and inside the Simulator.
+//
+//   BM_ElementStep<Shape>/N        the full step by hand: node update (central differences)
+//                                  then the element pass (gather, Eq. 1, scatter of forces)
+//   BM_ElementStepRandomOrder<..>  the same with nodes and elements numbered at random
+//   BM_SimulatorStep<Shape>/N      Simulator::step() on the same mesh (no BCs, no damping):
+//                                  what a scene pays on top of the kernel
+//
+// items_per_second = element-steps per second (one thread).
+#include <femdem/femdem.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+using namespace femdem;
+
+namespace {
+
+template <ElementShape S>
+Mesh<S::dim> make_mesh(Index n_elements) {
+  if constexpr (S::dim == 2) {
+    const Index n = std::max<Index>(1, Index(std::lround(std::sqrt(n_elements / (std::is_same_v<S, Tri3> ? 2.0 : 1.0)))));
+    return structured_rectangle({1, 1}, n, n, std::is_same_v<S, Tri3> ? CellShape::triangle : CellShape::quad);
+  } else {
+    const Index n = std::max<Index>(1, Index(std::lround(std::cbrt(n_elements / (std::is_same_v<S, Tet4> ? 6.0 : 1.0)))));
+    return structured_box({1, 1, 1}, n, n, n, std::is_same_v<S, Tet4> ? CellShape::tet : CellShape::hex);
+  }
+}
+
+/// The same mesh with nodes and elements numbered at random (what an unsorted mesh file gives).
+template <int Dim>
+Mesh<Dim> shuffled(const Mesh<Dim>& m) {
+  std::mt19937 rng(1);
+  std::vector<Index> node_order(std::size_t(m.n_nodes())), new_id(std::size_t(m.n_nodes()));
+  std::iota(node_order.begin(), node_order.end(), 0);
+  std::shuffle(node_order.begin(), node_order.end(), rng);
+  MeshBuilder<Dim> b;
+  for (Index i = 0; i < m.n_nodes(); ++i) {
+    new_id[std::size_t(node_order[std::size_t(i)])] = i;
+    b.add_node(m.reference_position(NodeId(node_order[std::size_t(i)])));
+  }
+  std::vector<Index> elements(std::size_t(m.n_elements()));
+  std::iota(elements.begin(), elements.end(), 0);
+  std::shuffle(elements.begin(), elements.end(), rng);
+  for (Index e : elements) {
+    std::vector<Index> nodes;
+    for (NodeId n : m.element_nodes(ElementId(e))) nodes.push_back(new_id[std::size_t(n.value)]);
+    const int type = m.shape_name(ElementId(e)) == "Tri3" ? 2 : (m.shape_name(ElementId(e)) == "Quad4" ? 3 : (m.shape_name(ElementId(e)) == "Tet4" ? 4 : 5));
+    b.add_to_group("body", b.add_element_nodes(type, nodes));
+  }
+  return b.build(false);
+}
+
+template <int Dim>
+Vec<Dim> small_random_velocity(std::mt19937& rng) {
+  std::uniform_real_distribution<Real> u(-1e-3, 1e-3);
+  Vec<Dim> v;
+  for (int k = 0; k < Dim; ++k) v[k] = u(rng);
+  return v;
+}
+
+/// The full step written by hand from the library's kernels.
+template <ElementShape S>
+void run_bare(benchmark::State& state, const Mesh<S::dim>& mesh) {
+  constexpr int Dim = S::dim;
+  constexpr auto P = Dim == 2 ? fem::PlaneMode::plane_strain : fem::PlaneMode::solid;
+  const LinearElastic mat(2700, 30e9, 0.25);
+  const auto& block = mesh.template block<S>();
+  const std::size_t nd = std::size_t(mesh.n_nodes()) * Dim;
+  std::vector<Real> x = mesh.reference_positions(), u(nd, 0), v(nd), f_int(nd, 0), f_ext(nd, 0), mass(std::size_t(mesh.n_nodes()), 0),
+                    inv_mass(nd);
+  std::mt19937 rng(3);
+  for (std::size_t d = 0; d < nd; d += Dim) {
+    const Vec<Dim> w = small_random_velocity<Dim>(rng);
+    for (int k = 0; k < Dim; ++k) v[d + k] = w[k];
+  }
+  Real dt = infinity;
+  for (Index e = 0; e < block.size(); ++e) {
+    Eigen::Matrix<Real, Dim, S::n_nodes> xe;
+    for (int a = 0; a < S::n_nodes; ++a) xe.col(a) = mesh.reference_position(NodeId(block.nodes(e)[a]));
+    const auto me = fem::lumped_mass<S, Dim>(xe, mat.density(), 1);
+    for (int a = 0; a < S::n_nodes; ++a) mass[std::size_t(block.nodes(e)[a])] += me[a];
+    dt = std::min(dt, 2 / std::sqrt(time::element_max_eigenvalue<S, Dim>(xe, mat.elastic_moduli(), mat.density(), false)));
+  }
+  dt *= 0.5;
+  for (std::size_t i = 0; i < mass.size(); ++i)
+    for (int k = 0; k < Dim; ++k) inv_mass[i * Dim + k] = 1 / mass[i];
+  fem::BlockState<S, LinearElastic> bs;
+  bs.stress.assign(std::size_t(block.size()) * S::n_points * voigt_size<Dim>, 0);
+  bs.material.assign(std::size_t(block.size()), 0);
+  const time::NodeArrays na{mass.data(), inv_mass.data(), f_ext.data(), f_int.data(), v.data(), x.data(), u.data()};
+  const fem::NodeArrays ea{x.data(), v.data(), f_int.data()};
+  for (auto _ : state) {
+    const auto sums = time::update_nodes<Dim>(mesh.n_nodes(), na, dt, dt, NoDamping{}, 1);
+    const auto r = fem::element_pass<S, Dim, P, false>(block.first, block.size(), block.connectivity.data(),
+                                                       mesh.alive_flags().data(), bs, &mat, ea, dt, 1.0, 1, nullptr);
+    benchmark::DoNotOptimize(sums);
+    benchmark::DoNotOptimize(r);
+  }
+  state.SetItemsProcessed(state.iterations() * block.size());
+  state.counters["elements"] = double(block.size());
+}
+
+template <ElementShape S>
+void BM_ElementStep(benchmark::State& state) {
+  run_bare<S>(state, make_mesh<S>(Index(state.range(0))));
+}
+
+template <ElementShape S>
+void BM_ElementStepRandomOrder(benchmark::State& state) {
+  run_bare<S>(state, shuffled<S::dim>(make_mesh<S>(Index(state.range(0)))));
+}
+
+template <ElementShape S>
+void BM_SimulatorStep(benchmark::State& state) {
+  constexpr int Dim = S::dim;
+  Simulator<Dim, LinearElastic> sim(make_mesh<S>(Index(state.range(0))));
+  sim.set_material("body", LinearElastic(2700, 30e9, 0.25));
+  auto rng = std::make_shared<std::mt19937>(3);
+  sim.set_initial_velocity([rng](const Vec<Dim>&) { return small_random_velocity<Dim>(*rng); });
+  sim.use_automatic_time_step(0.5);
+  sim.prepare();
+  for (auto _ : state) sim.step();
+  state.SetItemsProcessed(state.iterations() * sim.mesh().n_elements());
+  state.counters["elements"] = double(sim.mesh().n_elements());
+}
+
+}  // namespace
+
+BENCHMARK_TEMPLATE(BM_ElementStep, Tri3)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_SimulatorStep, Tri3)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ElementStepRandomOrder, Tri3)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ElementStep, Tet4)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_SimulatorStep, Tet4)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ElementStepRandomOrder, Tet4)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ElementStep, Quad4)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ElementStep, Hex8)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Sets everything up on a fresh Debian 12 machine and runs femdem's main example with its chart.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+./tools/install-dependencies.sh
+echo "femdem: building (a few minutes the first time)"
+./tools/build.sh
+example=examples/cantilever
+./build/bin/femdem run "$example/scene.toml"
+/usr/bin/python3 "$example/plot.py" "$example/out"
+echo "femdem: outputs in $example/out (open blocks.pvd in ParaView; the chart is tip_deflection.png)"
