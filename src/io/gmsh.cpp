@@ -78,6 +78,18 @@ class Reader {
     return b == std::string::npos ? std::string{} : s.substr(b, e - b + 1);
   }
 
+  /// The tag of entry i of `declared` entries a section or block announced; a section end
+  /// ($...) in its place means the counts are wrong.
+  long tag(std::string_view what, long i, long declared, std::string_view container) {
+    const std::string_view t = token(what);
+    if (!t.empty() && t[0] == '$')
+      fail(fmt::format("{} declares {} {}s but ends after {}", container, declared, what, i), regenerate);
+    long v = 0;
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (r.ec != std::errc() || r.ptr != t.data() + t.size()) fail(fmt::format("expected a {} tag, found '{}'", what, t), regenerate);
+    return v;
+  }
+
   void expect(std::string_view word, std::string_view after) {
     const auto t = token(word);
     if (t != word)
@@ -244,12 +256,7 @@ class GmshParser {
   void read_nodes_v2() {
     const long n = in_.count("the number of nodes");
     for (long i = 0; i < n; ++i) {
-      const std::string_view t = in_.token("a node tag");
-      if (!t.empty() && t[0] == '$')
-        in_.fail(fmt::format("$Nodes declares {} nodes but ends after {}", n, i), regenerate);
-      long tag = 0;
-      if (std::from_chars(t.data(), t.data() + t.size(), tag).ec != std::errc())
-        in_.fail(fmt::format("expected a node tag, found '{}'", t), regenerate);
+      const long tag = in_.tag("node", i, n, "$Nodes");
       const double x = in_.real("a coordinate"), y = in_.real("a coordinate"), z = in_.real("a coordinate");
       add_node(tag, x, y, z);
     }
@@ -268,13 +275,7 @@ class GmshParser {
       const long parametric = in_.integer("a block's parametric flag");
       const long n = in_.count("the number of nodes in a block");
       std::vector<long> tags(static_cast<std::size_t>(n), 0L);
-      for (long i = 0; i < n; ++i) {
-        const std::string_view t = in_.token("a node tag");
-        if (!t.empty() && t[0] == '$')
-          in_.fail(fmt::format("a node block declares {} nodes but ends after {}", n, i), regenerate);
-        if (std::from_chars(t.data(), t.data() + t.size(), tags[std::size_t(i)]).ec != std::errc())
-          in_.fail(fmt::format("expected a node tag, found '{}'", t), regenerate);
-      }
+      for (long i = 0; i < n; ++i) tags[std::size_t(i)] = in_.tag("node", i, n, "a node block");
       for (long i = 0; i < n; ++i) {
         const double x = in_.real("a coordinate"), y = in_.real("a coordinate"), z = in_.real("a coordinate");
         for (long p = 0; p < parametric; ++p) in_.real("a parametric coordinate");
@@ -299,12 +300,8 @@ class GmshParser {
   void read_elements_v2() {
     const long n = in_.count("the number of elements");
     for (long i = 0; i < n; ++i) {
-      const std::string_view t = in_.token("an element tag");
-      if (!t.empty() && t[0] == '$')
-        in_.fail(fmt::format("$Elements declares {} elements but ends after {}", n, i), regenerate);
       RawElement e;
-      if (std::from_chars(t.data(), t.data() + t.size(), e.tag).ec != std::errc())
-        in_.fail(fmt::format("expected an element tag, found '{}'", t), regenerate);
+      e.tag = in_.tag("element", i, n, "$Elements");
       e.line = in_.line();
       e.type = int(in_.integer("an element type"));
       const int nn = nodes_of_type(e.type);
@@ -336,12 +333,8 @@ class GmshParser {
       const int nn = nodes_of_type(type);
       const auto phys = entity_physical_.find({dim, entity});
       for (long i = 0; i < n; ++i) {
-        const std::string_view t = in_.token("an element tag");
-        if (!t.empty() && t[0] == '$')
-          in_.fail(fmt::format("an element block declares {} elements but ends after {}", n, i), regenerate);
         RawElement e;
-        if (std::from_chars(t.data(), t.data() + t.size(), e.tag).ec != std::errc())
-          in_.fail(fmt::format("expected an element tag, found '{}'", t), regenerate);
+        e.tag = in_.tag("element", i, n, "an element block");
         e.line = in_.line();
         e.type = type;
         e.entity_dim = dim;

@@ -35,6 +35,10 @@ TEST_CASE("a plate in uniform tension relaxes to the static solution", "[validat
       const Real nup = plane == Plane::stress ? nu : nu / (1 - nu);
       const Vec<2> u_right = io::group_mean_displacement<2>(sim, sim.mesh().group("right"));
       const Vec<2> u_top = io::group_mean_displacement<2>(sim, sim.mesh().group("top"));
+      WARN((cell == CellShape::quad ? "Quad4" : "Tri3") << (plane == Plane::stress ? " plane stress" : " plane strain")
+                                                        << ": u_x error " << std::abs(u_right[0] * Ep / s0 - 1) << ", u_y error "
+                                                        << std::abs(u_top[1] / (-nup * s0 * 0.5 / Ep) - 1) << " after "
+                                                        << sim.step_count() << " steps");
       CHECK(u_right[0] == Approx(s0 * 1.0 / Ep).epsilon(1e-5));
       CHECK(u_top[1] == Approx(-nup * s0 * 0.5 / Ep).epsilon(1e-5));
       for (Index e = 0; e < sim.mesh().n_elements(); ++e) {
@@ -59,6 +63,8 @@ TEST_CASE("a box under pressure relaxes to uniform compression", "[validation][s
     sim.set_damping(LocalDamping{0.8});
     relax<3>(sim, 1e-10, 100000);
     const Real strain = -p * (1 - 2 * nu) / E;  // hydrostatic: ε = −p / (3K)
+    WARN((cell == CellShape::hex ? "Hex8" : "Tet4") << ": u_x error "
+                                                    << std::abs(io::group_mean_displacement<3>(sim, sim.mesh().group("xmax"))[0] / strain - 1));
     CHECK(io::group_mean_displacement<3>(sim, sim.mesh().group("xmax"))[0] == Approx(strain).epsilon(1e-5));
     for (Index e = 0; e < sim.mesh().n_elements(); ++e)
       for (int k = 0; k < 3; ++k) CHECK(sim.element_stress(ElementId(e))[k] == Approx(-p).epsilon(1e-5));
@@ -121,7 +127,7 @@ TEST_CASE("cantilever tip deflection converges to the Timoshenko-Goodier value",
   std::string table = "| mesh | elements | tip deflection (mm) | error | steps |\n|---|---|---|---|---|\n";
   for (CellShape cell : {CellShape::quad, CellShape::triangle}) {
     Real previous_error = 1;
-    for (Index n : {2, 4, 8}) {
+    for (Index n : {2, 4, 8, 16}) {
       Index steps = 0;
       const Index nx = 5 * n;
       const Real tip = cantilever_tip(cb, nx, n, cell, steps);
@@ -131,7 +137,7 @@ TEST_CASE("cantilever tip deflection converges to the Timoshenko-Goodier value",
       CHECK(error < previous_error);  // converges monotonically
       previous_error = error;
     }
-    CHECK(previous_error < (cell == CellShape::quad ? 0.02 : 0.06));
+    CHECK(previous_error < (cell == CellShape::quad ? 0.005 : 0.02));
   }
   WARN("exact " << 1e3 * exact << " mm\n" << table);
 }

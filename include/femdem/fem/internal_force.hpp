@@ -149,6 +149,7 @@ inline Eigen::Matrix<Real, Dim, S::n_nodes> times_reference_gradients(const Mat<
 
 /// Eq. 1 for one element. xe: x^{n+1} of its nodes; du: Δu = Δt v^{n+½}. Writes the element's
 /// internal nodal forces f (Dim × n_nodes); returns false when a Jacobian is not positive.
+/// plane_stress_factors: the material's, cached by the caller (computed here when null).
 ///
 /// With ∂N/∂ξ the reference gradients and J = x ∂Nᵀ/∂ξ: L = (Δu ∂Nᵀ/∂ξ) J_m⁻¹ on x^{n+½}, and
 /// ∇N dV = w adj(J_e)ᵀ ∂N/∂ξ on x^{n+1}, so the force needs no division at all.
@@ -158,8 +159,11 @@ inline bool element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
                          const M& mat, Real* stress, typename M::State* state,
                          Eigen::Matrix<Real, Dim, S::n_nodes>& f, Real& strain_energy,
                          Real& shadow, Real& plastic_work,
-                         const detail::PlaneStressFactors& plane_stress = {}) {
+                         const detail::PlaneStressFactors* plane_stress_factors = nullptr) {
   using Grad = Eigen::Matrix<Real, Dim, S::n_nodes>;
+  detail::PlaneStressFactors plane_stress;
+  if constexpr (P == PlaneMode::plane_stress)
+    plane_stress = plane_stress_factors ? *plane_stress_factors : detail::PlaneStressFactors::of(mat);
   const Grad xm = xe - 0.5 * du;  // mid-step configuration
   f.setZero();
   bool ok = true;
@@ -232,7 +236,7 @@ ElementPassResult element_pass(Index first, Index size, const Index* connectivit
       const std::size_t p0 = std::size_t(e) * S::n_points;
       typename M::State* st = BlockState<S, M>::stores_state ? bs.state.data() + p0 : nullptr;
       const bool ok = element_step<S, Dim, P, Energy>(xe, du, thickness, materials[mi], bs.stress.data() + p0 * nv, st, f,
-                                                      r.strain_energy, r.shadow, r.plastic_work, ps);
+                                                      r.strain_energy, r.shadow, r.plastic_work, &ps);
       if (!ok && r.inverted < 0) r.inverted = first + e;
       if (element_forces) {
         Real* out = element_forces + std::size_t(e) * S::n_nodes * Dim;
