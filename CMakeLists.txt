@@ -104,3 +104,10 @@ endif()
 if(FEMDEM_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+if(FEMDEM_BUILD_EXAMPLES)
+  # the custom driver is a standalone project (find_package); built here too, so that a change
+  # that breaks it fails the build, not only the packaging test
+  add_executable(femdem_custom_driver examples/custom_driver/main.cpp)
+  target_link_libraries(femdem_custom_driver PRIVATE femdem::femdem)
+  femdem_set_warnings(femdem_custom_driver)
+endif()

@@ -34,7 +34,7 @@ add_dependencies(femdem_tests femdem_cli)
 
 catch_discover_tests(femdem_tests TEST_SPEC "[unit]" PROPERTIES LABELS unit)
 catch_discover_tests(femdem_tests TEST_SPEC "[validation]~[slow]" PROPERTIES LABELS validation)
-catch_discover_tests(femdem_tests TEST_SPEC "[slow]" PROPERTIES LABELS "validation;slow")
+catch_discover_tests(femdem_tests TEST_SPEC "[slow]" PROPERTIES LABELS slow)
 
 # ---- compile-fail tests: a policy that misses a member is rejected with one readable message
 function(femdem_compile_fail name source expected)

@@ -84,7 +84,7 @@ class Simulator final : public SimulatorView<Dim> {
   static_assert(Dim == 2 || Dim == 3, "femdem::Simulator<Dim, ...>: Dim must be 2 or 3");
   // A policy that fails its check is reported once (the static_assert inside the check); the
   // class then compiles with a stand-in so that no cascade of errors follows the message.
-  using Mat = std::conditional_t<check_material<M, Dim>(), M, detail::StandInMaterial>;
+  using MaterialModel = std::conditional_t<check_material<M, Dim>(), M, detail::StandInMaterial>;
   using Damp = std::conditional_t<check_damping<DampingPolicy>(), DampingPolicy, ShippedDamping>;
   static_assert(std::is_same_v<ContactLaw, NoContact>,
                 "femdem::Simulator: this version has no contact laws yet; use NoContact");
@@ -93,7 +93,7 @@ class Simulator final : public SimulatorView<Dim> {
 
  public:
   using Options = SimulatorOptions<Dim>;
-  using Material = Mat;
+  using Material = MaterialModel;
   using DampingModel = Damp;
 
   explicit Simulator(Mesh<Dim> mesh, Options options = {})
@@ -109,7 +109,7 @@ class Simulator final : public SimulatorView<Dim> {
 
   // ------------------------------------------------------------------------- set-up --------
   /// Gives the elements of a group this material (a later call on an element overrides).
-  void set_material(std::string_view group, const Mat& material) {
+  void set_material(std::string_view group, const MaterialModel& material) {
     require_not_started("set_material");
     if (materials_.size() >= unassigned)
       throw InputError("set_material", "too many materials", "use at most 65535 material sets");
@@ -285,7 +285,7 @@ class Simulator final : public SimulatorView<Dim> {
   /// The stable step bound (safety 1, including the damping's factor) and the element that sets it.
   [[nodiscard]] time::StableStep stable_time_step() const { return stable_; }
   [[nodiscard]] const Options& options() const { return options_; }
-  [[nodiscard]] const std::vector<Mat>& materials() const { return materials_; }
+  [[nodiscard]] const std::vector<MaterialModel>& materials() const { return materials_; }
 
   std::span<const Real> positions() const override { return x_; }
   std::span<const Real> displacements() const override { return u_; }
@@ -317,14 +317,14 @@ class Simulator final : public SimulatorView<Dim> {
     });
     return s;
   }
-  std::span<const std::string_view> state_field_names() const override { return Mat::state_field_names; }
+  std::span<const std::string_view> state_field_names() const override { return MaterialModel::state_field_names; }
   Real element_state_field(ElementId e, int field) const override {
     Real v = 0;
     with_element(e, [&](const auto& b, const auto& bs, Index local) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       using BS = std::decay_t<decltype(bs)>;
       if constexpr (BS::stores_state) {
-        const Mat& m = materials_[bs.material[std::size_t(local)]];
+        const MaterialModel& m = materials_[bs.material[std::size_t(local)]];
         for (int g = 0; g < S::n_points; ++g)
           v += static_cast<Real>(m.state_field(bs.state[std::size_t(local) * S::n_points + std::size_t(g)], field));
         v /= S::n_points;
@@ -369,7 +369,7 @@ class Simulator final : public SimulatorView<Dim> {
   struct StatesOf;
   template <class... S>
   struct StatesOf<std::tuple<S...>> {
-    using type = std::tuple<fem::BlockState<S, Mat>...>;
+    using type = std::tuple<fem::BlockState<S, MaterialModel>...>;
   };
   struct ObserverState {
     Observer<Dim> observer;
@@ -418,10 +418,10 @@ class Simulator final : public SimulatorView<Dim> {
     (f(mesh_.template block<std::tuple_element_t<I, Shapes>>(), std::get<I>(blocks_)), ...);
   }
 
-  /// The material state of point p of a block (a shared empty one when Mat stores none).
+  /// The material state of point p of a block (a shared empty one when MaterialModel stores none).
   template <class BS>
-  static const typename Mat::State& point_state(const BS& bs, std::size_t p) {
-    static const typename Mat::State none{};
+  static const typename MaterialModel::State& point_state(const BS& bs, std::size_t p) {
+    static const typename MaterialModel::State none{};
     if constexpr (BS::stores_state) return bs.state[p];
     else return none;
   }
@@ -594,7 +594,7 @@ class Simulator final : public SimulatorView<Dim> {
         for (Index e = lo; e < hi; ++e) {
           if (!mesh_.alive(ElementId(b.first + e))) continue;
           const auto xe = gather<S>(x_, b.nodes(e));
-          const Mat& m = materials_[bs.material[std::size_t(e)]];
+          const MaterialModel& m = materials_[bs.material[std::size_t(e)]];
           for (int g = 0; g < S::n_points; ++g) {
             const std::size_t p = std::size_t(e) * S::n_points + std::size_t(g);
             const Real dV = S::weights[std::size_t(g)] * (xe * Tables::gradient_matrix(g).transpose()).determinant() *
@@ -610,22 +610,67 @@ class Simulator final : public SimulatorView<Dim> {
     return total;
   }
 
+  /// The element eigenvalue bound with each node's mass split among its elements in proportion
+  /// to their stiffness demand (see time/stable_time_step.hpp): pass 1 finds every element's
+  /// λ with its own mass share, pass 2 with the redistributed masses. Masses are those of the
+  /// reference configuration (mass is conserved); stiffness that of the current one.
   void update_stable_step() {
-    time::StableStep best;
     const bool plane_stress = Dim == 2 && options_.plane == Plane::stress;
+    const auto& X = mesh_.reference_positions();
+    element_lambda_.assign(std::size_t(mesh_.n_elements()), 0);
+    time::StableStep inverted;
+    with_blocks([&](const auto& b, const auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      parallel::for_chunks(b.size(), options_.threads, [&](Index lo, Index hi) {
+        for (Index e = lo; e < hi; ++e) {
+          if (!mesh_.alive(ElementId(b.first + e))) continue;
+          const MaterialModel& m = materials_[bs.material[std::size_t(e)]];
+          element_lambda_[std::size_t(b.first + e)] = time::element_max_eigenvalue<S, Dim>(
+              gather<S>(x_, b.nodes(e)), m.elastic_moduli(), fem::lumped_mass<S, Dim>(gather<S>(X, b.nodes(e)), m.density(), 1),
+              plane_stress);
+        }
+      });
+      for (Index e = 0; e < b.size() && inverted.element < 0; ++e)
+        if (!std::isfinite(element_lambda_[std::size_t(b.first + e)])) inverted = {0, b.first + e};
+    });
+    if (inverted.element >= 0) {
+      stable_ = inverted;
+      return;
+    }
+    // node totals and stiffness-weighted totals of the own shares, summed in element order
+    node_mass_.assign(std::size_t(mesh_.n_nodes()), 0);
+    node_demand_.assign(std::size_t(mesh_.n_nodes()), 0);
+    with_blocks([&](const auto& b, const auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      for (Index e = 0; e < b.size(); ++e) {
+        if (!mesh_.alive(ElementId(b.first + e))) continue;
+        const auto m0 = fem::lumped_mass<S, Dim>(gather<S>(X, b.nodes(e)), materials_[bs.material[std::size_t(e)]].density(), 1);
+        for (int a = 0; a < S::n_nodes; ++a) {
+          node_mass_[std::size_t(b.nodes(e)[a])] += m0[a];
+          node_demand_[std::size_t(b.nodes(e)[a])] += element_lambda_[std::size_t(b.first + e)] * m0[a];
+        }
+      }
+    });
+    time::StableStep best;
     with_blocks([&](const auto& b, const auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       const auto parts = parallel::map_chunks<time::StableStep>(b.size(), options_.threads, [&](Index lo, Index hi) {
-        time::StableStep s;
+        time::StableStep st;
         for (Index e = lo; e < hi; ++e) {
-          if (!mesh_.alive(ElementId(b.first + e))) continue;
-          const Mat& m = materials_[bs.material[std::size_t(e)]];
-          const Real lmax = time::element_max_eigenvalue<S, Dim>(gather<S>(x_, b.nodes(e)), m.elastic_moduli(),
-                                                                 m.density(), plane_stress);
-          const Real dt = std::isfinite(lmax) ? 2 / std::sqrt(lmax) : 0;
-          if (dt < s.dt) s = {dt, b.first + e};
+          const ElementId id(b.first + e);
+          if (!mesh_.alive(id)) continue;
+          const MaterialModel& mat = materials_[bs.material[std::size_t(e)]];
+          auto m = fem::lumped_mass<S, Dim>(gather<S>(X, b.nodes(e)), mat.density(), 1);
+          const Real lambda0 = element_lambda_[std::size_t(id.value)];
+          for (int a = 0; a < S::n_nodes; ++a) {
+            const std::size_t i = std::size_t(b.nodes(e)[a]);
+            m[a] = node_mass_[i] * lambda0 * m[a] / node_demand_[i];
+          }
+          const Real lmax = time::element_max_eigenvalue<S, Dim>(gather<S>(x_, b.nodes(e)), mat.elastic_moduli(), m, plane_stress);
+          const Real dt = 2 / std::sqrt(lmax);
+          if (dt < st.dt) st = {dt, id.value};
         }
-        return s;
+        return st;
       });
       for (const auto& p : parts) best = time::min_step(best, p);
     });
@@ -727,7 +772,7 @@ class Simulator final : public SimulatorView<Dim> {
 
   Mesh<Dim> mesh_;
   Options options_;
-  std::vector<Mat> materials_;
+  std::vector<MaterialModel> materials_;
   std::vector<std::uint16_t> element_material_;
   typename StatesOf<typename Mesh<Dim>::Shapes>::type blocks_;
   std::vector<Real> x_, u_, v_, f_int_, f_ext_, f_gravity_, mass_, inv_mass_;
@@ -741,6 +786,7 @@ class Simulator final : public SimulatorView<Dim> {
   Real safety_ = 0.5, fixed_dt_ = 0;
   NumericalChecks checks_;
   time::StableStep stable_;
+  std::vector<Real> element_lambda_, node_mass_, node_demand_;  // scratch of update_stable_step()
   EnergyLedger ledger_;
   Index ledger_step_ = 0;
   bool force_ledger_ = false;

@@ -16,6 +16,7 @@ TEST_CASE("the element bound never exceeds the assembled critical step and is ti
     const Real bound = sim.stable_time_step().dt;
     const Real exact = 2 / std::sqrt(test::assembled_max_eigenvalue<Dim>(m, mat, plane_stress));
     INFO("bound " << bound << " exact " << exact);
+    WARN(Dim << "D " << m.n_elements() << " elements: bound / exact critical step = " << bound / exact);
     CHECK(bound <= exact * (1 + 1e-12));
     CHECK(bound >= min_ratio * exact);
   };
@@ -25,12 +26,13 @@ TEST_CASE("the element bound never exceeds the assembled critical step and is ti
   check.operator()<2>(test::jittered_mesh<2>(CellShape::quad, 8, 1, 0.0), false, 0.86);
   check.operator()<3>(test::jittered_mesh<3>(CellShape::tet, 3, 1, 0.0), false, 0.75);
   check.operator()<3>(test::jittered_mesh<3>(CellShape::hex, 3, 1, 0.0), false, 0.79);
-  // distorted meshes: still a bound, looser where small elements sit among large ones
-  check.operator()<2>(test::jittered_mesh<2>(CellShape::triangle, 6, 1), false, 0.4);
-  check.operator()<2>(test::jittered_mesh<2>(CellShape::triangle, 6, 2), true, 0.4);
-  check.operator()<2>(test::jittered_mesh<2>(CellShape::quad, 6, 3), false, 0.4);
-  check.operator()<3>(test::jittered_mesh<3>(CellShape::tet, 3, 4), false, 0.4);
-  check.operator()<3>(test::jittered_mesh<3>(CellShape::hex, 3, 5), false, 0.4);
+  // distorted meshes: small elements among large ones borrow mass from their nodes (the split
+  // of the lumped masses); with each element's own share only, these fell to 0.40-0.80
+  check.operator()<2>(test::jittered_mesh<2>(CellShape::triangle, 6, 1), false, 0.8);
+  check.operator()<2>(test::jittered_mesh<2>(CellShape::triangle, 6, 2), true, 0.8);
+  check.operator()<2>(test::jittered_mesh<2>(CellShape::quad, 6, 3), false, 0.8);
+  check.operator()<3>(test::jittered_mesh<3>(CellShape::tet, 3, 4), false, 0.65);
+  check.operator()<3>(test::jittered_mesh<3>(CellShape::hex, 3, 5), false, 0.75);
 }
 
 TEST_CASE("h/c_p overestimates the critical step of triangles; the bound does not", "[unit][stable_step]") {
@@ -51,22 +53,29 @@ TEST_CASE("h/c_p overestimates the critical step of triangles; the bound does no
 }
 
 TEST_CASE("a sliver element lowers the stable step, and the simulator names it", "[unit][stable_step]") {
+  // A unit square of two triangles with a sliver 1e-3 thick on its top edge: the sliver's apex
+  // belongs to it alone, so its thin direction sets the critical step of the whole mesh.
   MeshBuilder<2> b;
   b.add_node({0, 0});
   b.add_node({1, 0});
   b.add_node({1, 1});
   b.add_node({0, 1});
-  b.add_node({0.5, 1.0 - 1e-3});  // nearly on the top edge
-  b.add_element<Tri3>({NodeId(0), NodeId(1), NodeId(4)}, 1);
-  b.add_element<Tri3>({NodeId(1), NodeId(2), NodeId(4)}, 2);
-  b.add_element<Tri3>({NodeId(2), NodeId(3), NodeId(4)}, 3);  // the sliver
-  b.add_element<Tri3>({NodeId(3), NodeId(0), NodeId(4)}, 4);
-  for (Index e = 0; e < 4; ++e) b.add_to_group("body", ElementId(e));
-  Simulator<2, LinearElastic> sim(b.build());
-  sim.set_material("body", LinearElastic(2700, 30e9, 0.25));
+  b.add_node({0.5, 1.0 + 1e-3});
+  b.add_element<Tri3>({NodeId(0), NodeId(1), NodeId(2)}, 1);
+  b.add_element<Tri3>({NodeId(0), NodeId(2), NodeId(3)}, 2);
+  b.add_element<Tri3>({NodeId(3), NodeId(2), NodeId(4)}, 3);  // the sliver
+  for (Index e = 0; e < 3; ++e) b.add_to_group("body", ElementId(e));
+  const Mesh<2> mesh = b.build();
+  const LinearElastic mat(2700, 30e9, 0.25);
+  Simulator<2, LinearElastic> sim{Mesh<2>(mesh)};
+  sim.set_material("body", mat);
   sim.prepare();
+  const Real cp = std::sqrt(mat.elastic_moduli().p_wave() / mat.density());
+  const Real exact = 2 / std::sqrt(test::assembled_max_eigenvalue<2>(mesh, mat, false));
+  WARN("sliver: bound " << sim.stable_time_step().dt << " s, exact " << exact << " s, h/c_p of the square " << 1 / cp << " s");
   CHECK(sim.mesh().element_tag(ElementId(sim.stable_time_step().element)) == 3);
-  const Real cp = std::sqrt(LinearElastic(2700, 30e9, 0.25).elastic_moduli().p_wave() / 2700);
-  CHECK(sim.stable_time_step().dt < 2e-3 / cp);
+  CHECK(sim.stable_time_step().dt <= exact);
+  CHECK(sim.stable_time_step().dt >= 0.5 * exact);
+  CHECK(exact < 0.01 / cp);  // the sliver, not the square's size, sets the step
   CHECK(sim.time_step() == Approx(0.5 * sim.stable_time_step().dt));
 }

@@ -74,3 +74,27 @@ TEST_CASE("a P-wave front crosses a 0.2 m bar with rollers at c_p", "[validation
     CHECK(arrival == Approx(expected).epsilon(0.02));
   }
 }
+
+TEST_CASE("viscous damping: the first mode's energy decays as exp(-c t), and the ledger balances",
+          "[validation][dynamics]") {
+  // Mass-proportional damping c damps every mode at ζ_n = c / (2 ω_n); the mode's energy, taken
+  // a whole number of periods apart, falls by exp(-c t) (exact for the continuous oscillator).
+  const Real L = 1, E = 1e9, rho = 1000, v0 = 0.1;
+  const Real c = std::sqrt(E / rho), period = 4 * L / c, omega = 2 * std::numbers::pi / period;
+  const Real zeta = 0.02, coefficient = 2 * zeta * omega;
+  Simulator<2, LinearElastic> sim(structured_rectangle({L, 0.04}, 50, 2, CellShape::quad));
+  sim.set_material("body", LinearElastic(rho, E, 0.0));
+  sim.fix("left", Axis::x);
+  sim.fix("body", Axis::y);
+  sim.set_initial_velocity([&](const Vec<2>& X) { return Vec<2>(v0 * std::sin(std::numbers::pi * X[0] / (2 * L)), 0); });
+  sim.set_damping(ViscousDamping{coefficient});
+  sim.run_until(5 * period);
+  const EnergyLedger e = sim.energy();
+  const Real stored = e.kinetic + e.strain;
+  WARN("viscous damping: stored energy after 5 periods " << stored / e.initial << ", exp(-c t) "
+                                                         << std::exp(-coefficient * sim.time()) << ", balance error "
+                                                         << e.balance_error());
+  CHECK(stored / e.initial == Approx(std::exp(-coefficient * sim.time())).epsilon(0.01));
+  CHECK(e.damping == Approx(e.initial - stored).epsilon(1e-3));
+  CHECK(e.balance_error() < 1e-4);
+}

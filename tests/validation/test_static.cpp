@@ -48,6 +48,11 @@ TEST_CASE("a plate in uniform tension relaxes to the static solution", "[validat
         CHECK(s[2] == Approx(plane == Plane::stress ? 0.0 : nu * s0).margin(1e-5 * s0));
       }
       CHECK(io::group_reaction<2>(sim, sim.mesh().group("left"))[0] == Approx(-s0 * 0.5).epsilon(1e-6));
+      // the ledger balances with local damping: work of the load = strain energy + damping
+      sim.request_energy();
+      sim.step();
+      CHECK(sim.energy().balance_error() < 1e-6);
+      CHECK(sim.energy().strain == Approx(s0 * s0 / (2 * Ep) * 0.5).epsilon(1e-5));  // w = σ²/(2E′) over 0.5 m²
     }
 }
 

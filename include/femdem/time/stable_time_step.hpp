@@ -8,6 +8,13 @@
 /// exactly (a small symmetric eigenproblem), hence Δt_bound = 2 / sqrt(max_e λ_max) is a
 /// provable lower bound of the true critical step of the assembled mesh — unlike h/c_p, which
 /// is 10-20 % too large for triangles and far too large for slivers.
+///
+/// The inequality holds for any split M = Σ M_e of the lumped masses, not only each element's
+/// own share: a small stiff element among large ones may borrow mass from its nodes' other
+/// elements. StableStepBound (below) splits each node's mass in proportion to its elements'
+/// stiffness demand (λ_e of the own-share bound × the own share), which leaves regular meshes as
+/// they are and raises the bound of distorted meshes toward the assembled critical step.
+#include "femdem/fem/mass.hpp"
 #include "femdem/fem/shapes.hpp"
 #include "femdem/material/concepts.hpp"
 
@@ -57,55 +64,58 @@ Eigen::Matrix<Real, Dim == 2 ? 3 : 6, Dim * N> strain_displacement(const Eigen::
   return B;
 }
 
-/// λ_max(M_e⁻¹ K_e) of one element at configuration xe: its squared highest frequency.
-/// Thickness cancels. Returns +∞ for an element with a non-positive Jacobian.
+/// λ_max(M_e⁻¹ K_e) of one element at configuration xe, with nodal masses m (per unit
+/// thickness in 2D: thickness cancels): its squared highest frequency. Any split of the
+/// assembled nodal masses among the elements gives a valid bound (see the file comment), not
+/// only the element's own share. Returns +∞ for an element with a non-positive Jacobian.
 template <ElementShape S, int Dim>
 Real element_max_eigenvalue(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe, const ElasticModuli& em,
-                            Real density, bool plane_stress) {
+                            const Eigen::Matrix<Real, S::n_nodes, 1>& m, bool plane_stress) {
   using Tables = ShapeTables<S>;
   constexpr int nv = Dim == 2 ? 3 : 6;
   constexpr int ndof = Dim * S::n_nodes;
   const auto D = engineering_elasticity<Dim>(em, plane_stress);
   if constexpr (is_simplex<S>) {
-    // K_e = V BᵀDB, M_e = ρV/n I: λ_max = n/ρ · λ_max(Lᵀ (B Bᵀ) L) with D = L Lᵀ (same spectrum)
+    // K_e = V BᵀDB: λ_max(M⁻¹K) = λ_max(V Lᵀ (B M⁻¹ Bᵀ) L) with D = L Lᵀ (the same nonzero spectrum)
     const Eigen::Matrix<Real, S::dim, S::n_nodes> dN = Tables::gradient_matrix(0);
     const Mat<Dim> J = xe * dN.transpose();
-    if (!(J.determinant() > 0)) return infinity;
+    const Real det = J.determinant();
+    if (!(det > 0)) return infinity;
     const auto B = strain_displacement<Dim, S::n_nodes>(Eigen::Matrix<Real, Dim, S::n_nodes>(J.transpose().inverse() * dN));
+    Eigen::Matrix<Real, ndof, 1> inv_m;
+    for (int a = 0; a < S::n_nodes; ++a) inv_m.template segment<Dim>(Dim * a).setConstant(1 / m[a]);
     const Eigen::Matrix<Real, nv, nv> L = D.llt().matrixL();
-    const Eigen::Matrix<Real, nv, nv> A = L.transpose() * (B * B.transpose()) * L;
-    Real lmax;
+    const Eigen::Matrix<Real, nv, nv> A = (S::weights[0] * det) * (L.transpose() * (B * inv_m.asDiagonal() * B.transpose()) * L);
     if constexpr (nv == 3) {
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Real, 3, 3>> es;
       es.computeDirect(A, Eigen::EigenvaluesOnly);
-      lmax = es.eigenvalues().maxCoeff();
+      return es.eigenvalues().maxCoeff();
     } else {
-      lmax = Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Real, nv, nv>>(A, Eigen::EigenvaluesOnly)
-                 .eigenvalues()
-                 .maxCoeff();
+      return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Real, nv, nv>>(A, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
     }
-    return S::n_nodes / density * lmax;
   } else {
     Eigen::Matrix<Real, ndof, ndof> K = Eigen::Matrix<Real, ndof, ndof>::Zero();
-    Eigen::Matrix<Real, S::n_nodes, 1> m = Eigen::Matrix<Real, S::n_nodes, 1>::Zero();
     for (int g = 0; g < S::n_points; ++g) {
       const Eigen::Matrix<Real, S::dim, S::n_nodes> dN = Tables::gradient_matrix(g);
       const Mat<Dim> J = xe * dN.transpose();
       const Real det = J.determinant();
       if (!(det > 0)) return infinity;
-      const Real dV = S::weights[std::size_t(g)] * det;
       const auto B = strain_displacement<Dim, S::n_nodes>(Eigen::Matrix<Real, Dim, S::n_nodes>(J.transpose().inverse() * dN));
-      K.noalias() += dV * B.transpose() * D * B;
-      for (int a = 0; a < S::n_nodes; ++a) m[a] += density * Tables::N[std::size_t(g)][std::size_t(a)] * dV;
+      K.noalias() += (S::weights[std::size_t(g)] * det) * B.transpose() * D * B;
     }
     Eigen::Matrix<Real, ndof, 1> s;
     for (int a = 0; a < S::n_nodes; ++a)
       for (int k = 0; k < Dim; ++k) s[Dim * a + k] = 1 / std::sqrt(m[a]);
     const Eigen::Matrix<Real, ndof, ndof> A = s.asDiagonal() * K * s.asDiagonal();
-    return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Real, ndof, ndof>>(A, Eigen::EigenvaluesOnly)
-        .eigenvalues()
-        .maxCoeff();
+    return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Real, ndof, ndof>>(A, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
   }
+}
+
+/// The same with the element's own row-sum masses of density ρ.
+template <ElementShape S, int Dim>
+Real element_max_eigenvalue(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe, const ElasticModuli& em, Real density,
+                            bool plane_stress) {
+  return element_max_eigenvalue<S, Dim>(xe, em, fem::lumped_mass<S, Dim>(xe, density, 1), plane_stress);
 }
 
 /// The smallest element critical step and the element that sets it.
