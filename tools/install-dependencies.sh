@@ -10,7 +10,7 @@ packages=(
   catch2                         # Catch2 2.13 (tests)
   libbenchmark-dev               # Google Benchmark (benchmarks/)
   gmsh                           # meshes .geo scripts at run time
-  python3 python3-numpy python3-matplotlib python3-meshio  # charts, VTU read-back in tests
+  python3 python3-numpy python3-matplotlib python3-meshio python3-vtk9  # charts; VTU read-back (meshio, and VTK: ParaView's reader) in tests
 )
 missing=()
 for p in "${packages[@]}"; do

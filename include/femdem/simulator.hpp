@@ -165,7 +165,10 @@ class Simulator final : public SimulatorView<Dim> {
       throw InputError("time step", fmt::format("Δt must be positive (got {})", dt), "or use the automatic step");
     automatic_dt_ = false;
     fixed_dt_ = dt;
-    if (prepared_) dt_ = dt;
+    if (prepared_) {
+      dt_ = dt;
+      check_time_step();
+    }
   }
   /// Δt = safety × the stable bound, re-evaluated as the model changes.
   void use_automatic_time_step(Real safety = 0.5) {

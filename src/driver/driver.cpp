@@ -19,6 +19,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <numbers>
 #include <ostream>
 
@@ -84,7 +86,7 @@ void in_scene(const io::Scene& sc, int line, const std::string& entry, F&& f) {
   try {
     f();
   } catch (const InputError& e) {
-    throw InputError(fmt::format("{}:{}", sc.file.string(), line),
+    throw InputError(line > 0 ? fmt::format("{}:{}", sc.file.string(), line) : sc.file.string(),
                      fmt::format("{}: {}", entry, e.where().empty() ? e.problem() : e.where() + ": " + e.problem()), e.fix());
   }
 }
@@ -95,7 +97,10 @@ Mesh<Dim> load_mesh(const io::Scene& sc, const fs::path& work_dir) {
   if (f.extension() == ".geo") {
     const fs::path msh = work_dir / (f.stem().string() + ".msh");
     io::mesh_geo(f, msh, Dim);
-    return io::read_gmsh<Dim>(msh);
+    std::ifstream in(msh);
+    std::stringstream text;
+    text << in.rdbuf();
+    return io::parse_gmsh<Dim>(text.str(), fmt::format("{} (meshed by gmsh)", f.filename().string()));
   }
   return io::read_gmsh<Dim>(f);
 }

@@ -40,7 +40,7 @@ std::vector<ParticleRecord<Dim>> parse_particles_csv(std::string_view text, cons
   std::vector<int> column_of;  // column -> index in known
   std::vector<ParticleRecord<Dim>> out;
   int line_no = 0;
-  bool have_header = false, have_velocity = false;
+  bool have_header = false;
   std::size_t pos = 0;
   while (pos <= text.size()) {
     const auto nl = text.find('\n', pos);
@@ -67,7 +67,6 @@ std::vector<ParticleRecord<Dim>> parse_particles_csv(std::string_view text, cons
       for (int c : column_of) nv += c > Dim;
       if (nv != 0 && nv != Dim)
         throw InputError(where, "give all velocity components or none", fmt::format("use the columns {}", expected));
-      have_velocity = nv == Dim;
       have_header = true;
       continue;
     }
@@ -92,7 +91,6 @@ std::vector<ParticleRecord<Dim>> parse_particles_csv(std::string_view text, cons
       throw InputError(where, fmt::format("the radius must be positive (got {})", p.radius), "give the radius in m");
     out.push_back(p);
   }
-  (void)have_velocity;
   if (!have_header)
     throw InputError(source, "the particle file is empty", fmt::format("give a header row ({}) and one row per particle", expected));
   return out;

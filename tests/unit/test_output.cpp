@@ -8,7 +8,7 @@
 using namespace femdem;
 using Catch::Matchers::Contains;
 
-TEST_CASE("a VTU series is read back by meshio with the values femdem holds", "[unit][output]") {
+TEST_CASE("a VTU series is read back by meshio and by VTK (ParaView's reader) with the values femdem holds", "[unit][output]") {
   test::TempDir dir("vtu");
   Simulator<2, LinearElastic> sim(structured_rectangle({1, 0.5}, 4, 2, CellShape::triangle));
   sim.set_material("body", LinearElastic(2000, 1e9, 0.3));
@@ -48,6 +48,30 @@ TEST_CASE("a VTU series is read back by meshio with the values femdem holds", "[
   CHECK(s0 == s[0]);  // σ_xx
   CHECK(s4 == s[1]);  // σ_yy is (1, 1) of the 3 × 3 tensor
   CHECK(std::abs(u0) > 0);
+  // VTK's own XML reader, the one ParaView uses
+  const auto vtk_script = dir.write("read_vtk.py", fmt::format(
+      "import vtk\n"
+      "from vtk.util.numpy_support import vtk_to_numpy\n"
+      "r = vtk.vtkXMLUnstructuredGridReader()\n"
+      "r.SetFileName('{}')\n"
+      "r.Update()\n"
+      "g = r.GetOutput()\n"
+      "u = vtk_to_numpy(g.GetPointData().GetArray('displacement'))[3]\n"
+      "s = vtk_to_numpy(g.GetCellData().GetArray('stress'))[5]\n"
+      "print(r.GetErrorCode(), g.GetNumberOfPoints(), g.GetNumberOfCells(), '%.17g %.17g' % (u[0], s[4]))\n",
+      (dir.path() / "vtk/blocks_000003.vtu").string()));
+  const auto rv = test::run_command(std::string(FEMDEM_SYSTEM_PYTHON) + " '" + vtk_script.string() + "'");
+  INFO(rv.output);
+  REQUIRE(rv.status == 0);
+  std::istringstream vin(rv.output);
+  long error = -1, vpoints = 0, vcells = 0;
+  double vu0 = 0, vs4 = 0;
+  vin >> error >> vpoints >> vcells >> vu0 >> vs4;
+  CHECK(error == 0);
+  CHECK(vpoints == sim.mesh().n_nodes());
+  CHECK(vcells == sim.mesh().n_elements());
+  CHECK(vu0 == u[0]);
+  CHECK(vs4 == s[1]);
 }
 
 TEST_CASE("history.csv has the contract's columns, then femdem's, and one row per interval", "[unit][output]") {
