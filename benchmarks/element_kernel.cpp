@@ -5,9 +5,14 @@
 //   BM_ElementStepRandomOrder<..>  the same with nodes and elements numbered at random
 //   BM_SimulatorStep<Shape>/N      Simulator::step() on the same mesh (no BCs, no damping):
 //                                  what a scene pays on top of the kernel
+//   BM_ElementStep<Shape, MohrCoulomb>/N   the bare step with the softening Mohr–Coulomb in a
+//                                  driven uniaxial compression, a fifth of the elements yielding
+//                                  in every step (counter yielding_share); MohrCoulombInside: all
+//                                  elastic, the price of the yield check alone
 //
 // items_per_second = element-steps per second (one thread).
 #include <femdem/femdem.hpp>
+#include <femdem/material/mohr_coulomb_softening.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -63,21 +68,41 @@ Vec<Dim> small_random_velocity(std::mt19937& rng) {
   return v;
 }
 
+/// Linear elastic, nodes free, started with small random velocities (every mode excited).
+struct Elastic {
+  static LinearElastic material() { return {2700, 30e9, 0.25}; }
+};
+
+/// The seed's rock. Every node is driven (infinite mass) in a homogeneous uniaxial compression,
+/// the lateral stress staying zero; a fifth of the elements start on the shear surface (at the
+/// UCS) and yield, softening, in every step, the rest at half the UCS stay elastic.
+struct MohrCoulomb {
+  static MohrCoulombSoftening material() {
+    MohrCoulombSoftening::Parameters p;
+    p.density = 2700, p.young_modulus = 30e9, p.poisson_ratio = 0.25, p.cohesion = 3e6, p.tensile_strength = 1e6;
+    p.friction_angle = 40, p.dilation_angle = 10, p.shear_strain_limit = 0.01, p.tensile_strain_limit = 0.001;
+    return MohrCoulombSoftening(p);
+  }
+  static constexpr Real yielding_share = 0.2;
+  static constexpr Real strain_per_step = 1e-8;
+};
+/// The same with every element inside the surface: the price of the yield check alone.
+struct MohrCoulombInside : MohrCoulomb {
+  static constexpr Real yielding_share = 0;
+};
+
 /// The full step written by hand from the library's kernels.
-template <ElementShape S>
+template <ElementShape S, class Model = Elastic>
 void run_bare(benchmark::State& state, const Mesh<S::dim>& mesh) {
   constexpr int Dim = S::dim;
   constexpr auto P = Dim == 2 ? fem::PlaneMode::plane_strain : fem::PlaneMode::solid;
-  const LinearElastic mat(2700, 30e9, 0.25);
+  const auto mat = Model::material();
+  using M = std::decay_t<decltype(mat)>;
   const auto& block = mesh.template block<S>();
   const std::size_t nd = std::size_t(mesh.n_nodes()) * Dim;
   std::vector<Real> x = mesh.reference_positions(), u(nd, 0), v(nd), f_int(nd, 0), f_ext(nd, 0), mass(std::size_t(mesh.n_nodes()), 0),
                     inv_mass(nd);
   std::mt19937 rng(3);
-  for (std::size_t d = 0; d < nd; d += Dim) {
-    const Vec<Dim> w = small_random_velocity<Dim>(rng);
-    for (int k = 0; k < Dim; ++k) v[d + k] = w[k];
-  }
   Real dt = infinity;
   for (Index e = 0; e < block.size(); ++e) {
     Eigen::Matrix<Real, Dim, S::n_nodes> xe;
@@ -87,27 +112,65 @@ void run_bare(benchmark::State& state, const Mesh<S::dim>& mesh) {
     dt = std::min(dt, 2 / std::sqrt(time::element_max_eigenvalue<S, Dim>(xe, mat.elastic_moduli(), mat.density(), false)));
   }
   dt *= 0.5;
-  for (std::size_t i = 0; i < mass.size(); ++i)
-    for (int k = 0; k < Dim; ++k) inv_mass[i * Dim + k] = 1 / mass[i];
-  fem::BlockState<S, LinearElastic> bs;
+  fem::BlockState<S, M> bs;
   bs.stress.assign(std::size_t(block.size()) * S::n_points * voigt_size<Dim>, 0);
   bs.material.assign(std::size_t(block.size()), 0);
+  Index n_on_surface = 0;
+  if constexpr (M::is_elastic) {
+    for (std::size_t d = 0; d < nd; d += Dim) {
+      const Vec<Dim> w = small_random_velocity<Dim>(rng);
+      for (int k = 0; k < Dim; ++k) v[d + k] = w[k];
+    }
+    for (std::size_t i = 0; i < mass.size(); ++i)
+      for (int k = 0; k < Dim; ++k) inv_mass[i * Dim + k] = 1 / mass[i];
+  } else {
+    // v = ε̇ (r x, −y, r z): lateral strain ratio r = ν/(1−ν) in plane strain, ν in 3D keeps σxx = σzz = 0
+    const Real rate = Model::strain_per_step / dt, nu = 0.25, r = Dim == 2 ? nu / (1 - nu) : nu;
+    for (std::size_t d = 0; d < nd; d += Dim) {
+      v[d] = rate * r * x[d];
+      v[d + 1] = -rate * x[d + 1];
+      if constexpr (Dim == 3) v[d + 2] = rate * r * x[d + 2];
+    }
+    bs.state.assign(std::size_t(block.size()) * S::n_points, mat.initial_state({0.01}));
+    const Real ucs = mat.unconfined_strength();
+    std::bernoulli_distribution on_surface(Model::yielding_share);
+    for (Index e = 0; e < block.size(); ++e) {
+      const bool yields = on_surface(rng);
+      n_on_surface += yields;
+      for (int g = 0; g < S::n_points; ++g) {
+        Real* s = bs.stress.data() + (std::size_t(e) * S::n_points + std::size_t(g)) * voigt_size<Dim>;
+        s[1] = -(yields ? 1.0 : 0.5) * ucs;  // σyy, σxx = 0
+        if constexpr (Dim == 2) s[2] = nu * s[1];  // plane strain σzz
+      }
+    }
+  }
   const time::NodeArrays na{mass.data(), inv_mass.data(), f_ext.data(), f_int.data(), v.data(), x.data(), u.data()};
   const fem::NodeArrays ea{x.data(), v.data(), f_int.data()};
+  Real plastic_work = 0;
   for (auto _ : state) {
     const auto sums = time::update_nodes<Dim>(mesh.n_nodes(), na, dt, dt, NoDamping{}, 1);
     const auto r = fem::element_pass<S, Dim, P, false>(block.first, block.size(), block.connectivity.data(),
                                                        mesh.alive_flags().data(), bs, &mat, ea, dt, 1.0, 1, nullptr);
     benchmark::DoNotOptimize(sums);
     benchmark::DoNotOptimize(r);
+    plastic_work += r.plastic_work;
   }
   state.SetItemsProcessed(state.iterations() * block.size());
   state.counters["elements"] = double(block.size());
+  if constexpr (!M::is_elastic) {
+    // the share of elements whose last step took the plastic path
+    Index yielding = 0;
+    for (Index e = 0; e < block.size(); ++e)
+      yielding += (bs.state[std::size_t(e) * S::n_points].mode & MohrCoulombSoftening::shear_now) != 0;
+    state.counters["yielding_share"] = double(yielding) / double(block.size());
+    state.counters["started_on_surface"] = double(n_on_surface) / double(block.size());
+    state.counters["plastic_work_J"] = plastic_work;
+  }
 }
 
-template <ElementShape S>
+template <ElementShape S, class Model = Elastic>
 void BM_ElementStep(benchmark::State& state) {
-  run_bare<S>(state, make_mesh<S>(Index(state.range(0))));
+  run_bare<S, Model>(state, make_mesh<S>(Index(state.range(0))));
 }
 
 template <ElementShape S>
@@ -133,8 +196,11 @@ void BM_SimulatorStep(benchmark::State& state) {
 
 BENCHMARK_TEMPLATE(BM_ElementStep, Tri3)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_SimulatorStep, Tri3)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ElementStep, Tri3, MohrCoulomb)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ElementStep, Tri3, MohrCoulombInside)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ElementStepRandomOrder, Tri3)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ElementStep, Tet4)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ElementStep, Tet4, MohrCoulomb)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_SimulatorStep, Tet4)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ElementStepRandomOrder, Tet4)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ElementStep, Quad4)->Arg(100000)->Unit(benchmark::kMillisecond);

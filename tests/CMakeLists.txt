@@ -12,6 +12,8 @@ add_executable(femdem_tests
   unit/test_gmsh.cpp
   unit/test_scene.cpp
   unit/test_material.cpp
+  unit/test_mohr_coulomb.cpp
+  unit/test_conversion.cpp
   unit/test_kernel.cpp
   unit/test_boundary.cpp
   unit/test_stable_step.cpp
@@ -22,7 +24,8 @@ add_executable(femdem_tests
   validation/test_rotation.cpp
   validation/test_dynamics.cpp
   validation/test_static.cpp
-  validation/test_stability.cpp)
+  validation/test_stability.cpp
+  validation/test_softening.cpp)
 target_link_libraries(femdem_tests PRIVATE femdem::femdem Catch2::Catch2)
 target_include_directories(femdem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(femdem_tests PRIVATE
@@ -53,6 +56,8 @@ femdem_compile_fail(material_without_moduli compile_fail/material_without_moduli
   "femdem::Material: the material lacks `ElasticModuli elastic_moduli")
 femdem_compile_fail(damping_without_update compile_fail/damping_without_update.cpp
   "femdem::Damping: the damping model lacks `DampedUpdate update")
+femdem_compile_fail(conversion_without_flag compile_fail/conversion_without_flag.cpp
+  "femdem::Simulator: the conversion rule must model femdem::ConversionRule")
 femdem_compile_fail(shape_without_faces compile_fail/shape_without_faces.cpp
   "femdem::ElementShape: the shape lacks `faces`")
 

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <vector>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -67,6 +69,36 @@ inline CommandResult run_command(const std::string& command) {
 /// Runs the femdem executable with the given arguments.
 inline CommandResult run_femdem(const std::string& args) {
   return run_command(std::string("'") + FEMDEM_EXECUTABLE + "' " + args);
+}
+
+/// A CSV file with a header row, as columns by name (history.csv).
+inline std::map<std::string, std::vector<double>> read_csv_columns(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::vector<std::string> names;
+  std::map<std::string, std::vector<double>> columns;
+  if (!std::getline(in, line)) return columns;
+  std::stringstream header(line);
+  for (std::string name; std::getline(header, name, ',');) names.push_back(name);
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::string cell;
+    for (std::size_t c = 0; c < names.size() && std::getline(row, cell, ','); ++c)
+      columns[names[c]].push_back(std::stod(cell));
+  }
+  return columns;
+}
+
+/// Copies a file, replacing each `from` with its `to` (a variant of an example's scene).
+inline void copy_with_replacements(const std::filesystem::path& from, const std::filesystem::path& to,
+                                   const std::vector<std::pair<std::string, std::string>>& replacements) {
+  std::string text = read_text(from);
+  for (const auto& [a, b] : replacements) {
+    const auto at = text.find(a);
+    REQUIRE(at != std::string::npos);  // the example changed: update the test's replacement
+    text.replace(at, a.size(), b);
+  }
+  std::ofstream(to) << text;
 }
 
 }  // namespace femdem::test

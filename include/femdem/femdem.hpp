@@ -1,6 +1,7 @@
 #pragma once
 /// \file femdem.hpp
 /// The umbrella header: everything a custom driver needs.
+#include "femdem/conversion/rules.hpp"
 #include "femdem/core/error.hpp"
 #include "femdem/core/types.hpp"
 #include "femdem/fem/shapes.hpp"
@@ -10,6 +11,7 @@
 #include "femdem/io/vtk.hpp"
 #include "femdem/material/concepts.hpp"
 #include "femdem/material/linear_elastic.hpp"
+#include "femdem/material/mohr_coulomb_softening.hpp"
 #include "femdem/mesh/element.hpp"
 #include "femdem/mesh/generators.hpp"
 #include "femdem/mesh/mesh.hpp"
@@ -19,4 +21,8 @@
 namespace femdem {
 extern template class Simulator<2, LinearElastic>;
 extern template class Simulator<3, LinearElastic>;
+extern template class Simulator<2, MohrCoulombSoftening>;
+extern template class Simulator<3, MohrCoulombSoftening>;
+extern template class Simulator<2, MohrCoulombSoftening, NoContact, DeleteElement>;
+extern template class Simulator<3, MohrCoulombSoftening, NoContact, DeleteElement>;
 }  // namespace femdem

@@ -13,6 +13,7 @@
 /// and NoConversion (the defaults) no contact search and no conversion check are compiled in.
 /// A scene with only elastic elements pays for the element kernel and the node update only.
 #include "femdem/core/error.hpp"
+#include "femdem/conversion/rules.hpp"
 #include "femdem/core/parallel.hpp"
 #include "femdem/fem/boundary_conditions.hpp"
 #include "femdem/fem/internal_force.hpp"
@@ -40,8 +41,6 @@ namespace femdem {
 
 /// The empty contact slot: no particles, no contact detection (the DEM component fills it).
 struct NoContact {};
-/// The empty conversion slot: elements are never converted (the conversion component fills it).
-struct NoConversion {};
 
 /// When an observer is called: every `seconds` of simulated time, or every `steps` steps.
 struct Schedule {
@@ -88,8 +87,9 @@ class Simulator final : public SimulatorView<Dim> {
   using Damp = std::conditional_t<check_damping<DampingPolicy>(), DampingPolicy, ShippedDamping>;
   static_assert(std::is_same_v<ContactLaw, NoContact>,
                 "femdem::Simulator: this version has no contact laws yet; use NoContact");
-  static_assert(std::is_same_v<ConversionRule, NoConversion>,
-                "femdem::Simulator: this version has no conversion rules yet; use NoConversion");
+  static_assert(femdem::ConversionRule<ConversionRule>,
+                "femdem::Simulator: the conversion rule must model femdem::ConversionRule "
+                "(NoConversion or DeleteElement; see conversion/rules.hpp)");
 
  public:
   using Options = SimulatorOptions<Dim>;
@@ -252,6 +252,11 @@ class Simulator final : public SimulatorView<Dim> {
     ++step_;
     dt_prev_ = dt_;
     run_checks(pass, ledger_due);
+    if constexpr (!MaterialModel::is_elastic) {
+      n_reached_limit_ += Index(pass.reached_limit.size());
+      if constexpr (ConversionRule::removes_elements)
+        if (!pass.reached_limit.empty()) remove_elements(pass.reached_limit);
+    }
     if (checks_.time_step_interval > 0 && step_ % checks_.time_step_interval == 0) {
       update_stable_step();
       if (automatic_dt_) dt_ = safety_ * stable_.dt;
@@ -362,7 +367,21 @@ class Simulator final : public SimulatorView<Dim> {
     for (auto a : mesh_.alive_flags()) n += a;
     return n;
   }
-  Index n_converted() const override { return 0; }
+  Index n_converted() const override { return ConversionRule::removes_elements ? n_removed_ : 0; }
+  /// Elements whose material reached its limit so far (removed or not, per the conversion rule).
+  [[nodiscard]] Index n_reached_limit() const { return n_reached_limit_; }
+  bool element_reached_limit(ElementId e) const override {
+    bool any = false;
+    with_element(e, [&](const auto& b, const auto& bs, Index local) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      if constexpr (std::decay_t<decltype(bs)>::stores_state) {
+        const MaterialModel& m = materials_[bs.material[std::size_t(local)]];
+        for (int g = 0; g < S::n_points; ++g)
+          any = any || m.reached_limit(bs.state[std::size_t(local) * S::n_points + std::size_t(g)]);
+      }
+    });
+    return any;
+  }
   Index n_particles() const override { return 0; }
   Index n_contacts() const override { return 0; }
 
@@ -456,7 +475,12 @@ class Simulator final : public SimulatorView<Dim> {
       for (Index e = 0; e < b.size(); ++e) bs.material[std::size_t(e)] = element_material_[std::size_t(b.first + e)];
       if constexpr (std::decay_t<decltype(bs)>::stores_state) {
         bs.state.resize(np);
-        for (std::size_t p = 0; p < np; ++p) bs.state[p] = materials_[bs.material[p / S::n_points]].initial_state();
+        for (Index e = 0; e < b.size(); ++e) {
+          const Real V = fem::element_volume<S, Dim>(gather<S>(mesh_.reference_positions(), b.nodes(e)), 1);
+          const PointInfo info{std::pow(V / ShapeTables<S>::unit_edge_measure, 1.0 / Dim)};
+          const auto st = materials_[bs.material[std::size_t(e)]].initial_state(info);
+          for (int g = 0; g < S::n_points; ++g) bs.state[std::size_t(e) * S::n_points + std::size_t(g)] = st;
+        }
       }
       buffer += std::size_t(b.size()) * S::n_nodes * Dim;
     });
@@ -572,6 +596,7 @@ class Simulator final : public SimulatorView<Dim> {
         total.shadow += r.shadow;
         total.plastic_work += r.plastic_work;
         if (total.inverted < 0) total.inverted = r.inverted;
+        total.reached_limit.insert(total.reached_limit.end(), r.reached_limit.begin(), r.reached_limit.end());
       }
       offset += std::size_t(b.size()) * S::n_nodes * Dim;
     });
@@ -611,6 +636,76 @@ class Simulator final : public SimulatorView<Dim> {
       total += part[0];
     });
     return total;
+  }
+
+  /// Removes elements (DeleteElement): their mass leaves their nodes, their force leaves the
+  /// internal forces, their strain energy and the kinetic energy of their mass go to the ledger's
+  /// conversion term; nodes left without elements stop. Then masses, the force gather and the
+  /// stable step follow the new topology.
+  void remove_elements(const std::vector<Index>& ids) {
+    const auto& X = mesh_.reference_positions();
+    std::vector<Index> touched;
+    Real removed_energy = 0, removed_strain = 0;
+    for (Index id : ids) {
+      with_element(ElementId(id), [&](const auto& b, const auto& bs, Index local) {
+        using S = typename std::decay_t<decltype(b)>::Shape;
+        const Index* n = b.nodes(local);
+        const MaterialModel& m = materials_[bs.material[std::size_t(local)]];
+        const auto xe = gather<S>(x_, n);
+        const Real* stress = bs.stress.data() + std::size_t(local) * S::n_points * voigt_size<Dim>;
+        const auto f = fem::element_force<S, Dim>(xe, stress, options_.thickness);
+        const auto share = fem::lumped_mass<S, Dim>(gather<S>(X, n), m.density(), options_.thickness);
+        for (int g = 0; g < S::n_points; ++g) {
+          const Voigt<Dim> sg = Eigen::Map<const Voigt<Dim>>(stress + std::size_t(g) * voigt_size<Dim>);
+          const Real dV = S::weights[std::size_t(g)] * fem::reference_jacobian<S, Dim>(xe, g).determinant() * options_.thickness;
+          removed_strain += static_cast<Real>(m.strain_energy_density(sg, point_state(bs, std::size_t(local) * S::n_points + std::size_t(g)))) * dV;
+        }
+        for (int a = 0; a < S::n_nodes; ++a) {
+          const std::size_t i = std::size_t(n[a]);
+          for (int k = 0; k < Dim; ++k) {
+            removed_energy += 0.5 * share[a] * v_[i * Dim + k] * v_[i * Dim + k];
+            f_int_[i * Dim + k] -= f(k, a);
+          }
+          mass_[i] -= share[a];
+          touched.push_back(n[a]);
+        }
+      });
+      mesh_.remove_element(ElementId(id));
+    }
+    removed_energy += removed_strain;
+    ledger_.conversion += removed_energy;
+    // a ledger evaluated in this step counted the element's strain energy: it has left with it
+    if (ledger_step_ == step_) ledger_.strain -= removed_strain;
+    n_removed_ += Index(ids.size());
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    const Real tiny = 1e-12 * total_mass();
+    for (Index i : touched) {
+      Real& m = mass_[std::size_t(i)];
+      if (m <= tiny) {  // no element left: the node stops (its kinetic energy was booked above)
+        m = 0;
+        for (int k = 0; k < Dim; ++k) {
+          v_[std::size_t(i) * Dim + k] = 0;
+          f_int_[std::size_t(i) * Dim + k] = 0;
+        }
+      }
+      for (int k = 0; k < Dim; ++k) {
+        const std::size_t d = std::size_t(i) * Dim + k;
+        inv_mass_[d] = m > 0 && !bcs_.constrained(NodeId(i), k) ? 1 / m : 0;
+        f_gravity_[d] = m * options_.gravity[k];
+        if (!bcs_.has_loads()) f_ext_[d] = f_gravity_[d];
+      }
+    }
+    if (options_.threads > 1) build_gather();
+    update_stable_step();
+    if (automatic_dt_) dt_ = safety_ * stable_.dt;
+    check_time_step();
+  }
+
+  Real total_mass() const {
+    Real m = 0;
+    for (Real x : mass_) m += x;
+    return m;
   }
 
   /// The element eigenvalue bound with each node's mass split among its elements in proportion
@@ -790,6 +885,7 @@ class Simulator final : public SimulatorView<Dim> {
   NumericalChecks checks_;
   time::StableStep stable_;
   std::vector<Real> element_lambda_, node_mass_, node_demand_;  // scratch of update_stable_step()
+  Index n_reached_limit_ = 0, n_removed_ = 0;
   EnergyLedger ledger_;
   Index ledger_step_ = 0;
   bool force_ledger_ = false;

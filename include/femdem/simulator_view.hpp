@@ -33,6 +33,8 @@ class SimulatorView {
   /// Names of the material-state fields and their value for an element (Gauss-point mean).
   [[nodiscard]] virtual std::span<const std::string_view> state_field_names() const = 0;
   [[nodiscard]] virtual Real element_state_field(ElementId e, int field) const = 0;
+  /// Whether a Gauss point of the element reached its material limit (the conversion trigger).
+  [[nodiscard]] virtual bool element_reached_limit(ElementId e) const = 0;
 
   [[nodiscard]] virtual EnergyLedger energy() const = 0;
   /// max |unbalanced force| over free dofs / mean |internal force| over nodes (FLAC's ratio).

@@ -41,6 +41,10 @@ struct Arguments {
   bool quiet = false;
 };
 
+/// Above this lower-quartile unbalanced-force ratio a quasi-static run is loaded too fast (the
+/// seed's compression test gives 2e-3 at its speed, 1e-3 at half of it, 7e-2 at twenty times it).
+constexpr Real quasi_static_ratio_limit = 1e-2;
+
 const char* usage =
     "usage: femdem run SCENE.toml [--out DIR] [--threads N] [--quiet]\n"
     "       femdem check SCENE.toml\n"
@@ -139,7 +143,7 @@ class Progress {
   Clock::time_point last_ = Clock::now() - std::chrono::hours(1);
 };
 
-template <int Dim, class M>
+template <int Dim, class M, class Conversion>
 RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> materials, const Arguments& args,
                     const fs::path& out_dir, std::ostream& out, std::ostream& err) {
   SimulatorOptions<Dim> opt;
@@ -147,7 +151,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   opt.thickness = Dim == 2 ? sc.thickness : 1.0;
   opt.gravity = vec_of<Dim>(sc.gravity);
   opt.threads = args.threads;
-  Simulator<Dim, M> sim(std::move(mesh), opt);
+  Simulator<Dim, M, NoContact, Conversion> sim(std::move(mesh), opt);
   for (std::size_t i = 0; i < sc.materials.size(); ++i)
     in_scene(sc, sc.materials[i].line, "[[material]]", [&] { sim.set_material(sc.materials[i].group, materials[i]); });
   for (const auto& b : sc.boundaries)
@@ -226,6 +230,15 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   sim.add_observer(vtk);
   sim.add_observer(history);
 
+  // Quasi-static runs (local damping) watch the unbalanced-force ratio. Its lower quartile over the
+  // run measures the loading phase (failure itself is dynamic and raises the ratio for a while):
+  // far above the ~1e-3 of a well-resolved loading, it says the loading is too fast.
+  std::vector<Real> ratios;
+  if (sc.damping == "local")
+    sim.add_observer(history_schedule, [&](const SimulatorView<Dim>& s) {
+      if (s.step_count() > 0) ratios.push_back(s.unbalanced_force_ratio());
+    });
+
   RunResult result;
   Progress progress(err, args.quiet);
   const auto start = Clock::now();
@@ -255,6 +268,22 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   }
   const double wall = elapsed();
   sim.finish();
+  std::string warnings;
+  Real ratio_lower_quartile = 0;
+  if (ratios.size() >= 10) {
+    std::vector<Real> r = ratios;
+    std::nth_element(r.begin(), r.begin() + std::ptrdiff_t(r.size() / 4), r.end());
+    const Real quartile = r[r.size() / 4];
+    ratio_lower_quartile = quartile;
+    if (quartile > quasi_static_ratio_limit) {
+      warnings = fmt::format(
+          "the unbalanced-force ratio stays above {:.3g} for three quarters of the run (limit {:.0e}): the loading is "
+          "too fast for a quasi-static result and the apparent strength is raised; lower the boundary velocities "
+          "(halve them and compare the peaks)",
+          quartile, quasi_static_ratio_limit);
+      fmt::print(err, "femdem: warning: {}\n", warnings);
+    }
+  }
 
   const EnergyLedger e = sim.energy();
   io::JsonObject energy;
@@ -274,7 +303,8 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   summary.set("element_steps_per_second", wall > 0 ? double(sim.mesh().n_elements()) * double(sim.step_count()) / wall : 0.0);
   summary.set("energy", energy).set("probes", probe_values);
   summary.set("stable_dt", stable.dt).set("unbalanced_force_ratio", sim.unbalanced_force_ratio());
-  summary.set("threads", args.threads).set("femdem_version", FEMDEM_VERSION_STRING);
+  summary.set("unbalanced_force_ratio_lower_quartile", ratio_lower_quartile);
+  summary.set("threads", args.threads).set("femdem_version", FEMDEM_VERSION_STRING).set("warnings", warnings);
   io::write_file_atomically(out_dir / "summary.json", summary.dump() + "\n");
   if (!args.quiet && result.status == 0)
     fmt::print(out, "finished {} steps to t = {:.6g} s in {:.2f} s; energy balance error {:.2e}; outputs in {}\n",
@@ -298,11 +328,9 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
   if (!sc.mesh_file) throw InputError(sc.file.string(), "the scene has no [mesh]", "add [mesh] file = \"...\"");
   if (sc.materials.empty())
     throw InputError(sc.file.string(), "the scene has no [[material]]", "give each element group a [[material]]");
-  for (const auto& m : sc.materials)
-    if (m.model != "linear-elastic")
-      throw InputError(fmt::format("{}:{}", sc.file.string(), m.line),
-                       fmt::format("[[material]] model \"{}\" is not available in this version of femdem", m.model),
-                       "use model = \"linear-elastic\"");
+  if (sc.conversion_rule == "inscribed-particle")
+    throw InputError(sc.file.string(), "[conversion] rule \"inscribed-particle\" is not available in this version of femdem",
+                     "use \"none\" (failed elements keep their residual strength) or \"delete\"");
   // The mesh of a .geo scene is made in the output directory (run) or a scratch one (check).
   fs::path work = args.command == "check" ? fs::temp_directory_path() / fmt::format("femdem-check-{}", ::getpid()) : out_dir;
   Mesh<Dim> mesh = [&] {
@@ -314,10 +342,44 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
     }
   }();
   if (args.command == "check") fs::remove_all(work);
-  std::vector<LinearElastic> materials;
+  // The policies, chosen once here: an all-elastic scene runs the LinearElastic kernel; a scene
+  // with a softening material runs Mohr-Coulomb (its elastic regions as never-yielding MC).
+  const bool all_elastic = std::all_of(sc.materials.begin(), sc.materials.end(),
+                                       [](const io::SceneMaterial& m) { return m.model == "linear-elastic"; });
+  if (all_elastic) {
+    std::vector<LinearElastic> materials;
+    for (const auto& m : sc.materials)
+      in_scene(sc, m.line, "[[material]]", [&] { materials.emplace_back(m.density, m.young_modulus, m.poisson_ratio); });
+    return run_model<Dim, LinearElastic, NoConversion>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+  }
+  std::vector<MohrCoulombSoftening> materials;
   for (const auto& m : sc.materials)
-    in_scene(sc, m.line, "[[material]]", [&] { materials.emplace_back(m.density, m.young_modulus, m.poisson_ratio); });
-  return run_model<Dim, LinearElastic>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+    in_scene(sc, m.line, "[[material]]", [&] {
+      if (m.model == "linear-elastic") {
+        materials.push_back(MohrCoulombSoftening::elastic(m.density, m.young_modulus, m.poisson_ratio));
+        return;
+      }
+      MohrCoulombSoftening::Parameters p;
+      p.density = m.density;
+      p.young_modulus = m.young_modulus;
+      p.poisson_ratio = m.poisson_ratio;
+      p.cohesion = m.cohesion;
+      p.tensile_strength = m.tensile_strength;
+      p.friction_angle = m.friction_angle;
+      p.dilation_angle = m.dilation_angle;
+      p.shear_strain_limit = m.shear_strain_limit;
+      p.tensile_strain_limit = m.tensile_strain_limit;
+      p.shear_fracture_energy = m.shear_fracture_energy;
+      p.tensile_fracture_energy = m.tensile_fracture_energy;
+      if (!m.cohesion_table.empty()) p.cohesion_table = PiecewiseLinear(m.cohesion_table, "cohesion_table");
+      if (!m.friction_table.empty()) p.friction_table = PiecewiseLinear(m.friction_table, "friction_table");
+      if (!m.dilation_table.empty()) p.dilation_table = PiecewiseLinear(m.dilation_table, "dilation_table");
+      if (!m.tension_table.empty()) p.tension_table = PiecewiseLinear(m.tension_table, "tension_table");
+      materials.emplace_back(p);
+    });
+  if (sc.conversion_rule == "delete")
+    return run_model<Dim, MohrCoulombSoftening, DeleteElement>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+  return run_model<Dim, MohrCoulombSoftening, NoConversion>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
 }
 
 }  // namespace

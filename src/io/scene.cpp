@@ -142,6 +142,26 @@ class Section {
     return v;
   }
 
+  /// An array of [x, y] pairs with strictly increasing x (a piecewise-linear table).
+  std::vector<std::pair<Real, Real>> table_points(std::string_view key) {
+    std::vector<std::pair<Real, Real>> out;
+    const toml::node* n = node(key);
+    if (!n) return out;
+    const std::string fix = "write [[0.0, 3e6], [0.005, 1e6], [0.01, 0.0]]: (plastic strain, value) pairs";
+    const toml::array* a = n->as_array();
+    if (!a || a->empty()) fail(n, key, "must be a non-empty array of [x, y] pairs", fix);
+    for (const auto& e : *a) {
+      const toml::array* pair = e.as_array();
+      if (!pair || pair->size() != 2 || !pair->get(0)->is_number() || !pair->get(1)->is_number())
+        fail(n, key, "holds an entry that is not a pair of numbers", fix);
+      auto num = [](const toml::node& x) { return x.is_integer() ? Real(*x.value<std::int64_t>()) : *x.value<double>(); };
+      out.emplace_back(num(*pair->get(0)), num(*pair->get(1)));
+      if (out.size() > 1 && !(out.back().first > out[out.size() - 2].first))
+        fail(n, key, "x values must increase strictly", fix);
+    }
+    return out;
+  }
+
   /// A sub-table read by its own Section (e.g. velocity = { y = -0.05 }).
   const toml::table* table(std::string_view key) {
     const toml::node* n = node(key);
@@ -260,7 +280,8 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
   for (const toml::table* t : tables_of(root, "material", fname)) {
     Section s(*t, "[[material]]", file,
               {"group", "model", "density", "young_modulus", "poisson_ratio", "cohesion", "tensile_strength", "friction_angle",
-               "dilation_angle", "shear_strain_limit", "tensile_strain_limit"});
+               "dilation_angle", "shear_strain_limit", "tensile_strain_limit", "shear_fracture_energy",
+               "tensile_fracture_energy", "cohesion_table", "friction_table", "dilation_table", "tension_table"});
     SceneMaterial m;
     m.line = s.line_of("group");
     m.group = s.required_string("group", "name the physical group of elements this material fills");
@@ -282,11 +303,20 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
       if (!(m.dilation_angle >= 0 && m.dilation_angle <= m.friction_angle))
         s.fail(s.node("dilation_angle"), "dilation_angle",
                fmt::format("must lie in [0, friction_angle] (got {})", m.dilation_angle), "give the angle in degrees");
-      m.shear_strain_limit = s.positive("shear_strain_limit", "give the limit of e^ps (e.g. 0.01)");
-      m.tensile_strain_limit = s.positive("tensile_strain_limit", "give the limit of e^pt (e.g. 0.001)");
+      m.shear_fracture_energy = s.non_negative("shear_fracture_energy", 0, "give the shear fracture energy in J/m^2");
+      m.tensile_fracture_energy = s.non_negative("tensile_fracture_energy", 0, "give the tensile fracture energy in J/m^2");
+      if (m.shear_fracture_energy == 0 || s.has("shear_strain_limit"))
+        m.shear_strain_limit = s.positive("shear_strain_limit", "give the limit of e^ps (e.g. 0.01)");
+      if (m.tensile_fracture_energy == 0 || s.has("tensile_strain_limit"))
+        m.tensile_strain_limit = s.positive("tensile_strain_limit", "give the limit of e^pt (e.g. 0.001)");
+      m.cohesion_table = s.table_points("cohesion_table");
+      m.friction_table = s.table_points("friction_table");
+      m.dilation_table = s.table_points("dilation_table");
+      m.tension_table = s.table_points("tension_table");
     } else {
       for (const char* k : {"cohesion", "tensile_strength", "friction_angle", "dilation_angle", "shear_strain_limit",
-                            "tensile_strain_limit"})
+                            "tensile_strain_limit", "shear_fracture_energy", "tensile_fracture_energy", "cohesion_table",
+                            "friction_table", "dilation_table", "tension_table"})
         if (s.has(k))
           s.fail(s.node(k), k, "belongs to model = \"mohr-coulomb-softening\"", "remove it, or set that model");
     }

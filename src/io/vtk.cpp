@@ -142,7 +142,7 @@ void write_blocks_vtu(const SimulatorView<Dim>& sim, const std::filesystem::path
       push_tensor<Dim>(stress, sim.element_stress(id));
       push_tensor<Dim>(strain, element_green_lagrange_strain<Dim>(mesh, sim.positions(), id));
       for (std::size_t f = 0; f < fields.size(); ++f) fields[f].push_back(sim.element_state_field(id, int(f)));
-      status.push_back(0);
+      status.push_back(sim.element_reached_limit(id) ? 1 : 0);
     }
   });
   std::vector<double> reaction(std::size_t(mesh.n_nodes()) * 3, 0.0);

@@ -51,7 +51,7 @@ void check_forces_equal_stiffness_times_displacement() {
     Eigen::Matrix<Real, Dim, S::n_nodes> f;
     Real w = 0, sh = 0, pw = 0;
     const Eigen::Matrix<Real, Dim, S::n_nodes> x1 = x0 + du;
-    REQUIRE(fem::element_step<S, Dim, P, false>(x1, du, 1.0, mat, stress.data(), nullptr, f, w, sh, pw));
+    REQUIRE(fem::element_step<S, Dim, P, false>(x1, du, 1.0, mat, stress.data(), nullptr, f, w, sh, pw) == fem::step_ok);
     const auto K = stiffness<S>(x0, mat.elastic_moduli(), P == fem::PlaneMode::plane_stress);
     const Eigen::Matrix<Real, Dim * S::n_nodes, 1> expected = K * du.reshaped();
     const Eigen::Matrix<Real, Dim * S::n_nodes, 1> got = f.reshaped();

@@ -45,6 +45,7 @@ struct NodeArrays {
 };
 
 struct ElementPassResult {
+  std::vector<Index> reached_limit;  ///< elements whose points reached their limit in this pass (ascending id)
   Real strain_energy = 0;  ///< Σ w(σ^{n+1}) dV (only when requested)
   Real shadow = 0;         ///< Σ w(Δσ) dV = ½ Δuᵀ K Δu (only when requested; see energy_ledger.hpp)
   Real plastic_work = 0;   ///< Σ plastic work of the step
@@ -147,14 +148,18 @@ inline Eigen::Matrix<Real, Dim, S::n_nodes> times_reference_gradients(const Mat<
   }
 }
 
+/// What element_step() found besides the forces.
+enum StepFlags : unsigned { step_ok = 0, step_inverted = 1, step_reached_limit = 2 };
+
 /// Eq. 1 for one element. xe: x^{n+1} of its nodes; du: Δu = Δt v^{n+½}. Writes the element's
-/// internal nodal forces f (Dim × n_nodes); returns false when a Jacobian is not positive.
-/// plane_stress_factors: the material's, cached by the caller (computed here when null).
+/// internal nodal forces f (Dim × n_nodes); returns StepFlags: `step_inverted` when a Jacobian is not
+/// positive, `step_reached_limit` when a point reached its material limit in this step (and none
+/// had before). plane_stress_factors: the material's, cached by the caller (computed here when null).
 ///
 /// With ∂N/∂ξ the reference gradients and J = x ∂Nᵀ/∂ξ: L = (Δu ∂Nᵀ/∂ξ) J_m⁻¹ on x^{n+½}, and
 /// ∇N dV = w adj(J_e)ᵀ ∂N/∂ξ on x^{n+1}, so the force needs no division at all.
 template <ElementShape S, int Dim, PlaneMode P, bool Energy, class M>
-inline bool element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
+inline unsigned element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
                          const Eigen::Matrix<Real, Dim, S::n_nodes>& du, Real thickness,
                          const M& mat, Real* stress, typename M::State* state,
                          Eigen::Matrix<Real, Dim, S::n_nodes>& f, Real& strain_energy,
@@ -167,6 +172,7 @@ inline bool element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
   const Grad xm = xe - 0.5 * du;  // mid-step configuration
   f.setZero();
   bool ok = true;
+  [[maybe_unused]] bool limit_before = false, limit_after = false;
   for (int g = 0; g < S::n_points; ++g) {
     // strain increment and spin on x^{n+½}
     const Mat<Dim> Jm = reference_jacobian<S, Dim>(xm, g);
@@ -178,7 +184,9 @@ inline bool element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
     [[maybe_unused]] const Voigt<Dim> sig_rotated = sig;
     typename M::State dummy{};
     typename M::State& st = state ? state[g] : dummy;
+    if constexpr (!M::is_elastic) limit_before = limit_before || mat.reached_limit(st);
     const Real w_plastic = detail::update_point<Dim, P>(mat, sig, de, st, plane_stress);
+    if constexpr (!M::is_elastic) limit_after = limit_after || mat.reached_limit(st);
     s = sig;
     // nodal forces on x^{n+1}: f = Σ σ ∇N dV
     const Mat<Dim> Je = reference_jacobian<S, Dim>(xe, g);
@@ -201,7 +209,29 @@ inline bool element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
       }
     }
   }
-  return ok;
+  unsigned flags = ok ? step_ok : step_inverted;
+  if constexpr (!M::is_elastic)
+    if (limit_after && !limit_before) flags |= step_reached_limit;
+  return flags;
+}
+
+/// f = Σ σ ∇N dV of one element from its stored Gauss-point stresses (no update).
+template <ElementShape S, int Dim>
+inline Eigen::Matrix<Real, Dim, S::n_nodes> element_force(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
+                                                          const Real* stress, Real thickness) {
+  Eigen::Matrix<Real, Dim, S::n_nodes> f = Eigen::Matrix<Real, Dim, S::n_nodes>::Zero();
+  for (int g = 0; g < S::n_points; ++g) {
+    const Real* sg = stress + std::size_t(g) * voigt_size<Dim>;
+    Mat<Dim> sm;
+    if constexpr (Dim == 2) {
+      sm << sg[0], sg[3], sg[3], sg[1];
+    } else {
+      sm << sg[0], sg[3], sg[5], sg[3], sg[1], sg[4], sg[5], sg[4], sg[2];
+    }
+    const Mat<Dim> Je = reference_jacobian<S, Dim>(xe, g);
+    f.noalias() += times_reference_gradients<S, Dim>((S::weights[std::size_t(g)] * thickness) * sm * adjugate<Dim>(Je).transpose(), g);
+  }
+  return f;
 }
 
 /// Runs Eq. 1 over one block. With element_forces == nullptr the forces are added to the nodes
@@ -235,9 +265,11 @@ ElementPassResult element_pass(Index first, Index size, const Index* connectivit
       }
       const std::size_t p0 = std::size_t(e) * S::n_points;
       typename M::State* st = BlockState<S, M>::stores_state ? bs.state.data() + p0 : nullptr;
-      const bool ok = element_step<S, Dim, P, Energy>(xe, du, thickness, materials[mi], bs.stress.data() + p0 * nv, st, f,
-                                                      r.strain_energy, r.shadow, r.plastic_work, &ps);
-      if (!ok && r.inverted < 0) r.inverted = first + e;
+      const unsigned flags = element_step<S, Dim, P, Energy>(xe, du, thickness, materials[mi], bs.stress.data() + p0 * nv, st,
+                                                             f, r.strain_energy, r.shadow, r.plastic_work, &ps);
+      if ((flags & step_inverted) && r.inverted < 0) r.inverted = first + e;
+      if constexpr (!M::is_elastic)
+        if (flags & step_reached_limit) r.reached_limit.push_back(first + e);
       if (element_forces) {
         Real* out = element_forces + std::size_t(e) * S::n_nodes * Dim;
         for (int a = 0; a < S::n_nodes; ++a)
@@ -251,6 +283,7 @@ ElementPassResult element_pass(Index first, Index size, const Index* connectivit
   });
   ElementPassResult total;
   for (const auto& p : parts) {
+    total.reached_limit.insert(total.reached_limit.end(), p.reached_limit.begin(), p.reached_limit.end());
     total.strain_energy += p.strain_energy;
     total.shadow += p.shadow;
     total.plastic_work += p.plastic_work;

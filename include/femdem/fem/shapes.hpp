@@ -175,6 +175,7 @@ static_assert(ElementShape<Tri3> && ElementShape<Quad4> && ElementShape<Tet4> &&
 /// Shape functions and reference gradients tabulated at the Gauss points, at compile time.
 template <ElementShape S>
 struct ShapeTables {
+  static constexpr bool is_simplex_shape = S::n_points == 1;
   /// N[g][a]: shape function a at Gauss point g
   static constexpr auto N = [] {
     std::array<std::array<Real, S::n_nodes>, S::n_points> t{};
@@ -189,6 +190,13 @@ struct ShapeTables {
       for (int a = 0; a < S::n_nodes; ++a)
         for (int k = 0; k < S::dim; ++k) t[g][a][k] = S::shape_gradient(a, k, S::points[g]);
     return t;
+  }();
+  /// Area/volume of the element of this shape with unit edges (½ triangle, 1 quadrilateral, ⅙
+  /// tetrahedron, 1 hexahedron): h = (measure / unit_edge_measure)^(1/dim) is the characteristic length.
+  static constexpr Real unit_edge_measure = [] {
+    Real w = 0;
+    for (Real x : S::weights) w += x;
+    return is_simplex_shape ? w : w / (S::dim == 2 ? 4 : 8);
   }();
   /// Shape gradients as an Eigen matrix (dim × n_nodes) per Gauss point.
   static Eigen::Matrix<Real, S::dim, S::n_nodes> gradient_matrix(int g) {

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace femdem::io {
@@ -19,6 +20,9 @@ struct SceneMaterial {
   // mohr-coulomb-softening
   Real cohesion = 0, tensile_strength = 0, friction_angle = 0, dilation_angle = 0;
   Real shear_strain_limit = 0, tensile_strain_limit = 0;
+  // femdem's additions: crack band and softening tables (x, y) points
+  Real shear_fracture_energy = 0, tensile_fracture_energy = 0;
+  std::vector<std::pair<Real, Real>> cohesion_table, friction_table, dilation_table, tension_table;
   int line = 0;
 };
 

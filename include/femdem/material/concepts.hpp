@@ -10,8 +10,17 @@
 #include <span>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 
 namespace femdem {
+
+/// What a material may know of the point it starts at: the characteristic length h of its
+/// element (the edge of a reference-shaped element of the same area/volume: √(2A) for a
+/// triangle, √A for a quadrilateral, ∛(6V) for a tetrahedron, ∛V for a hexahedron), for size-
+/// dependent laws such as crack-band regularisation.
+struct PointInfo {
+  Real size = 0;
+};
 
 /// Isotropic elastic constants; every material provides them (time step, plane stress, output).
 struct ElasticModuli {
@@ -43,10 +52,11 @@ concept Material = requires(const M& m, typename M::State& state, Voigt<Dim>& st
   { M::state_field_names } -> std::convertible_to<std::span<const std::string_view>>;
   { m.density() } -> std::convertible_to<Real>;
   { m.elastic_moduli() } -> std::same_as<ElasticModuli>;
-  { m.initial_state() } -> std::same_as<typename M::State>;
+  { m.initial_state(PointInfo{}) } -> std::same_as<typename M::State>;
   { m.update(stress, dstrain, state) } -> std::convertible_to<Real>;
   { m.strain_energy_density(stress, state) } -> std::convertible_to<Real>;
   { m.state_field(state, k) } -> std::convertible_to<Real>;
+  { m.reached_limit(std::as_const(state)) } -> std::convertible_to<bool>;
 };
 
 namespace detail {
@@ -61,12 +71,13 @@ struct StandInMaterial {
   static constexpr std::array<std::string_view, 0> state_field_names{};
   [[nodiscard]] Real density() const { return 1; }
   [[nodiscard]] ElasticModuli elastic_moduli() const { return {1, 1}; }
-  [[nodiscard]] State initial_state() const { return {}; }
+  [[nodiscard]] State initial_state(const PointInfo&) const { return {}; }
   template <int N>
   Real update(VoigtN<N>&, const VoigtN<N>&, State&) const { return 0; }
   template <int N>
   [[nodiscard]] Real strain_energy_density(const VoigtN<N>&, const State&) const { return 0; }
   [[nodiscard]] Real state_field(const State&, int) const { return 0; }
+  [[nodiscard]] bool reached_limit(const State&) const { return false; }
 };
 }  // namespace detail
 
@@ -99,9 +110,9 @@ consteval bool check_material() {
     static_assert(detail::always_false<M>,
                   "femdem::Material: the material lacks `ElasticModuli elastic_moduli() const` "
                   "(used by the stable time step). See docs/concepts/material.md");
-  } else if constexpr (!requires(const M& m) { { m.initial_state() } -> std::same_as<typename M::State>; }) {
+  } else if constexpr (!requires(const M& m) { { m.initial_state(PointInfo{}) } -> std::same_as<typename M::State>; }) {
     static_assert(detail::always_false<M>,
-                  "femdem::Material: the material lacks `State initial_state() const`. See "
+                  "femdem::Material: the material lacks `State initial_state(const PointInfo&) const`. See "
                   "docs/concepts/material.md");
   } else if constexpr (!requires(const M& m, typename M::State& s, V& sig, const V& de) {
                          { m.update(sig, de, s) } -> std::convertible_to<Real>; }) {
@@ -119,6 +130,10 @@ consteval bool check_material() {
     static_assert(detail::always_false<M>,
                   "femdem::Material: the material lacks `Real state_field(const State&, int k) "
                   "const` (value of state_field_names[k]). See docs/concepts/material.md");
+  } else if constexpr (!requires(const M& m, const typename M::State& s) { { m.reached_limit(s) } -> std::convertible_to<bool>; }) {
+    static_assert(detail::always_false<M>,
+                  "femdem::Material: the material lacks `bool reached_limit(const State&) const` (true once "
+                  "the point reached its failure limit: the conversion trigger). See docs/concepts/material.md");
   } else {
     static_assert(Material<M, Dim>);
     return true;

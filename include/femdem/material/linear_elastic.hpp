@@ -40,7 +40,7 @@ class LinearElastic {
   [[nodiscard]] Real young_modulus() const { return young_; }
   [[nodiscard]] Real poisson_ratio() const { return poisson_; }
   [[nodiscard]] ElasticModuli elastic_moduli() const { return moduli_; }
-  [[nodiscard]] State initial_state() const { return {}; }
+  [[nodiscard]] State initial_state(const PointInfo&) const { return {}; }
 
   /// N = voigt_size<Dim>: 4 in 2D, 6 in 3D (a template on N deduces both).
   template <int N>
@@ -62,6 +62,7 @@ class LinearElastic {
   }
 
   [[nodiscard]] Real state_field(const State&, int) const { return 0; }
+  [[nodiscard]] bool reached_limit(const State&) const { return false; }
 
  private:
   Real density_, young_, poisson_;

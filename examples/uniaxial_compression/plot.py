@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""Charts of the uniaxial compression example, drawn from a run's outputs.
+
+Usage: /usr/bin/python3 plot.py OUT_DIR [OUT_DIR ...]
+Writes OUT_DIR/stress_strain.png (all runs given on one chart: the first one's directory) and
+OUT_DIR/failed_elements.png for each run: the elements coloured by their equivalent shear plastic
+strain e^ps at the end, those past the limit in black (the Y-type shear band of the seed's Fig. 4).
+"""
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import meshio
+import numpy as np
+from matplotlib.collections import PolyCollection
+
+W, H = 0.1, 0.2
+E, NU, C0, PHI = 30e9, 0.25, 3e6, math.radians(40)
+UCS = 2 * C0 * math.cos(PHI) / (1 - math.sin(PHI))  # 12.867 MPa
+MODULUS = E / (1 - NU**2)  # plane strain, frictionless platens
+
+
+def curve(out):
+    rows = list(csv.DictReader(open(out / "history.csv")))
+    strain = np.array([(float(r["bottom_uy"]) - float(r["top_uy"])) / H for r in rows])
+    stress = np.array([-float(r["top_force_y"]) / W for r in rows])  # platen stress, compression > 0
+    return strain, stress
+
+
+def summary(strain, stress):
+    i = int(np.argmax(stress))
+    pre = (strain > 0.1 * strain[i]) & (strain < 0.6 * strain[i]) & (np.arange(len(strain)) < i)
+    slope = np.polyfit(strain[pre], stress[pre], 1)[0]
+    return stress[i], strain[i], slope
+
+
+def failure_map(out):
+    pvd = (out / "blocks.pvd").read_text()
+    last = pvd.strip().splitlines()[-3].split('file="')[1].split('"')[0]
+    m = meshio.read(out / last)
+    tri = m.cells_dict["triangle"]
+    eps = np.ravel(m.cell_data_dict["plastic_shear_strain"]["triangle"])
+    status = np.ravel(m.cell_data_dict["status"]["triangle"])
+    xy = m.points[:, :2]
+    fig, ax = plt.subplots(figsize=(3.6, 6.2))
+    polys = xy[tri]
+    coll = PolyCollection(polys, array=np.minimum(eps, 0.01), cmap="viridis", edgecolors="none")
+    ax.add_collection(coll)
+    failed = polys[status > 0]
+    if len(failed):
+        ax.add_collection(PolyCollection(failed, facecolors="black", edgecolors="none"))
+    ax.set_xlim(-0.005, W + 0.005)
+    ax.set_ylim(-0.005, H + 0.005)
+    ax.set_aspect("equal")
+    deleted = json.loads((out / "summary.json").read_text()).get("n_elements_deleted", 0)
+    if deleted:
+        ax.set_title(f"e^ps at the end ({deleted} elements\nremoved: the gaps)", fontsize=9)
+    else:
+        ax.set_title(f"e^ps at the end ({int((status > 0).sum())} elements\npast the limit, in black)", fontsize=9)
+    fig.colorbar(coll, ax=ax, label="equivalent shear plastic strain", shrink=0.8)
+    fig.tight_layout()
+    fig.savefig(out / "failed_elements.png", dpi=130)
+    plt.close(fig)
+
+
+def main():
+    outs = [Path(a) for a in sys.argv[1:]] or [Path(__file__).parent / "out"]
+    fig, ax = plt.subplots(figsize=(7, 4.6))
+    for out in outs:
+        strain, stress = curve(out)
+        peak, at, slope = summary(strain, stress)
+        label = out.name if len(outs) > 1 else "femdem"
+        ax.plot(1e3 * strain, stress / 1e6, label=f"{label}: peak {peak / 1e6:.3f} MPa ({100 * (peak - UCS) / UCS:+.2f} %)")
+        print(f"{out}: peak {peak / 1e6:.4f} MPa at strain {at:.4e} ({100 * (peak - UCS) / UCS:+.2f} % against {UCS / 1e6:.3f}), "
+              f"pre-peak modulus {slope / 1e9:.3f} GPa ({100 * (slope - MODULUS) / MODULUS:+.2f} % against {MODULUS / 1e9:.1f})")
+        failure_map(out)
+    ax.axhline(UCS / 1e6, color="k", ls="--", lw=1, label=f"analytic UCS {UCS / 1e6:.3f} MPa")
+    e = np.linspace(0, UCS / MODULUS, 2)
+    ax.plot(1e3 * e, MODULUS * e / 1e6, color="gray", ls=":", label="E / (1 - nu^2) = 32 GPa")
+    ax.set_xlabel("axial strain (1e-3)")
+    ax.set_ylabel("axial stress (MPa)")
+    ax.set_title("rock uniaxial compression, plane strain (seed case)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(outs[0] / "stress_strain.png", dpi=130)
+    print(f"wrote {outs[0] / 'stress_strain.png'} and failed_elements.png")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,196 @@
+// MohrCoulombSoftening: the return mapping in every zone against hand-computed corrections.
+// Rock of the seed: E 30 GPa, ν 0.25 (α1 = 36 GPa, α2 = 12 GPa), C0 3 MPa, T0 1 MPa, φ 40°, ψ 10°.
+#include "femdem/material/mohr_coulomb_softening.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <numbers>
+
+using namespace femdem;
+
+namespace {
+MohrCoulombSoftening::Parameters seed_rock() {
+  MohrCoulombSoftening::Parameters p;
+  p.density = 2700;
+  p.young_modulus = 30e9;
+  p.poisson_ratio = 0.25;
+  p.cohesion = 3e6;
+  p.tensile_strength = 1e6;
+  p.friction_angle = 40;
+  p.dilation_angle = 10;
+  p.shear_strain_limit = 0.01;
+  p.tensile_strain_limit = 0.001;
+  return p;
+}
+
+const Real a1 = 36e9, a2 = 12e9;
+const Real n_phi = (1 + std::sin(40 * std::numbers::pi / 180)) / (1 - std::sin(40 * std::numbers::pi / 180));
+const Real n_psi = (1 + std::sin(10 * std::numbers::pi / 180)) / (1 - std::sin(10 * std::numbers::pi / 180));
+const Real C0 = 3e6, T0 = 1e6;
+
+Real f_shear(const std::array<Real, 3>& s, Real C = C0) { return s[0] - s[2] * n_phi + 2 * C * std::sqrt(n_phi); }
+
+/// Applies the material to a principal (diagonal) trial stress with no strain increment.
+struct Result {
+  std::array<Real, 3> s;
+  Real work;
+  MohrCoulombSoftening::State state;
+};
+Result correct(const std::array<Real, 3>& trial) {
+  const MohrCoulombSoftening m(seed_rock());
+  auto st = m.initial_state({0.01});
+  Voigt<3> s;
+  s << trial[0], trial[1], trial[2], 0, 0, 0;
+  const Real w = m.update(s, Voigt<3>(Voigt<3>::Zero()), st);
+  return {{s[0], s[1], s[2]}, w, st};
+}
+
+void check_close(const std::array<Real, 3>& got, const std::array<Real, 3>& expected) {
+  for (int i = 0; i < 3; ++i) CHECK(got[std::size_t(i)] == Approx(expected[std::size_t(i)]).margin(1e-6 * 1e6));
+}
+}  // namespace
+
+TEST_CASE("Mohr-Coulomb: inside the surface the response is elastic", "[unit][mohr_coulomb]") {
+  const auto r = correct({-10e6, -5e6, -1e6});
+  check_close(r.s, {-10e6, -5e6, -1e6});
+  CHECK(r.work == 0);
+  CHECK(r.state.e_ps == 0);
+  CHECK(r.state.mode == 0);
+  CHECK(MohrCoulombSoftening(seed_rock()).unconfined_strength() == Approx(12.867e6).epsilon(1e-4));
+}
+
+TEST_CASE("Mohr-Coulomb: a shear violation returns to f^s = 0 with non-associated flow", "[unit][mohr_coulomb]") {
+  const std::array<Real, 3> t{-20e6, -5e6, -1e6};
+  const Real fs = f_shear(t);
+  REQUIRE(fs < 0);
+  const Real ls = fs / ((a1 - a2 * n_psi) - (a2 - a1 * n_psi) * n_phi);
+  const std::array<Real, 3> expected{t[0] - ls * (a1 - a2 * n_psi), t[1] - ls * a2 * (1 - n_psi), t[2] - ls * (a2 - a1 * n_psi)};
+  const auto r = correct(t);
+  check_close(r.s, expected);
+  CHECK(std::abs(f_shear(r.s)) < 1e-6 * 1e6);
+  // e^ps of pure shear flow: |λ^s| sqrt((1 + N_ψ + N_ψ²)/3), about 1.216 |λ^s| at ψ = 10°
+  CHECK(r.state.e_ps == Approx(std::abs(ls) * std::sqrt((1 + n_psi + n_psi * n_psi) / 3)).epsilon(1e-12));
+  CHECK(std::sqrt((1 + n_psi + n_psi * n_psi) / 3) == Approx(1.216).epsilon(1e-3));
+  CHECK(r.state.e_pt == 0);
+  CHECK(r.work == Approx(r.s[0] * ls + r.s[2] * (-ls * n_psi)).epsilon(1e-12));
+  CHECK(r.work > 0);
+  CHECK((r.state.mode & MohrCoulombSoftening::shear_now));
+}
+
+TEST_CASE("Mohr-Coulomb: a tension violation returns σ3 to the cutoff", "[unit][mohr_coulomb]") {
+  const std::array<Real, 3> t{-1e6, 0.5e6, 2e6};
+  REQUIRE(f_shear(t) > 0);
+  const Real lt = (T0 - t[2]) / a1;
+  const auto r = correct(t);
+  check_close(r.s, {t[0] + lt * a2, t[1] + lt * a2, T0});
+  CHECK(r.state.e_pt == Approx(-lt).epsilon(1e-12));
+  CHECK(r.state.e_ps == 0);
+  CHECK(r.work == Approx(T0 * -lt).epsilon(1e-12));
+}
+
+TEST_CASE("Mohr-Coulomb: both violated, the domain function h picks the correction", "[unit][mohr_coulomb]") {
+  const Real alpha_p = std::sqrt(1 + n_phi * n_phi) + n_phi, sigma_p = T0 * n_phi - 2 * C0 * std::sqrt(n_phi);
+  auto h = [&](const std::array<Real, 3>& s) { return s[2] - T0 + alpha_p * (s[0] - sigma_p); };
+  {
+    const std::array<Real, 3> t{-25e6, 0, 1.2e6};  // far along the compressive side: h < 0, shear
+    REQUIRE(f_shear(t) < 0);
+    REQUIRE(t[2] > T0);
+    REQUIRE(h(t) <= 0);
+    const auto r = correct(t);
+    CHECK(std::abs(f_shear(r.s)) < 1.0);
+    CHECK(r.s[2] < T0);
+    CHECK(r.state.e_pt == 0);
+    CHECK(r.state.e_ps > 0);
+  }
+  {
+    const std::array<Real, 3> t{-7e6, 0, 2.5e6};  // near the apex of the two surfaces: h > 0, tension
+    REQUIRE(f_shear(t) < 0);
+    REQUIRE(h(t) > 0);
+    const Real lt = (T0 - t[2]) / a1;
+    const auto r = correct(t);
+    check_close(r.s, {t[0] + lt * a2, t[1] + lt * a2, T0});
+    CHECK(f_shear(r.s) >= -1.0);  // the tension return lands inside the shear surface
+    CHECK(r.state.e_ps == 0);
+  }
+}
+
+TEST_CASE("Mohr-Coulomb: a shear return that overshoots the cutoff goes to the corner", "[unit][mohr_coulomb]") {
+  const std::array<Real, 3> t{-8.5e6, 0, 3e6};
+  const auto r = correct(t);
+  CHECK(std::abs(f_shear(r.s)) < 1.0);
+  CHECK(r.s[2] == Approx(T0).margin(1.0));
+  CHECK(r.state.e_ps > 0);
+  CHECK(r.state.e_pt > 0);
+  CHECK(r.work > 0);
+}
+
+TEST_CASE("Mohr-Coulomb: two- and three-axis tension, and the tension apex", "[unit][mohr_coulomb]") {
+  {
+    const std::array<Real, 3> t{-0.5e6, 1.8e6, 2e6};  // σ2 exceeds σ^t after the σ3 return
+    const Real r2 = T0 - t[1], r3 = T0 - t[2], det = a1 * a1 - a2 * a2;
+    const Real l2 = (a1 * r2 - a2 * r3) / det, l3 = (a1 * r3 - a2 * r2) / det;
+    const auto r = correct(t);
+    check_close(r.s, {t[0] + a2 * (l2 + l3), T0, T0});
+    CHECK(r.state.e_pt == Approx(-(l2 + l3)).epsilon(1e-12));
+  }
+  {
+    const std::array<Real, 3> t{1.5e6, 1.8e6, 2e6};  // all three above σ^t: the apex
+    const auto r = correct(t);
+    check_close(r.s, {T0, T0, T0});
+    const Real sum = (3 * T0 - (t[0] + t[1] + t[2])) / (a1 + 2 * a2);  // Σλ
+    CHECK(r.state.e_pt == Approx(-sum).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("Mohr-Coulomb: plane strain orders σzz with the in-plane stresses, keeps the axes", "[unit][mohr_coulomb]") {
+  const MohrCoulombSoftening m(seed_rock());
+  // in-plane principal values −20 MPa and −1 MPa on axes turned by 30°, σzz = −5 MPa (σ2)
+  const Real c = std::cos(std::numbers::pi / 3), s2 = std::sin(std::numbers::pi / 3);
+  const Real mean = -10.5e6, r = 9.5e6;  // in-plane: mean ± r
+  Voigt<2> s;
+  s << mean - r * c, mean + r * c, -5e6, -r * s2;  // the most compressive axis at 30° from x
+  auto st = m.initial_state({0.01});
+  m.update(s, Voigt<2>(Voigt<2>::Zero()), st);
+  const auto expected = correct({-20e6, -5e6, -1e6}).s;
+  const auto p = principal_stress<4>(s);
+  check_close(p.value, expected);
+  CHECK(s[2] == Approx(expected[1]).margin(1.0));  // σzz stayed the intermediate principal stress
+  // the in-plane axes are the trial's: the most compressive still at 30° from x
+  const Real angle = 0.5 * std::atan2(-2 * s[3], -(s[0] - s[1]));
+  CHECK(angle == Approx(std::numbers::pi / 6).margin(1e-12));
+}
+
+TEST_CASE("Mohr-Coulomb: cohesion softens linearly with e^ps and the limit flags the point", "[unit][mohr_coulomb]") {
+  const MohrCoulombSoftening m(seed_rock());
+  auto st = m.initial_state({0.01});
+  Voigt<3> s = Voigt<3>::Zero();
+  // uniaxial compression along x in steps, lateral stresses kept at 0 by hand (stress path)
+  Real previous_c = C0;
+  for (int k = 0; k < 4000 && !m.reached_limit(st); ++k) {
+    Voigt<3> de = Voigt<3>::Zero();
+    de[0] = -2e-6;
+    m.update(s, de, st);
+    s[1] = s[2] = 0;  // as if the lateral faces were free
+    const Real c = m.cohesion(st);
+    CHECK(c <= previous_c);
+    CHECK(c == Approx(C0 * std::max(0.0, 1 - st.e_ps / double(st.shear_limit))).margin(1e-6));  // Eq. 3
+    previous_c = c;
+  }
+  CHECK(m.reached_limit(st));
+  CHECK(st.e_ps >= 0.01);
+  CHECK(m.cohesion(st) == 0);
+  CHECK((st.mode & MohrCoulombSoftening::limit_reached));
+}
+
+TEST_CASE("Mohr-Coulomb: crack band limits scale with the element size", "[unit][mohr_coulomb]") {
+  auto p = seed_rock();
+  p.tensile_fracture_energy = 50;  // J/m²
+  p.shear_fracture_energy = 500;
+  const MohrCoulombSoftening m(p);
+  const auto a = m.initial_state({0.002}), b = m.initial_state({0.004});
+  CHECK(a.tensile_limit == Approx(2 * 50 / (T0 * 0.002)).epsilon(1e-6));
+  CHECK(b.tensile_limit == Approx(0.5 * a.tensile_limit).epsilon(1e-6));
+  CHECK(a.shear_limit == Approx(2 * 500 / (C0 * 0.002)).epsilon(1e-6));
+  // too large an element would snap back: 2 G_f E / T0² = 3 m here
+  REQUIRE_THROWS_WITH(m.initial_state({5.0}), Catch::Matchers::Contains("snaps back"));
+}
