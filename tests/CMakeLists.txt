@@ -14,6 +14,7 @@ add_executable(femdem_tests
   unit/test_material.cpp
   unit/test_mohr_coulomb.cpp
   unit/test_conversion.cpp
+  unit/test_broad_phase.cpp
   unit/test_kernel.cpp
   unit/test_boundary.cpp
   unit/test_stable_step.cpp
@@ -68,3 +69,9 @@ add_test(NAME packaging.find_package_consumer
           -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging/consumer.cmake)
 set_tests_properties(packaging.find_package_consumer PROPERTIES LABELS "slow" RESOURCE_LOCK build_tree
   PASS_REGULAR_EXPRESSION "custom driver: tip deflection")
+
+# ---- the speed-against-accuracy script runs (two coarse meshes × three speeds) and draws its chart
+add_test(NAME slow.ucs_accuracy_quick
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/benchmarks/ucs_accuracy/run.py --quick
+          --femdem $<TARGET_FILE:femdem_cli> --out ${CMAKE_CURRENT_BINARY_DIR}/ucs_accuracy_quick)
+set_tests_properties(slow.ucs_accuracy_quick PROPERTIES LABELS slow PASS_REGULAR_EXPRESSION "wrote .*ucs_accuracy.png")

@@ -1,17 +1,21 @@
 #!/usr/bin/env python3
 """Speed against accuracy of the seed's uniaxial compression: mesh sizes x loading rates.
 
-Usage: /usr/bin/python3 benchmarks/ucs_accuracy/run.py [--femdem build/bin/femdem] [--out DIR] [--quick]
+Usage: /usr/bin/python3 benchmarks/ucs_accuracy/run.py [--femdem build/bin/femdem] [--out DIR] [--quick] [--replot]
 
 Each run is the example's scene (examples/uniaxial_compression) with the element size h of its
 .geo and the platen speed changed, run to twice the peak strain on one thread. It writes DIR/results.csv,
 DIR/ucs_accuracy.md (the table) and DIR/ucs_accuracy.png: x = wall-clock seconds, y = error of the
 peak stress against the analytic UCS (and of the pre-peak modulus against E/(1-nu^2)), one point per
-run, labelled by element count, the Pareto front of the peak error drawn through.
+run, labelled by element count, the Pareto front of the peak error drawn through. The table adds
+the strain at which the post-peak stress has fallen to half the peak: the peak is a property of the
+material point, the post-peak branch depends on the band width, i.e. on the mesh (no crack band).
+--replot redraws from the run directories of an earlier call without running anything.
 """
 import argparse
 import csv
 import json
+import math
 import re
 import subprocess
 import sys
@@ -54,6 +58,10 @@ def variant(run_dir, h, speed):
     return run_dir / "scene.toml"
 
 
+def half_peak_text(strain):
+    return "not reached" if math.isnan(strain) else f"{1e3 * strain:.3f}"
+
+
 def pareto(points):
     """The runs that no other run beats in both wall time and peak error."""
     front, best = [], float("inf")
@@ -69,21 +77,26 @@ def main():
     ap.add_argument("--femdem", default=str(ROOT / "build" / "bin" / "femdem"))
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "ucs_accuracy" / "out"))
     ap.add_argument("--quick", action="store_true", help="only the two coarsest meshes (a smoke run)")
+    ap.add_argument("--replot", action="store_true", help="read the runs of an earlier call, run nothing")
     args = ap.parse_args()
     out = Path(args.out)
     rows = []
     for h in SIZES[:2] if args.quick else SIZES:
         for speed in SPEEDS:
             run_dir = out / f"h{h:g}_v{speed:g}"
-            scene = variant(run_dir, h, speed)
-            subprocess.run([args.femdem, "run", str(scene), "--out", str(run_dir / "out"), "--quiet", "--threads", "1"],
-                           check=True)
+            if not args.replot:
+                scene = variant(run_dir, h, speed)
+                subprocess.run([args.femdem, "run", str(scene), "--out", str(run_dir / "out"), "--quiet", "--threads", "1"],
+                               check=True)
             s = json.loads((run_dir / "out" / "summary.json").read_text())
             strain, stress = curve(run_dir / "out")
             peak, _, slope = summary(strain, stress)
+            i = int(stress.argmax())
+            below = [k for k in range(i, len(stress)) if stress[k] < 0.5 * peak]
+            half_strain = strain[below[0]] if below else float("nan")
             rows.append({"h": h, "speed": speed, "elements": s["n_elements"], "steps": s["steps"], "wall": s["wall_seconds"],
                          "peak": peak, "peak_error": 100 * abs(peak - UCS) / UCS, "modulus": slope,
-                         "modulus_error": 100 * abs(slope - MODULUS) / MODULUS,
+                         "modulus_error": 100 * abs(slope - MODULUS) / MODULUS, "half_peak_strain": half_strain,
                          "ratio_q25": s.get("unbalanced_force_ratio_lower_quartile", float("nan"))})
             r = rows[-1]
             print(f"h {h:g} m, {r['elements']} elements, {speed * 1e3:g} mm/s: {r['wall']:.2f} s, peak {peak / 1e6:.3f} MPa "
@@ -96,11 +109,12 @@ def main():
     front = pareto(rows)
     with open(out / "ucs_accuracy.md", "w") as f:
         f.write("| h (mm) | elements | platen speed (mm/s) | steps | wall (s) | peak (MPa) | peak error (%) | "
-                "modulus (GPa) | modulus error (%) | unbalanced ratio, lower quartile | Pareto |\n")
-        f.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
+                "modulus (GPa) | modulus error (%) | post-peak strain at half the peak (1e-3) | unbalanced ratio, lower quartile | Pareto |\n")
+        f.write("|---|---|---|---|---|---|---|---|---|---|---|---|\n")
         for r in rows:
             f.write(f"| {r['h'] * 1e3:g} | {r['elements']} | {r['speed'] * 1e3:g} | {r['steps']} | {r['wall']:.2f} | "
                     f"{r['peak'] / 1e6:.3f} | {r['peak_error']:.2f} | {r['modulus'] / 1e9:.3f} | {r['modulus_error']:.2f} | "
+                    f"{half_peak_text(r['half_peak_strain'])} | "
                     f"{r['ratio_q25']:.2g} | {'yes' if r in front else ''} |\n")
 
     fig, ax = plt.subplots(figsize=(7.2, 4.8))

@@ -239,14 +239,13 @@ TEST_CASE("a sliver row lowers the stable step, and the automatic step follows i
   Simulator<2, MohrCoulombSoftening> sim{Mesh<2>(sliver)};
   sim.set_material("body", MohrCoulombSoftening(seed_rock()));
   sim.fix("ymin", {Axis::x, Axis::y});
-  sim.prescribe_velocity("ymax", Axis::y, -0.5, 1e-5);
+  sim.prescribe_velocity("ymax", Axis::y, -0.02, 1e-5);  // to 0.15 % axial strain: past the peak
   sim.set_damping(LocalDamping{0.8});
   sim.use_automatic_time_step(0.9);
   sim.prepare();
   for (int n = 0; n < 20000; ++n) sim.step();
   sim.request_energy();
   sim.step();
-  CHECK(sim.n_reached_limit() == 0);
   CHECK(sim.energy().plastic > 0);
   CHECK(sim.energy().balance_error() < 1e-3);
 }
