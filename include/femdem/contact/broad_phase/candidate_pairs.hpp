@@ -1,0 +1,28 @@
+#pragma once
+/// \file contact/broad_phase/candidate_pairs.hpp
+/// What every broad phase produces: the particle pairs (i < j) whose surfaces are closer than the
+/// skin, |x_i − x_j| < r_i + r_j + skin, in ascending (i, j) order — one list, the same for every
+/// broad phase, so that a fast one can be checked against brute force pair by pair.
+#include "femdem/core/types.hpp"
+
+#include <span>
+#include <utility>
+#include <vector>
+
+namespace femdem::contact {
+
+using CandidatePair = std::pair<Index, Index>;
+
+/// Whether particles i and j are candidates (the test every broad phase applies).
+template <int Dim>
+[[nodiscard]] inline bool within_skin(std::span<const Real> x, std::span<const Real> r, Index i, Index j, Real skin) {
+  Real d2 = 0;
+  for (int k = 0; k < Dim; ++k) {
+    const Real d = x[std::size_t(i) * Dim + k] - x[std::size_t(j) * Dim + k];
+    d2 += d * d;
+  }
+  const Real reach = r[std::size_t(i)] + r[std::size_t(j)] + skin;
+  return d2 < reach * reach;
+}
+
+}  // namespace femdem::contact

@@ -1,0 +1,177 @@
+#pragma once
+/// \file contact/broad_phase/cell_grid.hpp
+/// The seed's broad phase, done well: a static cell grid over a fixed domain, whose main loop runs
+/// over the particles (not the cells): each particle looks into its own and the 3^Dim − 1
+/// neighbouring cells. Cells are at least 2 r_max + skin wide, so that every candidate pair lies in
+/// neighbouring cells; particles outside the domain are clamped into the edge cells (clamping is
+/// monotone, so neighbours stay neighbours). With a skin the list is a Verlet list: it stays valid
+/// until some particle has moved skin/2 since the build, and update() rebuilds only then.
+#include "femdem/contact/broad_phase/candidate_pairs.hpp"
+#include "femdem/core/error.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+namespace femdem::contact {
+
+template <int Dim>
+class CellGrid {
+  static_assert(Dim == 2 || Dim == 3, "femdem::contact::CellGrid<Dim>: Dim must be 2 or 3");
+
+ public:
+  /// The grid covers [lo, hi]; cell_size is grown at a build when 2 r_max + skin exceeds it.
+  CellGrid(const Vec<Dim>& lo, const Vec<Dim>& hi, Real cell_size, Real skin) : lo_(lo), hi_(hi), skin_(skin) {
+    if (!(skin >= 0) || !std::isfinite(skin))
+      throw InputError("CellGrid", fmt::format("the skin must be non-negative (got {})", skin), "give it in m, e.g. 0.1 r_min");
+    if (!((hi - lo).array() > 0).all())
+      throw InputError("CellGrid", "the domain's upper corner must lie above its lower corner in every direction",
+                       "give lo < hi");
+    resize(cell_size);
+  }
+
+  /// A grid sized to the particles' bounding box (what a scene without a given domain uses).
+  static CellGrid around(std::span<const Real> x, std::span<const Real> r, Real skin) {
+    Vec<Dim> lo = Vec<Dim>::Constant(infinity), hi = Vec<Dim>::Constant(-infinity);
+    Real r_max = 0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      for (int k = 0; k < Dim; ++k) {
+        lo[k] = std::min(lo[k], x[i * Dim + k]);
+        hi[k] = std::max(hi[k], x[i * Dim + k]);
+      }
+      r_max = std::max(r_max, r[i]);
+    }
+    if (r.empty()) lo.setZero(), hi.setOnes();
+    const Real cell = std::max(2 * r_max + skin, Real(1e-12));
+    return CellGrid(lo, (hi.array().max(lo.array() + cell)).matrix(), cell, skin);
+  }
+
+  /// Finds all candidate pairs from scratch.
+  void build(std::span<const Real> x, std::span<const Real> r) {
+    const Index n = Index(r.size());
+    Real r_max = 0;
+    for (Real ri : r) r_max = std::max(r_max, ri);
+    if (2 * r_max + skin_ > cell_size_) resize(2 * r_max + skin_);
+    // counting sort of the particles into their cells (stable: ascending ids within a cell)
+    cell_of_.resize(std::size_t(n));
+    std::fill(cell_start_.begin(), cell_start_.end(), 0);
+    for (Index i = 0; i < n; ++i) {
+      const auto c = cell_coordinates(x, i);
+      const std::int64_t id = linear(c);
+      cell_of_[std::size_t(i)] = id;
+      ++cell_start_[std::size_t(id) + 1];
+    }
+    for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+    members_.resize(std::size_t(n));
+    fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (Index i = 0; i < n; ++i) members_[std::size_t(fill_[std::size_t(cell_of_[std::size_t(i)])]++)] = i;
+
+    // the main loop over particles: own and neighbouring cells, partners j > i, in ascending j
+    pairs_.clear();
+    std::vector<Index> found;
+    for (Index i = 0; i < n; ++i) {
+      const auto c = cell_coordinates(x, i);
+      found.clear();
+      for_each_neighbour_cell(c, [&](std::int64_t cell) {
+        for (std::int64_t s = cell_start_[std::size_t(cell)]; s < cell_start_[std::size_t(cell) + 1]; ++s) {
+          const Index j = members_[std::size_t(s)];
+          if (j > i && within_skin<Dim>(x, r, i, j, skin_)) found.push_back(j);
+        }
+      });
+      std::sort(found.begin(), found.end());
+      for (Index j : found) pairs_.emplace_back(i, j);
+    }
+    x_at_build_.assign(x.begin(), x.end());
+    ++n_builds_;
+  }
+
+  /// Whether some particle moved more than skin/2 since the last build (or the count changed).
+  [[nodiscard]] bool needs_rebuild(std::span<const Real> x) const {
+    if (x.size() != x_at_build_.size()) return true;
+    const Real limit2 = 0.25 * skin_ * skin_;
+    for (std::size_t i = 0; i < x.size(); i += Dim) {
+      Real d2 = 0;
+      for (int k = 0; k < Dim; ++k) d2 += (x[i + k] - x_at_build_[i + k]) * (x[i + k] - x_at_build_[i + k]);
+      if (d2 > limit2) return true;
+    }
+    return false;
+  }
+
+  /// Rebuilds when needed; returns whether it did.
+  bool update(std::span<const Real> x, std::span<const Real> r) {
+    if (!needs_rebuild(x)) return false;
+    build(x, r);
+    return true;
+  }
+
+  [[nodiscard]] const std::vector<CandidatePair>& pairs() const { return pairs_; }
+  [[nodiscard]] Index n_builds() const { return n_builds_; }
+  [[nodiscard]] Real cell_size() const { return cell_size_; }
+  [[nodiscard]] Real skin() const { return skin_; }
+  [[nodiscard]] std::array<std::int64_t, Dim> cells() const { return n_cells_; }
+
+ private:
+  void resize(Real cell_size) {
+    if (!(cell_size > 0) || !std::isfinite(cell_size))
+      throw InputError("CellGrid", fmt::format("the cell size must be positive (got {})", cell_size),
+                       "use at least 2 r_max + skin");
+    cell_size_ = cell_size;
+    std::int64_t total = 1;
+    for (int k = 0; k < Dim; ++k) {
+      n_cells_[std::size_t(k)] = std::max<std::int64_t>(1, std::int64_t(std::floor((hi_[k] - lo_[k]) / cell_size)) + 1);
+      total *= n_cells_[std::size_t(k)];
+      if (total > (std::int64_t(1) << 28))
+        throw InputError("CellGrid",
+                         fmt::format("the domain holds more than 2^28 cells of size {:.4g} m", cell_size),
+                         "shrink the domain to where the particles can go, or use larger cells");
+    }
+    cell_start_.assign(std::size_t(total) + 1, 0);
+  }
+
+  std::array<std::int64_t, Dim> cell_coordinates(std::span<const Real> x, Index i) const {
+    std::array<std::int64_t, Dim> c;
+    for (int k = 0; k < Dim; ++k) {
+      const Real t = std::floor((x[std::size_t(i) * Dim + k] - lo_[k]) / cell_size_);
+      c[std::size_t(k)] = std::clamp<std::int64_t>(std::int64_t(std::clamp<Real>(t, -1, Real(n_cells_[std::size_t(k)]))), 0,
+                                                   n_cells_[std::size_t(k)] - 1);
+    }
+    return c;
+  }
+
+  std::int64_t linear(const std::array<std::int64_t, Dim>& c) const {
+    std::int64_t id = c[Dim - 1];
+    for (int k = Dim - 2; k >= 0; --k) id = id * n_cells_[std::size_t(k)] + c[std::size_t(k)];
+    return id;
+  }
+
+  template <class F>
+  void for_each_neighbour_cell(const std::array<std::int64_t, Dim>& c, F&& f) const {
+    std::array<std::int64_t, Dim> lo, hi;
+    for (int k = 0; k < Dim; ++k) {
+      lo[std::size_t(k)] = std::max<std::int64_t>(0, c[std::size_t(k)] - 1);
+      hi[std::size_t(k)] = std::min<std::int64_t>(n_cells_[std::size_t(k)] - 1, c[std::size_t(k)] + 1);
+    }
+    if constexpr (Dim == 2) {
+      for (std::int64_t b = lo[1]; b <= hi[1]; ++b)
+        for (std::int64_t a = lo[0]; a <= hi[0]; ++a) f(b * n_cells_[0] + a);
+    } else {
+      for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
+        for (std::int64_t b = lo[1]; b <= hi[1]; ++b)
+          for (std::int64_t a = lo[0]; a <= hi[0]; ++a) f((z * n_cells_[1] + b) * n_cells_[0] + a);
+    }
+  }
+
+  Vec<Dim> lo_, hi_;
+  Real skin_ = 0, cell_size_ = 0;
+  std::array<std::int64_t, Dim> n_cells_{};
+  std::vector<std::int64_t> cell_start_, fill_, cell_of_;
+  std::vector<Index> members_;
+  std::vector<CandidatePair> pairs_;
+  std::vector<Real> x_at_build_;
+  Index n_builds_ = 0;
+};
+
+}  // namespace femdem::contact

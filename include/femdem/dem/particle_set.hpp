@@ -1,0 +1,121 @@
+#pragma once
+/// \file dem/particle_set.hpp
+/// Discrete particles (disks in 2D, spheres in 3D), struct-of-arrays, and Particle<Dim>, the view
+/// of one of them. Rotation has one component in 2D (about z) and three in 3D.
+#include "femdem/core/error.hpp"
+#include "femdem/core/types.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+#include <span>
+#include <vector>
+
+namespace femdem {
+
+template <int Dim>
+inline constexpr int rotation_dim = Dim == 2 ? 1 : 3;
+
+template <int Dim>
+class ParticleSet;
+
+/// A light view of one particle (valid while its ParticleSet lives and does not reallocate).
+template <int Dim>
+class Particle {
+ public:
+  Particle(const ParticleSet<Dim>& set, ParticleId id) : set_(&set), id_(id) {}
+  [[nodiscard]] ParticleId id() const { return id_; }
+  [[nodiscard]] Vec<Dim> position() const { return set_->position(id_); }
+  [[nodiscard]] Vec<Dim> velocity() const { return set_->velocity(id_); }
+  [[nodiscard]] Real radius() const { return set_->radius()[std::size_t(id_.value)]; }
+  [[nodiscard]] Real mass() const { return set_->mass()[std::size_t(id_.value)]; }
+  [[nodiscard]] Real inertia() const { return set_->inertia()[std::size_t(id_.value)]; }
+
+ private:
+  const ParticleSet<Dim>* set_;
+  ParticleId id_;
+};
+
+/// Particle storage: one array per field, indexed by ParticleId. In 2D the particles are disks of
+/// the model's thickness (mass ρ π r² t, inertia ½ m r²); in 3D spheres (ρ 4/3 π r³, 2/5 m r²).
+template <int Dim>
+class ParticleSet {
+  static_assert(Dim == 2 || Dim == 3, "femdem::ParticleSet<Dim>: Dim must be 2 or 3");
+
+ public:
+  static constexpr int rot = rotation_dim<Dim>;
+
+  explicit ParticleSet(Real thickness = 1) : thickness_(Dim == 2 ? thickness : 1) {
+    if (!(thickness_ > 0))
+      throw InputError("ParticleSet", fmt::format("thickness must be positive (got {})", thickness), "give it in m");
+  }
+
+  /// Adds a particle; returns its id. Throws InputError for a non-positive radius or density.
+  ParticleId add(const Vec<Dim>& x, Real radius, Real density, const Vec<Dim>& v = Vec<Dim>::Zero(),
+                 std::uint16_t material = 0) {
+    if (!(radius > 0) || !std::isfinite(radius))
+      throw InputError("ParticleSet", fmt::format("particle {}: radius must be positive (got {})", size(), radius),
+                       "give the radius in m");
+    if (!(density > 0) || !std::isfinite(density))
+      throw InputError("ParticleSet", fmt::format("particle {}: density must be positive (got {})", size(), density),
+                       "give kg/m^3, e.g. 2000");
+    if (!x.allFinite() || !v.allFinite())
+      throw InputError("ParticleSet", fmt::format("particle {}: position or velocity is not finite", size()),
+                       "check the particle file or generator");
+    const Real m = Dim == 2 ? density * std::numbers::pi * radius * radius * thickness_
+                            : density * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+    for (int k = 0; k < Dim; ++k) {
+      x_.push_back(x[k]);
+      v_.push_back(v[k]);
+      f_.push_back(0);
+    }
+    for (int k = 0; k < rot; ++k) {
+      w_.push_back(0);
+      moment_.push_back(0);
+    }
+    r_.push_back(radius);
+    m_.push_back(m);
+    inertia_.push_back((Dim == 2 ? 0.5 : 0.4) * m * radius * radius);
+    material_.push_back(material);
+    return ParticleId(size() - 1);
+  }
+
+  [[nodiscard]] Index size() const { return Index(r_.size()); }
+  [[nodiscard]] bool empty() const { return r_.empty(); }
+  [[nodiscard]] Real thickness() const { return thickness_; }
+  [[nodiscard]] Particle<Dim> operator[](ParticleId p) const { return {*this, p}; }
+
+  [[nodiscard]] Vec<Dim> position(ParticleId p) const { return Eigen::Map<const Vec<Dim>>(x_.data() + std::size_t(p.value) * Dim); }
+  [[nodiscard]] Vec<Dim> velocity(ParticleId p) const { return Eigen::Map<const Vec<Dim>>(v_.data() + std::size_t(p.value) * Dim); }
+
+  // The arrays (n × Dim, n × rotation_dim or n), for kernels.
+  [[nodiscard]] std::span<const Real> positions() const { return x_; }
+  [[nodiscard]] std::span<Real> positions() { return x_; }
+  [[nodiscard]] std::span<const Real> velocities() const { return v_; }
+  [[nodiscard]] std::span<Real> velocities() { return v_; }
+  [[nodiscard]] std::span<const Real> angular_velocities() const { return w_; }
+  [[nodiscard]] std::span<Real> angular_velocities() { return w_; }
+  [[nodiscard]] std::span<const Real> forces() const { return f_; }
+  [[nodiscard]] std::span<Real> forces() { return f_; }
+  [[nodiscard]] std::span<const Real> moments() const { return moment_; }
+  [[nodiscard]] std::span<Real> moments() { return moment_; }
+  [[nodiscard]] std::span<const Real> radius() const { return r_; }
+  [[nodiscard]] std::span<const Real> mass() const { return m_; }
+  [[nodiscard]] std::span<const Real> inertia() const { return inertia_; }
+  [[nodiscard]] std::span<const std::uint16_t> material() const { return material_; }
+
+  /// Largest radius (0 when empty).
+  [[nodiscard]] Real max_radius() const {
+    Real r = 0;
+    for (Real x : r_) r = std::max(r, x);
+    return r;
+  }
+
+ private:
+  Real thickness_;
+  std::vector<Real> x_, v_, w_, f_, moment_, r_, m_, inertia_;
+  std::vector<std::uint16_t> material_;
+};
+
+}  // namespace femdem

@@ -1,0 +1,133 @@
+// The cell grid finds exactly the pairs brute force finds, on random scenes in 2D and 3D, with
+// particles on cell boundaries and outside the domain; the Verlet skin keeps the list valid until
+// a particle has moved skin/2. The packing generator places particles without overlap.
+#include "femdem/contact/broad_phase/brute_force.hpp"
+#include "femdem/contact/broad_phase/cell_grid.hpp"
+#include "femdem/dem/generators.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <random>
+
+using namespace femdem;
+using namespace femdem::contact;
+using Catch::Matchers::Contains;
+
+namespace {
+/// n particles, radii in [0.5, 1.5] r, centres uniform in a box holding a solid fraction of about
+/// `fill` (overlaps allowed: the broad phase does not care).
+template <int Dim>
+std::pair<std::vector<Real>, std::vector<Real>> random_scene(Index n, unsigned seed, Real fill = 0.4, Real r = 0.01) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<Real> u(0, 1);
+  const Real volume = Real(n) * (Dim == 2 ? 3.1416 * r * r : 4.19 * r * r * r) / fill;
+  const Real side = std::pow(volume, 1.0 / Dim);
+  std::vector<Real> x(static_cast<std::size_t>(n) * Dim), radius(static_cast<std::size_t>(n));
+  for (auto& v : x) v = side * u(rng);
+  for (auto& v : radius) v = r * (0.5 + u(rng));
+  return {x, radius};
+}
+
+template <int Dim>
+void check_against_brute_force(const std::vector<Real>& x, const std::vector<Real>& r, Real skin) {
+  auto grid = CellGrid<Dim>::around(x, r, skin);
+  grid.build(x, r);
+  const auto expected = brute_force_pairs<Dim>(x, r, skin);
+  CHECK(grid.pairs().size() == expected.size());
+  CHECK(grid.pairs() == expected);
+  CHECK(expected.size() > r.size() / 2);  // a scene with contacts to find
+}
+}  // namespace
+
+TEMPLATE_TEST_CASE_SIG("cell grid equals brute force on random scenes", "[unit][broad_phase]", ((int Dim), Dim), 2, 3) {
+  for (Index n : {1000, 10000}) {
+    const auto [x, r] = random_scene<Dim>(n, unsigned(n + Dim));
+    check_against_brute_force<Dim>(x, r, 0.001);
+    check_against_brute_force<Dim>(x, r, 0.0);
+  }
+}
+
+TEMPLATE_TEST_CASE_SIG("cell grid equals brute force at 1e5 particles", "[validation][broad_phase][slow]", ((int Dim), Dim), 2, 3) {
+  const auto [x, r] = random_scene<Dim>(100000, 7);
+  check_against_brute_force<Dim>(x, r, 0.001);
+}
+
+TEMPLATE_TEST_CASE_SIG("particles on cell boundaries and outside the domain are not lost", "[unit][broad_phase]", ((int Dim), Dim),
+                       2, 3) {
+  auto [x, r] = random_scene<Dim>(3000, 17);
+  const Real skin = 0.001, r_max = *std::max_element(r.begin(), r.end()), cell = 2 * r_max + skin;
+  // a third of the coordinates snapped exactly onto cell faces (the particle straddles two cells)
+  for (std::size_t i = 0; i < x.size(); i += 3) x[i] = cell * std::round(x[i] / cell);
+  // and a few particles far outside the domain (clamped into the edge cells), two in contact
+  Vec<Dim> hi = Vec<Dim>::Zero();
+  for (std::size_t i = 0; i < x.size(); ++i) hi[int(i % Dim)] = std::max(hi[int(i % Dim)], x[i]);
+  for (Real offset : {-5.0, -5.0 + 1.5 * r_max, 7.0}) {
+    for (int k = 0; k < Dim; ++k) x.push_back(k == 0 ? offset : 0.5 * hi[k]);
+    r.push_back(r_max);
+  }
+  CellGrid<Dim> grid(Vec<Dim>::Zero(), hi, cell, skin);
+  grid.build(x, r);
+  REQUIRE(grid.cell_size() == cell);
+  const auto expected = brute_force_pairs<Dim>(x, r, skin);
+  CHECK(grid.pairs() == expected);
+  CHECK(std::find(expected.begin(), expected.end(), CandidatePair(Index(r.size()) - 3, Index(r.size()) - 2)) != expected.end());
+}
+
+TEST_CASE("the Verlet skin: no rebuild while every particle moved less than skin/2, and the list holds", "[unit][broad_phase]") {
+  auto [x, r] = random_scene<2>(5000, 11);
+  const Real skin = 0.002;
+  auto grid = CellGrid<2>::around(x, r, skin);
+  grid.build(x, r);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<Real> angle(0, 6.283185307179586);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const Real a = angle(rng);
+    x[2 * i] += 0.499 * skin * std::cos(a);
+    x[2 * i + 1] += 0.499 * skin * std::sin(a);
+  }
+  CHECK_FALSE(grid.update(x, r));
+  CHECK(grid.n_builds() == 1);
+  // every pair in contact now was in the list built before the motion
+  const auto touching = brute_force_pairs<2>(x, r, 0.0);
+  REQUIRE(touching.size() > 1000);
+  for (const auto& p : touching) CHECK(std::binary_search(grid.pairs().begin(), grid.pairs().end(), p));
+  x[0] += 1.2 * skin;  // now at least 0.7 skin from where it was built
+  CHECK(grid.update(x, r));
+  CHECK(grid.n_builds() == 2);
+  CHECK(grid.pairs() == brute_force_pairs<2>(x, r, skin));
+}
+
+TEST_CASE("the cell grid grows its cells when a larger particle appears", "[unit][broad_phase]") {
+  auto [x, r] = random_scene<3>(2000, 5);
+  CellGrid<3> grid(Vec<3>::Zero(), Vec<3>::Constant(0.2), 0.005, 0.0);  // cells too small for r_max
+  grid.build(x, r);
+  CHECK(grid.cell_size() >= 2 * *std::max_element(r.begin(), r.end()));
+  CHECK(grid.pairs() == brute_force_pairs<3>(x, r, 0.0));
+}
+
+TEMPLATE_TEST_CASE_SIG("random packing: no overlaps, radii in range, inside the box, the same for the same seed",
+                       "[unit][packing]", ((int Dim), Dim), 2, 3) {
+  const Vec<Dim> lo = Vec<Dim>::Zero(), hi = Vec<Dim>::Constant(Dim == 2 ? 0.6 : 0.3);  // solid fraction 0.25 / 0.12
+  const PackingSpec spec{.count = Dim == 2 ? 181 : 400, .min_radius = 0.01, .max_radius = 0.015, .density = 2000, .seed = 42};
+  const auto a = random_packing<Dim>(lo, hi, spec), b = random_packing<Dim>(lo, hi, spec);
+  REQUIRE(a.size() == spec.count);
+  CHECK(brute_force_pairs<Dim>(a.positions(), a.radius(), 0.0).empty());
+  for (Index i = 0; i < a.size(); ++i) {
+    const Real ri = a.radius()[std::size_t(i)];
+    CHECK(ri >= spec.min_radius);
+    CHECK(ri <= spec.max_radius);
+    for (int k = 0; k < Dim; ++k) {
+      CHECK(a.position(ParticleId(i))[k] - ri >= lo[k]);
+      CHECK(a.position(ParticleId(i))[k] + ri <= hi[k]);
+    }
+    const Real expected_mass = Dim == 2 ? 2000 * std::numbers::pi * ri * ri : 2000 * 4.0 / 3.0 * std::numbers::pi * ri * ri * ri;
+    CHECK(a.mass()[std::size_t(i)] == Approx(expected_mass).epsilon(1e-14));
+    CHECK(a.inertia()[std::size_t(i)] == Approx((Dim == 2 ? 0.5 : 0.4) * expected_mass * ri * ri).epsilon(1e-14));
+  }
+  CHECK(std::equal(a.positions().begin(), a.positions().end(), b.positions().begin()));
+  // a box too full to hold the count is refused with the reason and the cure
+  PackingSpec full = spec;
+  full.count = 100000;
+  full.attempts_per_particle = 200;
+  CHECK_THROWS_WITH(random_packing<Dim>(lo, hi, full), Contains("the box is too full") && Contains("enlarge the box"));
+}
