@@ -611,25 +611,30 @@ class Simulator final : public SimulatorView<Dim> {
     return 0.5 * k;
   }
 
+  /// Σ w(σ) dV of one element's stored stresses on the configuration xe.
+  template <class S, class BS>
+  Real element_strain_energy(const BS& bs, Index local, const Eigen::Matrix<Real, Dim, S::n_nodes>& xe) const {
+    const MaterialModel& m = materials_[bs.material[std::size_t(local)]];
+    Real energy = 0;
+    for (int g = 0; g < S::n_points; ++g) {
+      const std::size_t p = std::size_t(local) * S::n_points + std::size_t(g);
+      const Real dV = S::weights[std::size_t(g)] * fem::reference_jacobian<S, Dim>(xe, g).determinant() * options_.thickness;
+      const Voigt<Dim> s = Eigen::Map<const Voigt<Dim>>(bs.stress.data() + p * voigt_size<Dim>);
+      energy += static_cast<Real>(m.strain_energy_density(s, point_state(bs, p))) * dV;
+    }
+    return energy;
+  }
+
   /// Σ w(σ) dV of the current stresses on the current configuration.
   Real strain_energy_now() const {
     Real total = 0;
     with_blocks([&](const auto& b, const auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
-      using Tables = ShapeTables<S>;
       const auto part = parallel::sum_chunks<1>(b.size(), options_.threads, [&](Index lo, Index hi) {
         std::array<Real, 1> acc{};
         for (Index e = lo; e < hi; ++e) {
           if (!mesh_.alive(ElementId(b.first + e))) continue;
-          const auto xe = gather<S>(x_, b.nodes(e));
-          const MaterialModel& m = materials_[bs.material[std::size_t(e)]];
-          for (int g = 0; g < S::n_points; ++g) {
-            const std::size_t p = std::size_t(e) * S::n_points + std::size_t(g);
-            const Real dV = S::weights[std::size_t(g)] * (xe * Tables::gradient_matrix(g).transpose()).determinant() *
-                            options_.thickness;
-            const Voigt<Dim> s = Eigen::Map<const Voigt<Dim>>(bs.stress.data() + p * voigt_size<Dim>);
-            acc[0] += static_cast<Real>(m.strain_energy_density(s, point_state(bs, p))) * dV;
-          }
+          acc[0] += element_strain_energy<S>(bs, e, gather<S>(x_, b.nodes(e)));
         }
         return acc;
       });
@@ -655,11 +660,7 @@ class Simulator final : public SimulatorView<Dim> {
         const Real* stress = bs.stress.data() + std::size_t(local) * S::n_points * voigt_size<Dim>;
         const auto f = fem::element_force<S, Dim>(xe, stress, options_.thickness);
         const auto share = fem::lumped_mass<S, Dim>(gather<S>(X, n), m.density(), options_.thickness);
-        for (int g = 0; g < S::n_points; ++g) {
-          const Voigt<Dim> sg = Eigen::Map<const Voigt<Dim>>(stress + std::size_t(g) * voigt_size<Dim>);
-          const Real dV = S::weights[std::size_t(g)] * fem::reference_jacobian<S, Dim>(xe, g).determinant() * options_.thickness;
-          removed_strain += static_cast<Real>(m.strain_energy_density(sg, point_state(bs, std::size_t(local) * S::n_points + std::size_t(g)))) * dV;
-        }
+        removed_strain += element_strain_energy<S>(bs, local, xe);
         for (int a = 0; a < S::n_nodes; ++a) {
           const std::size_t i = std::size_t(n[a]);
           for (int k = 0; k < Dim; ++k) {

@@ -8,11 +8,18 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 namespace femdem::io {
 
 namespace {
+
+/// The keys of model = "mohr-coulomb-softening" (refused for other models).
+constexpr const char* mohr_coulomb_keys[] = {
+    "cohesion",           "tensile_strength",      "friction_angle",          "dilation_angle",
+    "shear_strain_limit", "tensile_strain_limit",  "shear_fracture_energy",   "tensile_fracture_energy",
+    "cohesion_table",     "friction_table",        "dilation_table",          "tension_table"};
 
 std::size_t edit_distance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> row(b.size() + 1);
@@ -278,10 +285,9 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
 
   // [[material]]
   for (const toml::table* t : tables_of(root, "material", fname)) {
-    Section s(*t, "[[material]]", file,
-              {"group", "model", "density", "young_modulus", "poisson_ratio", "cohesion", "tensile_strength", "friction_angle",
-               "dilation_angle", "shear_strain_limit", "tensile_strain_limit", "shear_fracture_energy",
-               "tensile_fracture_energy", "cohesion_table", "friction_table", "dilation_table", "tension_table"});
+    std::vector<std::string> keys{"group", "model", "density", "young_modulus", "poisson_ratio"};
+    keys.insert(keys.end(), std::begin(mohr_coulomb_keys), std::end(mohr_coulomb_keys));
+    Section s(*t, "[[material]]", file, keys);
     SceneMaterial m;
     m.line = s.line_of("group");
     m.group = s.required_string("group", "name the physical group of elements this material fills");
@@ -314,9 +320,7 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
       m.dilation_table = s.table_points("dilation_table");
       m.tension_table = s.table_points("tension_table");
     } else {
-      for (const char* k : {"cohesion", "tensile_strength", "friction_angle", "dilation_angle", "shear_strain_limit",
-                            "tensile_strain_limit", "shear_fracture_energy", "tensile_fracture_energy", "cohesion_table",
-                            "friction_table", "dilation_table", "tension_table"})
+      for (const char* k : mohr_coulomb_keys)
         if (s.has(k))
           s.fail(s.node(k), k, "belongs to model = \"mohr-coulomb-softening\"", "remove it, or set that model");
     }

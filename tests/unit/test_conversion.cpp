@@ -1,7 +1,7 @@
 // The conversion rules `none` and `delete`: which elements reach their limit, what leaves with a
 // deleted element (mass, force, energy), and the same bits for 1 and 2 threads.
 #include "femdem/femdem.hpp"
-#include "femdem/material/mohr_coulomb_softening.hpp"
+#include "support_rock.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -11,13 +11,21 @@ using namespace femdem;
 
 namespace {
 MohrCoulombSoftening rock(Real shear_limit) {
-  MohrCoulombSoftening::Parameters p;
-  p.density = 2700, p.young_modulus = 30e9, p.poisson_ratio = 0.25, p.cohesion = 3e6, p.tensile_strength = 1e6;
-  p.friction_angle = 40, p.dilation_angle = 10, p.shear_strain_limit = shear_limit, p.tensile_strain_limit = 0.001;
+  auto p = test::seed_rock();
+  p.shear_strain_limit = shear_limit;
   return MohrCoulombSoftening(p);
 }
 
-/// Two 1 cm Quad4 side by side: "strong" on the left, "weak" (ē^ps = 1e-3) on the right.
+/// The seed's rock that does not soften (C stays C0) but still reaches its limit at e^ps = 1e-3:
+/// at the limit it carries the full UCS, so its strain energy is large and steady.
+MohrCoulombSoftening perfectly_plastic_rock() {
+  auto p = test::seed_rock();
+  p.shear_strain_limit = 1e-3;
+  p.cohesion_table = PiecewiseLinear({{0.0, 3e6}, {1.0, 3e6}}, "cohesion_table");
+  return MohrCoulombSoftening(p);
+}
+
+/// Two 1 cm Quad4 side by side: "strong" (the seed's rock) on the left, "weak" on the right.
 Mesh<2> two_quads() {
   MeshBuilder<2> b;
   const Real h = 0.01;
@@ -32,10 +40,10 @@ Mesh<2> two_quads() {
 }
 
 template <class Rule>
-Simulator<2, MohrCoulombSoftening, NoContact, Rule> compressed_pair() {
+Simulator<2, MohrCoulombSoftening, NoContact, Rule> compressed_pair(const MohrCoulombSoftening& weak) {
   Simulator<2, MohrCoulombSoftening, NoContact, Rule> sim{two_quads()};
   sim.set_material("strong", rock(0.01));
-  sim.set_material("weak", rock(1e-3));
+  sim.set_material("weak", weak);
   sim.fix("bottom", Axis::y);
   sim.fix("left", Axis::x);
   sim.prescribe_velocity("top", Axis::y, -2e-3, 2e-4);
@@ -46,7 +54,8 @@ Simulator<2, MohrCoulombSoftening, NoContact, Rule> compressed_pair() {
 }  // namespace
 
 TEST_CASE("delete: the element at its limit leaves with its mass, its force and its energy", "[unit][conversion]") {
-  auto sim = compressed_pair<DeleteElement>();
+  const MohrCoulombSoftening weak = perfectly_plastic_rock();
+  auto sim = compressed_pair<DeleteElement>(weak);
   sim.prepare();
   const Real mass_before = [&] {
     Real m = 0;
@@ -54,7 +63,6 @@ TEST_CASE("delete: the element at its limit leaves with its mass, its force and 
     return m;
   }();
   CHECK(mass_before == Approx(2 * 2700 * 1e-4).epsilon(1e-12));
-  const MohrCoulombSoftening weak = rock(1e-3);
   Real removed_energy = 0;
   while (sim.n_elements_alive() == 2 && sim.time() < 0.01) {
     // ½ σ:C⁻¹:σ of the weak element (uniform stress) before each step
@@ -69,8 +77,9 @@ TEST_CASE("delete: the element at its limit leaves with its mass, its force and 
   CHECK(!sim.mesh().alive(ElementId(1)));
   // the removed element takes its strain energy (and its nodes' kinetic share) along
   WARN("conversion energy " << sim.energy().conversion << " J, expected " << removed_energy);
-  // (the estimate uses the velocities of the step before: the collapsing element moves fast)
-  CHECK(sim.energy().conversion == Approx(removed_energy).epsilon(0.1));
+  // (the estimate is one step old: the element sits on the yield surface, its stress is steady)
+  CHECK(sim.energy().conversion == Approx(removed_energy).epsilon(1e-3));
+  CHECK(sim.energy().conversion > 0.1 * sim.energy().strain);  // a share the balance check would see
   CHECK(sim.energy().balance_error() < 1e-3);
   Real mass_after = 0;
   for (Index i = 0; i < 6; ++i) mass_after += sim.nodal_mass(NodeId(i));
@@ -87,7 +96,7 @@ TEST_CASE("delete: the element at its limit leaves with its mass, its force and 
 }
 
 TEST_CASE("none: the element at its limit stays with its residual strength", "[unit][conversion]") {
-  auto sim = compressed_pair<NoConversion>();
+  auto sim = compressed_pair<NoConversion>(rock(1e-3));
   sim.run_until(0.01);
   CHECK(sim.n_elements_alive() == 2);
   CHECK(sim.n_converted() == 0);

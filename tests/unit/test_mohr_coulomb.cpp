@@ -1,6 +1,6 @@
 // MohrCoulombSoftening: the return mapping in every zone against hand-computed corrections.
 // Rock of the seed: E 30 GPa, ν 0.25 (α1 = 36 GPa, α2 = 12 GPa), C0 3 MPa, T0 1 MPa, φ 40°, ψ 10°.
-#include "femdem/material/mohr_coulomb_softening.hpp"
+#include "support_rock.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -9,19 +9,7 @@
 using namespace femdem;
 
 namespace {
-MohrCoulombSoftening::Parameters seed_rock() {
-  MohrCoulombSoftening::Parameters p;
-  p.density = 2700;
-  p.young_modulus = 30e9;
-  p.poisson_ratio = 0.25;
-  p.cohesion = 3e6;
-  p.tensile_strength = 1e6;
-  p.friction_angle = 40;
-  p.dilation_angle = 10;
-  p.shear_strain_limit = 0.01;
-  p.tensile_strain_limit = 0.001;
-  return p;
-}
+using test::seed_rock;
 
 const Real a1 = 36e9, a2 = 12e9;
 const Real n_phi = (1 + std::sin(40 * std::numbers::pi / 180)) / (1 - std::sin(40 * std::numbers::pi / 180));

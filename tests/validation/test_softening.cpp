@@ -1,9 +1,9 @@
 // The softening Mohr–Coulomb in a structure: the single-element response against its closed form,
 // the seed's uniaxial compression against the analytic UCS, and the known limits of the method
 // (mesh-dependent dissipation without a crack band, slivers, loading too fast).
-#include "femdem/material/mohr_coulomb_softening.hpp"
 #include "support.hpp"
 #include "support_fem.hpp"
+#include "support_rock.hpp"
 
 #include <fmt/format.h>
 
@@ -17,19 +17,7 @@ namespace {
 constexpr Real E = 30e9, nu = 0.25, C0 = 3e6, T0 = 1e6;
 const Real E_plane = E / (1 - nu * nu);  // plane strain, lateral stress free: 32 GPa
 
-MohrCoulombSoftening::Parameters seed_rock() {
-  MohrCoulombSoftening::Parameters p;
-  p.density = 2700;
-  p.young_modulus = E;
-  p.poisson_ratio = nu;
-  p.cohesion = C0;
-  p.tensile_strength = T0;
-  p.friction_angle = 40;
-  p.dilation_angle = 10;
-  p.shear_strain_limit = 0.01;
-  p.tensile_strain_limit = 0.001;
-  return p;
-}
+using test::seed_rock;
 
 /// Axial stress of one material point in plane-strain uniaxial compression (σxx = 0, εzz = 0) at
 /// axial strain ε: elastic with E' to the UCS, then softening with slope E'H / (H − E'), where

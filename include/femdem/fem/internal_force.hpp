@@ -148,6 +148,18 @@ inline Eigen::Matrix<Real, Dim, S::n_nodes> times_reference_gradients(const Mat<
   }
 }
 
+/// f += σ ∇N dV of Gauss point g: w (weight × thickness) σ adj(J_e)ᵀ ∂N/∂ξ, J_e on x^{n+1}.
+template <ElementShape S, int Dim>
+inline void add_point_force(Eigen::Matrix<Real, Dim, S::n_nodes>& f, const Real* sig, const Mat<Dim>& Je, Real w, int g) {
+  Mat<Dim> sm;
+  if constexpr (Dim == 2) {
+    sm << sig[0], sig[3], sig[3], sig[1];
+  } else {
+    sm << sig[0], sig[3], sig[5], sig[3], sig[1], sig[4], sig[5], sig[4], sig[2];
+  }
+  f.noalias() += times_reference_gradients<S, Dim>(w * sm * adjugate<Dim>(Je).transpose(), g);
+}
+
 /// What element_step() found besides the forces.
 enum StepFlags : unsigned { step_ok = 0, step_inverted = 1, step_reached_limit = 2 };
 
@@ -192,14 +204,8 @@ inline unsigned element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
     const Mat<Dim> Je = reference_jacobian<S, Dim>(xe, g);
     const Real det = Je.determinant();
     ok = ok && det > 0;
-    Mat<Dim> sm;
-    if constexpr (Dim == 2) {
-      sm << sig[0], sig[3], sig[3], sig[1];
-    } else {
-      sm << sig[0], sig[3], sig[5], sig[3], sig[1], sig[4], sig[5], sig[4], sig[2];
-    }
     const Real w = S::weights[std::size_t(g)] * thickness;
-    f.noalias() += times_reference_gradients<S, Dim>(w * sm * adjugate<Dim>(Je).transpose(), g);
+    add_point_force<S, Dim>(f, sig.data(), Je, w, g);
     if constexpr (!M::is_elastic || Energy) {
       const Real dV = w * det;
       if constexpr (!M::is_elastic) plastic_work += w_plastic * dV;
@@ -220,17 +226,9 @@ template <ElementShape S, int Dim>
 inline Eigen::Matrix<Real, Dim, S::n_nodes> element_force(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
                                                           const Real* stress, Real thickness) {
   Eigen::Matrix<Real, Dim, S::n_nodes> f = Eigen::Matrix<Real, Dim, S::n_nodes>::Zero();
-  for (int g = 0; g < S::n_points; ++g) {
-    const Real* sg = stress + std::size_t(g) * voigt_size<Dim>;
-    Mat<Dim> sm;
-    if constexpr (Dim == 2) {
-      sm << sg[0], sg[3], sg[3], sg[1];
-    } else {
-      sm << sg[0], sg[3], sg[5], sg[3], sg[1], sg[4], sg[5], sg[4], sg[2];
-    }
-    const Mat<Dim> Je = reference_jacobian<S, Dim>(xe, g);
-    f.noalias() += times_reference_gradients<S, Dim>((S::weights[std::size_t(g)] * thickness) * sm * adjugate<Dim>(Je).transpose(), g);
-  }
+  for (int g = 0; g < S::n_points; ++g)
+    add_point_force<S, Dim>(f, stress + std::size_t(g) * voigt_size<Dim>, reference_jacobian<S, Dim>(xe, g),
+                            S::weights[std::size_t(g)] * thickness, g);
   return f;
 }
 

@@ -135,8 +135,7 @@ class CellGrid {
     std::array<std::int64_t, Dim> c;
     for (int k = 0; k < Dim; ++k) {
       const Real t = std::floor((x[std::size_t(i) * Dim + k] - lo_[k]) / cell_size_);
-      c[std::size_t(k)] = std::clamp<std::int64_t>(std::int64_t(std::clamp<Real>(t, -1, Real(n_cells_[std::size_t(k)]))), 0,
-                                                   n_cells_[std::size_t(k)] - 1);
+      c[std::size_t(k)] = std::int64_t(std::clamp<Real>(t, 0, Real(n_cells_[std::size_t(k)] - 1)));
     }
     return c;
   }
