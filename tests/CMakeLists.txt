@@ -15,6 +15,7 @@ add_executable(femdem_tests
   unit/test_mohr_coulomb.cpp
   unit/test_conversion.cpp
   unit/test_broad_phase.cpp
+  unit/test_contact.cpp
   unit/test_kernel.cpp
   unit/test_boundary.cpp
   unit/test_stable_step.cpp
@@ -26,7 +27,8 @@ add_executable(femdem_tests
   validation/test_dynamics.cpp
   validation/test_static.cpp
   validation/test_stability.cpp
-  validation/test_softening.cpp)
+  validation/test_softening.cpp
+  validation/test_dem.cpp)
 target_link_libraries(femdem_tests PRIVATE femdem::femdem Catch2::Catch2)
 target_include_directories(femdem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(femdem_tests PRIVATE
@@ -59,6 +61,8 @@ femdem_compile_fail(damping_without_update compile_fail/damping_without_update.c
   "femdem::Damping: the damping model lacks `DampedUpdate update")
 femdem_compile_fail(conversion_without_flag compile_fail/conversion_without_flag.cpp
   "femdem::Simulator: the conversion rule must model femdem::ConversionRule")
+femdem_compile_fail(contact_law_without_stiffness compile_fail/contact_law_without_stiffness.cpp
+  "femdem::contact::ContactLaw: the contact law must model femdem::contact::ContactLaw<Dim>")
 femdem_compile_fail(shape_without_faces compile_fail/shape_without_faces.cpp
   "femdem::ElementShape: the shape lacks `faces`")
 
@@ -69,6 +73,12 @@ add_test(NAME packaging.find_package_consumer
           -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging/consumer.cmake)
 set_tests_properties(packaging.find_package_consumer PROPERTIES LABELS "slow" RESOURCE_LOCK build_tree
   PASS_REGULAR_EXPRESSION "custom driver: tip deflection")
+
+# ---- the groove impact example runs to rest and its charts are drawn
+add_test(NAME validation.groove_impact
+  COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli>
+          /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/groove_impact/check.py ${CMAKE_CURRENT_BINARY_DIR}/groove_impact 0.05)
+set_tests_properties(validation.groove_impact PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "groove impact: OK")
 
 # ---- the speed-against-accuracy script runs (two coarse meshes × three speeds) and draws its chart
 add_test(NAME slow.ucs_accuracy_quick

@@ -1,9 +1,13 @@
 #pragma once
 /// \file femdem.hpp
 /// The umbrella header: everything a custom driver needs.
+#include "femdem/contact/contact_detector.hpp"
+#include "femdem/contact/laws/linear_spring_mohr_coulomb.hpp"
 #include "femdem/conversion/rules.hpp"
 #include "femdem/core/error.hpp"
 #include "femdem/core/types.hpp"
+#include "femdem/dem/generators.hpp"
+#include "femdem/dem/particle_set.hpp"
 #include "femdem/fem/shapes.hpp"
 #include "femdem/io/gmsh.hpp"
 #include "femdem/io/history.hpp"

@@ -12,8 +12,10 @@
 /// Slots for the contact law and the conversion rule are template parameters; with NoContact
 /// and NoConversion (the defaults) no contact search and no conversion check are compiled in.
 /// A scene with only elastic elements pays for the element kernel and the node update only.
+#include "femdem/contact/contact_detector.hpp"
 #include "femdem/core/error.hpp"
 #include "femdem/conversion/rules.hpp"
+#include "femdem/dem/particle_update.hpp"
 #include "femdem/core/parallel.hpp"
 #include "femdem/fem/boundary_conditions.hpp"
 #include "femdem/fem/internal_force.hpp"
@@ -39,8 +41,33 @@
 
 namespace femdem {
 
-/// The empty contact slot: no particles, no contact detection (the DEM component fills it).
+/// The empty contact slot: no particles, no contact detection.
 struct NoContact {};
+
+namespace detail {
+template <class L, int Dim>
+constexpr bool check_contact_slot() {
+  if constexpr (std::is_same_v<L, NoContact>) return true;
+  else return contact::check_contact_law<L, Dim>();
+}
+/// Takes the place of a contact law that failed its check (no cascade of errors).
+template <int Dim>
+struct StandInContactLaw {
+  contact::ContactResponse<Dim> force(const contact::ContactKinematics<Dim>&, contact::ContactHistory<Dim>&) const { return {}; }
+  contact::SpringStiffness stiffness(Real) const { return {}; }
+  bool bonds_initial_contacts() const { return false; }
+};
+/// The DEM half of a Simulator with a contact slot (an empty type without one).
+template <int Dim, class Law, bool present>
+struct DemSlot {};
+template <int Dim, class Law>
+struct DemSlot<Dim, Law, true> {
+  ParticleSet<Dim> particles;
+  std::optional<contact::ContactDetector<Dim, Law>> detector;
+  contact::BlockBoundary<Dim> boundary;
+  std::vector<Real> node_force;
+};
+}  // namespace detail
 
 /// When an observer is called: every `seconds` of simulated time, or every `steps` steps.
 struct Schedule {
@@ -85,8 +112,8 @@ class Simulator final : public SimulatorView<Dim> {
   // class then compiles with a stand-in so that no cascade of errors follows the message.
   using MaterialModel = std::conditional_t<check_material<M, Dim>(), M, detail::StandInMaterial>;
   using Damp = std::conditional_t<check_damping<DampingPolicy>(), DampingPolicy, ShippedDamping>;
-  static_assert(std::is_same_v<ContactLaw, NoContact>,
-                "femdem::Simulator: this version has no contact laws yet; use NoContact");
+  static constexpr bool has_contact = !std::is_same_v<ContactLaw, NoContact>;
+  using Law = std::conditional_t<detail::check_contact_slot<ContactLaw, Dim>(), ContactLaw, detail::StandInContactLaw<Dim>>;
   static_assert(femdem::ConversionRule<ConversionRule>,
                 "femdem::Simulator: the conversion rule must model femdem::ConversionRule "
                 "(NoConversion or DeleteElement; see conversion/rules.hpp)");
@@ -105,6 +132,34 @@ class Simulator final : public SimulatorView<Dim> {
     if (!options_.gravity.allFinite())
       throw InputError("Simulator options", "gravity is not finite", "give gravity in m/s^2");
     element_material_.assign(std::size_t(mesh_.n_elements()), unassigned);
+    if constexpr (has_contact) dem_.particles = ParticleSet<Dim>(options_.thickness);
+  }
+
+  // ------------------------------------------------------------- particles, contacts --------
+  /// The particles (add them before the first step; later additions are picked up by the
+  /// contact detector at its next pass).
+  ParticleSet<Dim>& particles() requires has_contact { return dem_.particles; }
+  const ParticleSet<Dim>& particles() const requires has_contact { return dem_.particles; }
+  /// The contact law of every particle–particle and particle–block contact; skin: the Verlet
+  /// margin of the broad phase in m (0: a quarter of the mean radius).
+  void set_contact_law(const Law& law, Real skin = 0) requires has_contact {
+    require_not_started("set_contact_law");
+    dem_.detector.emplace(law, options_.thickness, skin);
+  }
+  [[nodiscard]] const contact::ContactDetector<Dim, Law>& contact_detector() const requires has_contact {
+    return *dem_.detector;
+  }
+  /// Whether the damping model acts on the particles too (default) or on the nodes only (a
+  /// dynamic scene whose falling particles must not be slowed).
+  void damp_particles(bool on) requires has_contact { damp_particles_ = on; }
+  /// The contact forces on the block's nodes of the last step (n_nodes × Dim; part of the
+  /// internal forces).
+  [[nodiscard]] std::span<const Real> contact_node_forces() const requires has_contact { return dem_.node_force; }
+  /// Which particles may touch the blocks: the skin of the alive elements (rebuilt as they die).
+  [[nodiscard]] const contact::BlockBoundary<Dim>& block_boundary() const requires has_contact { return dem_.boundary; }
+  const ParticleSet<Dim>* particle_set() const override {
+    if constexpr (has_contact) return &dem_.particles;
+    else return nullptr;
   }
 
   // ------------------------------------------------------------------------- set-up --------
@@ -207,7 +262,16 @@ class Simulator final : public SimulatorView<Dim> {
     internal_forces_at_rest();
     ledger_.kinetic = kinetic_energy_now();
     ledger_.strain = strain_energy_now();
-    ledger_.initial = ledger_.kinetic + ledger_.strain;
+    if constexpr (has_contact) {
+      if (!dem_.detector)
+        throw InputError("Simulator", "the contact slot has no law",
+                         "call set_contact_law(...) before the first step ([contact] in a scene)");
+      if (mesh_.n_elements() > 0) dem_.boundary.rebuild(mesh_);
+      dem_.node_force.assign(x_.size(), 0);
+      ledger_.contact = contact_pass(0).stored_energy;
+      ledger_.kinetic += particle_kinetic_energy();
+    }
+    ledger_.initial = ledger_.kinetic + ledger_.strain + ledger_.contact;
     update_stable_step();
     dt_ = automatic_dt_ ? safety_ * stable_.dt : fixed_dt_;
     prepared_ = true;
@@ -238,12 +302,29 @@ class Simulator final : public SimulatorView<Dim> {
                         damping_);
     else
       sums = time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, damping_, options_.threads);
+    dem::ParticleStepSums ps;
+    if constexpr (has_contact) {
+      if (!damp_particles_)
+        ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, NoDamping{});
+      else if constexpr (is_shipped_damping<Damp>)
+        ps = std::visit([&](const auto& d) { return dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, d); },
+                        damping_);
+      else
+        ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, damping_);
+    }
     const auto pass = ledger_due ? element_pass_all<true>(dt_) : element_pass_all<false>(dt_);
-    ledger_.external_work += sums.external_work + cw.reaction_work + cw.external_correction;
-    ledger_.damping += sums.damping_work;
+    ledger_.external_work += sums.external_work + cw.reaction_work + cw.external_correction + ps.gravity_work;
+    ledger_.damping += sums.damping_work + ps.damping_work;
     ledger_.internal_work += sums.internal_work;
     ledger_.plastic += pass.plastic_work;
-    ledger_.kinetic = sums.kinetic;
+    ledger_.kinetic = sums.kinetic + ps.kinetic;
+    bool contacts_rebuilt = false;
+    if constexpr (has_contact) {
+      const auto cp = contact_pass(dt_);
+      ledger_.contact = cp.stored_energy;
+      ledger_.friction += cp.slip_work + cp.damping_work;
+      contacts_rebuilt = cp.rebuilt;
+    }
     if (ledger_due) {
       ledger_.strain = 0.5 * (strain_before + pass.strain_energy) - 0.5 * pass.shadow;
       ledger_step_ = step_ + 1;
@@ -259,6 +340,10 @@ class Simulator final : public SimulatorView<Dim> {
     }
     if (checks_.time_step_interval > 0 && step_ % checks_.time_step_interval == 0) {
       update_stable_step();
+      if (automatic_dt_) dt_ = safety_ * stable_.dt;
+      check_time_step();
+    } else if (contacts_rebuilt) {  // new candidates: the contact part of the bound changes
+      combine_contact_bound();
       if (automatic_dt_) dt_ = safety_ * stable_.dt;
       check_time_step();
     }
@@ -382,8 +467,16 @@ class Simulator final : public SimulatorView<Dim> {
     });
     return any;
   }
-  Index n_particles() const override { return 0; }
-  Index n_contacts() const override { return 0; }
+  Index n_particles() const override {
+    if constexpr (has_contact) return dem_.particles.size();
+    else return 0;
+  }
+  Index n_contacts() const override {
+    if constexpr (has_contact) return dem_.detector ? dem_.detector->size() : 0;
+    else return 0;
+  }
+  /// Whether the stable step is set by the contacts (not by an element).
+  [[nodiscard]] bool stable_step_set_by_contacts() const { return stable_by_contacts_; }
 
  private:
   static constexpr std::uint16_t unassigned = 0xffff;
@@ -604,6 +697,63 @@ class Simulator final : public SimulatorView<Dim> {
     return total;
   }
 
+  Real particle_kinetic_energy() const {
+    Real k = 0;
+    if constexpr (has_contact) {
+      const auto& p = dem_.particles;
+      for (Index i = 0; i < p.size(); ++i) {
+        k += p.mass()[std::size_t(i)] * p.velocity(ParticleId(i)).squaredNorm();
+        for (int a = 0; a < rotation_dim<Dim>; ++a) {
+          const Real w = p.angular_velocities()[std::size_t(i) * rotation_dim<Dim> + a];
+          k += p.inertia()[std::size_t(i)] * w * w;
+        }
+      }
+    }
+    return 0.5 * k;
+  }
+
+  /// The contact forces at the current positions: on the particles, and on the nodes as a part
+  /// of the internal force (so that reactions, the node update and the ledger see them).
+  contact::ContactPassResult contact_pass(Real dt) requires has_contact {
+    std::fill(dem_.node_force.begin(), dem_.node_force.end(), 0);
+    const contact::NodeFields nodes{x_, v_, inv_mass_, dem_.node_force};
+    const auto r = dem_.detector->compute(dem_.particles, dem_.boundary, nodes, dt);
+    for (std::size_t d = 0; d < dem_.node_force.size(); ++d) f_int_[d] -= dem_.node_force[d];
+    return r;
+  }
+
+  /// stable_ = min(the elements' bound, the contacts' bound). The contacts' bound adds, at each
+  /// node a particle may touch, the contact share to the largest element eigenvalue there.
+  void combine_contact_bound() {
+    stable_ = element_stable_;
+    stable_by_contacts_ = false;
+    if constexpr (has_contact) {
+      if (!dem_.detector) return;
+      Real lambda = dem_.detector->particle_lambda();
+      const auto& node_lambda = dem_.detector->node_lambda();
+      if (!node_lambda.empty()) {
+        std::vector<Real> node_element(std::size_t(mesh_.n_nodes()), 0);
+        with_blocks([&](const auto& b, const auto&) {
+          using S = typename std::decay_t<decltype(b)>::Shape;
+          for (Index e = 0; e < b.size(); ++e)
+            for (int a = 0; a < S::n_nodes; ++a) {
+              Real& l = node_element[std::size_t(b.nodes(e)[a])];
+              l = std::max(l, element_lambda_.empty() ? Real(0) : element_lambda_[std::size_t(b.first + e)]);
+            }
+        });
+        for (std::size_t n = 0; n < node_lambda.size(); ++n)
+          if (node_lambda[n] > 0) lambda = std::max(lambda, node_element[n] + node_lambda[n]);
+      }
+      if (lambda > 0) {
+        const Real dt = 2 / std::sqrt(lambda) * damping_time_step_factor();
+        if (dt < stable_.dt) {
+          stable_ = {dt, -1};
+          stable_by_contacts_ = true;
+        }
+      }
+    }
+  }
+
   Real kinetic_energy_now() const {
     Real k = 0;
     for (Index i = 0; i < mesh_.n_nodes(); ++i)
@@ -698,6 +848,7 @@ class Simulator final : public SimulatorView<Dim> {
       }
     }
     if (options_.threads > 1) build_gather();
+    if constexpr (has_contact) dem_.boundary.rebuild(mesh_);
     update_stable_step();
     if (automatic_dt_) dt_ = safety_ * stable_.dt;
     check_time_step();
@@ -733,7 +884,8 @@ class Simulator final : public SimulatorView<Dim> {
         if (!std::isfinite(element_lambda_[std::size_t(b.first + e)])) inverted = {0, b.first + e};
     });
     if (inverted.element >= 0) {
-      stable_ = inverted;
+      stable_ = element_stable_ = inverted;
+      stable_by_contacts_ = false;
       return;
     }
     // node totals and stiffness-weighted totals of the own shares, summed in element order
@@ -774,7 +926,8 @@ class Simulator final : public SimulatorView<Dim> {
       for (const auto& p : parts) best = time::min_step(best, p);
     });
     best.dt *= damping_time_step_factor();
-    stable_ = best;
+    element_stable_ = best;
+    combine_contact_bound();
   }
 
   Real damping_time_step_factor() const {
@@ -785,6 +938,17 @@ class Simulator final : public SimulatorView<Dim> {
   }
 
   void check_time_step() const {
+    if (stable_by_contacts_) {
+      if (!automatic_dt_ && checks_.enforce_stable_step && fixed_dt_ > stable_.dt)
+        throw NumericalError(
+            fmt::format("step {}", step_),
+            fmt::format("the time step {:.6g} s exceeds the stable step bound {:.6g} s of the contacts", fixed_dt_, stable_.dt),
+            fmt::format("use dt = \"auto\" (safety × the bound), or a step below {:.6g} s; the bound is "
+                        "2/√(Σ k/m) over each particle's candidate contacts: stiffer contacts or lighter "
+                        "particles lower it",
+                        stable_.dt));
+      return;
+    }
     if (stable_.element < 0) return;  // no element: nothing bounds the step
     if (stable_.dt <= 0)
       throw NumericalError(fmt::format("step {}", step_), mesh_.describe(ElementId(stable_.element)) + " is inverted",
@@ -804,9 +968,14 @@ class Simulator final : public SimulatorView<Dim> {
       Index bad = -1;
       for (std::size_t d = 0; d < v_.size() && bad < 0; ++d)
         if (!std::isfinite(v_[d]) || !std::isfinite(x_[d])) bad = Index(d / Dim);
+      std::string where = bad >= 0 ? " at " + mesh_.describe(NodeId(bad)) : std::string{};
+      if constexpr (has_contact) {
+        const auto pv = dem_.particles.velocities();
+        for (std::size_t d = 0; d < pv.size() && where.empty(); ++d)
+          if (!std::isfinite(pv[d])) where = fmt::format(" at particle {}", d / Dim);
+      }
       throw NumericalError(fmt::format("step {} (t = {:.6g} s)", step_, time_),
-                           fmt::format("a velocity became NaN or infinite{}",
-                                       bad >= 0 ? " at " + mesh_.describe(NodeId(bad)) : std::string{}),
+                           fmt::format("a velocity became NaN or infinite{}", where),
                            fmt::format("reduce the time step (stable bound {:.6g} s) or the loading rate", stable_.dt));
     }
     if (pass.inverted >= 0)
@@ -884,7 +1053,10 @@ class Simulator final : public SimulatorView<Dim> {
   bool automatic_dt_ = true;
   Real safety_ = 0.5, fixed_dt_ = 0;
   NumericalChecks checks_;
-  time::StableStep stable_;
+  time::StableStep stable_, element_stable_;
+  bool stable_by_contacts_ = false;
+  bool damp_particles_ = true;
+  [[no_unique_address]] detail::DemSlot<Dim, Law, has_contact> dem_;
   std::vector<Real> element_lambda_, node_mass_, node_demand_;  // scratch of update_stable_step()
   Index n_reached_limit_ = 0, n_removed_ = 0;
   EnergyLedger ledger_;

@@ -3,6 +3,7 @@
 /// What observers (output writers, probes, user callbacks) see of a running simulation,
 /// independent of its policies. Virtual calls, made once per observation, never in the loops.
 #include "femdem/core/sym_tensor.hpp"
+#include "femdem/dem/particle_set.hpp"
 #include "femdem/mesh/mesh.hpp"
 #include "femdem/time/energy_ledger.hpp"
 
@@ -44,6 +45,8 @@ class SimulatorView {
   [[nodiscard]] virtual Index n_converted() const = 0;
   [[nodiscard]] virtual Index n_particles() const = 0;
   [[nodiscard]] virtual Index n_contacts() const = 0;
+  /// The particles of a model with a contact slot; nullptr for a pure FEM model.
+  [[nodiscard]] virtual const ParticleSet<Dim>* particle_set() const { return nullptr; }
 };
 
 }  // namespace femdem

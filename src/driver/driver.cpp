@@ -143,7 +143,40 @@ class Progress {
   Clock::time_point last_ = Clock::now() - std::chrono::hours(1);
 };
 
-template <int Dim, class M, class Conversion>
+/// The particles of the scene's [[particles]] tables, added to the simulator.
+template <int Dim, class Sim>
+void add_scene_particles(const io::Scene& sc, Sim& sim) {
+  for (const auto& p : sc.particles)
+    in_scene(sc, p.line, "[[particles]]", [&] {
+      if (p.generated) {
+        PackingSpec spec;
+        spec.count = Index(p.count);
+        spec.min_radius = p.radius_min;
+        spec.max_radius = p.radius_max;
+        spec.density = p.density;
+        spec.seed = std::uint64_t(p.seed);
+        const auto set = random_packing<Dim>(vec_of<Dim>(p.box_min), vec_of<Dim>(p.box_max), spec, sim.thickness());
+        for (Index i = 0; i < set.size(); ++i)
+          sim.particles().add(set.position(ParticleId(i)), set.radius()[std::size_t(i)], p.density);
+      } else {
+        for (const auto& r : io::read_particles_csv<Dim>(p.file)) sim.particles().add(r.position, r.radius, p.density, r.velocity);
+      }
+    });
+  const io::SceneContact& c = *sc.contact;
+  in_scene(sc, c.line, "[contact]", [&] {
+    typename contact::LinearSpringMohrCoulomb<Dim>::Parameters prm;
+    prm.normal_stiffness = c.normal_stiffness;
+    prm.shear_stiffness = c.shear_stiffness;
+    prm.friction_angle = c.friction_angle;
+    prm.cohesion = c.cohesion;
+    prm.tensile_strength = c.tensile_strength;
+    prm.damping_ratio = c.damping_ratio;
+    prm.dashpot_may_pull = c.dashpot_may_pull;
+    sim.set_contact_law(contact::LinearSpringMohrCoulomb<Dim>(prm), c.skin);
+  });
+}
+
+template <int Dim, class M, class Conversion, class ContactLaw = NoContact>
 RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> materials, const Arguments& args,
                     const fs::path& out_dir, std::ostream& out, std::ostream& err) {
   SimulatorOptions<Dim> opt;
@@ -151,7 +184,11 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   opt.thickness = Dim == 2 ? sc.thickness : 1.0;
   opt.gravity = vec_of<Dim>(sc.gravity);
   opt.threads = args.threads;
-  Simulator<Dim, M, NoContact, Conversion> sim(std::move(mesh), opt);
+  Simulator<Dim, M, ContactLaw, Conversion> sim(std::move(mesh), opt);
+  if constexpr (!std::is_same_v<ContactLaw, NoContact>) {
+    add_scene_particles<Dim>(sc, sim);
+    sim.damp_particles(sc.damp_particles);
+  }
   for (std::size_t i = 0; i < sc.materials.size(); ++i)
     in_scene(sc, sc.materials[i].line, "[[material]]", [&] { sim.set_material(sc.materials[i].group, materials[i]); });
   for (const auto& b : sc.boundaries)
@@ -210,11 +247,15 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     fmt::print(out, "  model      {}D{}\n", Dim,
                Dim == 2 ? fmt::format(" plane {}, thickness {} m", sc.plane == Plane::strain ? "strain" : "stress", sc.thickness)
                         : std::string{});
-    fmt::print(out, "  mesh       {}: {} nodes, {} elements ({})\n", m.source(), m.n_nodes(), m.n_elements(), shapes);
+    if (m.n_elements() > 0)
+      fmt::print(out, "  mesh       {}: {} nodes, {} elements ({})\n", m.source(), m.n_nodes(), m.n_elements(), shapes);
+    if (sim.n_particles() > 0) fmt::print(out, "  particles  {}\n", sim.n_particles());
     fmt::print(out, "  groups     {}\n", groups);
     fmt::print(out, "  materials  {}\n", sc.materials.size());
     if (stable.element >= 0)
       fmt::print(out, "  stable Δt  {:.6g} s (set by {})\n", stable.dt, m.describe(ElementId(stable.element)));
+    else if (std::isfinite(stable.dt))
+      fmt::print(out, "  stable Δt  {:.6g} s (set by the contacts)\n", stable.dt);
     fmt::print(out, "  Δt         {:.6g} s ({})\n", dt, sc.dt ? "fixed" : fmt::format("auto, safety {}", sc.safety));
     fmt::print(out, "  run        {:.0f} steps{}\n", n_steps, sc.end_time ? fmt::format(" to t = {:.6g} s", *sc.end_time) : "");
     fmt::print(out, "OK\n");
@@ -301,6 +342,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   summary.set("n_particles", static_cast<long long>(sim.n_particles()));
   summary.set("n_contacts", static_cast<long long>(sim.n_contacts()));
   summary.set("element_steps_per_second", wall > 0 ? double(sim.mesh().n_elements()) * double(sim.step_count()) / wall : 0.0);
+  summary.set("particle_steps_per_second", wall > 0 ? double(sim.n_particles()) * double(sim.step_count()) / wall : 0.0);
   summary.set("energy", energy).set("probes", probe_values);
   summary.set("stable_dt", stable.dt).set("unbalanced_force_ratio", sim.unbalanced_force_ratio());
   summary.set("unbalanced_force_ratio_lower_quartile", ratio_lower_quartile);
@@ -315,17 +357,24 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
 template <int Dim>
 RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& out_dir, std::ostream& out,
                     std::ostream& err) {
-  for (const auto& p : sc.particles)
+  for (const auto& p : sc.particles)  // a bad particle file is reported before anything else
     if (!p.generated) (void)io::read_particles_csv<Dim>(p.file);
-  if (!sc.particles.empty())
+  const bool dem = !sc.particles.empty();
+  if (dem && !sc.contact)
     throw InputError(fmt::format("{}:{}", sc.file.string(), sc.particles.front().line),
-                     "[[particles]]: discrete particles (DEM) are not available in this version of femdem",
-                     "run the scene without [[particles]]; DEM support is planned");
+                     "[[particles]] need a [contact] table (their contact law)",
+                     "add [contact] with normal_stiffness, shear_stiffness and friction_angle");
   if (!sc.cracks.empty())
     throw InputError(fmt::format("{}:{}", sc.file.string(), sc.cracks.front().line),
                      "[[crack]]: pre-existing cracks are not available in this version of femdem",
                      "run the scene without [[crack]]");
-  if (!sc.mesh_file) throw InputError(sc.file.string(), "the scene has no [mesh]", "add [mesh] file = \"...\"");
+  if (!sc.mesh_file) {  // pure DEM (the scene reader made sure there are particles)
+    if (!sc.materials.empty())
+      throw InputError(fmt::format("{}:{}", sc.file.string(), sc.materials.front().line),
+                       "[[material]] without a [mesh]: there are no elements to take it", "add a [mesh] or remove the material");
+    return run_model<Dim, LinearElastic, NoConversion, contact::LinearSpringMohrCoulomb<Dim>>(
+        sc, MeshBuilder<Dim>().build(), {}, args, out_dir, out, err);
+  }
   if (sc.materials.empty())
     throw InputError(sc.file.string(), "the scene has no [[material]]", "give each element group a [[material]]");
   if (sc.conversion_rule == "inscribed-particle")
@@ -350,6 +399,9 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
     std::vector<LinearElastic> materials;
     for (const auto& m : sc.materials)
       in_scene(sc, m.line, "[[material]]", [&] { materials.emplace_back(m.density, m.young_modulus, m.poisson_ratio); });
+    if (dem)
+      return run_model<Dim, LinearElastic, NoConversion, contact::LinearSpringMohrCoulomb<Dim>>(
+          sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
     return run_model<Dim, LinearElastic, NoConversion>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
   }
   std::vector<MohrCoulombSoftening> materials;
@@ -377,6 +429,13 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
       if (!m.tension_table.empty()) p.tension_table = PiecewiseLinear(m.tension_table, "tension_table");
       materials.emplace_back(p);
     });
+  if (dem) {
+    if (sc.conversion_rule == "delete")
+      return run_model<Dim, MohrCoulombSoftening, DeleteElement, contact::LinearSpringMohrCoulomb<Dim>>(
+          sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+    return run_model<Dim, MohrCoulombSoftening, NoConversion, contact::LinearSpringMohrCoulomb<Dim>>(
+        sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+  }
   if (sc.conversion_rule == "delete")
     return run_model<Dim, MohrCoulombSoftening, DeleteElement>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
   return run_model<Dim, MohrCoulombSoftening, NoConversion>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);

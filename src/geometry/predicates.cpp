@@ -2,6 +2,10 @@
 #include "femdem/geometry/predicates.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Exact_rational.h>
+#include <CGAL/Interval_nt.h>
+
+#include <array>
 
 namespace femdem::geometry {
 namespace {
@@ -9,6 +13,41 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 
 Sign to_sign(CGAL::Orientation o) {
   return o == CGAL::POSITIVE ? Sign::positive : (o == CGAL::NEGATIVE ? Sign::negative : Sign::zero);
+}
+// CGAL::angle(p, q, r) classifies the angle at q: acute ⇔ (p − q)·(r − q) > 0.
+Sign to_sign(CGAL::Angle a) {
+  return a == CGAL::ACUTE ? Sign::positive : (a == CGAL::OBTUSE ? Sign::negative : Sign::zero);
+}
+
+Projection classify(Sign at_a, Sign at_b) {
+  if (at_a == Sign::negative || at_b == Sign::negative) return Projection::outside;
+  if (at_a == Sign::zero || at_b == Sign::zero) return Projection::boundary;
+  return Projection::inside;
+}
+
+/// Sign of the triple product [(b − a), (p − a), (b − a) × (c − a)] evaluated in number type NT.
+template <class NT>
+NT edge_side(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) {
+  std::array<NT, 3> e, q, f;
+  for (int k = 0; k < 3; ++k) {
+    e[std::size_t(k)] = NT(b[k]) - NT(a[k]);
+    q[std::size_t(k)] = NT(p[k]) - NT(a[k]);
+    f[std::size_t(k)] = NT(c[k]) - NT(a[k]);
+  }
+  const std::array<NT, 3> n{e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
+  const std::array<NT, 3> exq{e[1] * q[2] - e[2] * q[1], e[2] * q[0] - e[0] * q[2], e[0] * q[1] - e[1] * q[0]};
+  return exq[0] * n[0] + exq[1] * n[1] + exq[2] * n[2];
+}
+
+Sign exact_edge_side(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) {
+  {
+    CGAL::Protect_FPU_rounding<true> protect;
+    const CGAL::Interval_nt<false> v = edge_side<CGAL::Interval_nt<false>>(p, a, b, c);
+    if (v.inf() > 0) return Sign::positive;
+    if (v.sup() < 0) return Sign::negative;
+  }
+  const CGAL::Exact_rational v = edge_side<CGAL::Exact_rational>(p, a, b, c);
+  return v > 0 ? Sign::positive : (v < 0 ? Sign::negative : Sign::zero);
 }
 }  // namespace
 
@@ -21,6 +60,43 @@ Sign orientation(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c, const Vec<3>
   return to_sign(CGAL::orientation(
       Kernel::Point_3(a[0], a[1], a[2]), Kernel::Point_3(b[0], b[1], b[2]),
       Kernel::Point_3(c[0], c[1], c[2]), Kernel::Point_3(d[0], d[1], d[2])));
+}
+
+Sign projection_side(const Vec<2>& p, const Vec<2>& a, const Vec<2>& b) {
+  return to_sign(CGAL::angle(Kernel::Point_2(p[0], p[1]), Kernel::Point_2(a[0], a[1]), Kernel::Point_2(b[0], b[1])));
+}
+Sign projection_side(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b) {
+  return to_sign(CGAL::angle(Kernel::Point_3(p[0], p[1], p[2]), Kernel::Point_3(a[0], a[1], a[2]),
+                             Kernel::Point_3(b[0], b[1], b[2])));
+}
+
+Projection project_on_segment(const Vec<2>& p, const Vec<2>& a, const Vec<2>& b) {
+  return classify(projection_side(p, a, b), projection_side(p, b, a));
+}
+Projection project_on_segment(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b) {
+  return classify(projection_side(p, a, b), projection_side(p, b, a));
+}
+
+namespace {
+template <std::size_t N>
+Projection classify_sides(const std::array<Sign, N>& s) {
+  bool zero = false;
+  for (Sign x : s) {
+    if (x == Sign::negative) return Projection::outside;
+    zero = zero || x == Sign::zero;
+  }
+  return zero ? Projection::boundary : Projection::inside;
+}
+}  // namespace
+
+Projection project_on_triangle(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) {
+  return classify_sides(std::array<Sign, 3>{exact_edge_side(p, a, b, c), exact_edge_side(p, b, c, a),
+                                            exact_edge_side(p, c, a, b)});
+}
+
+Projection project_on_quad(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c, const Vec<3>& d) {
+  return classify_sides(std::array<Sign, 4>{exact_edge_side(p, a, b, c), exact_edge_side(p, b, c, d),
+                                            exact_edge_side(p, c, d, a), exact_edge_side(p, d, a, b)});
 }
 
 }  // namespace femdem::geometry

@@ -413,7 +413,8 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
   // [contact]
   if (const toml::table* t = top.table("contact")) {
     Section s(*t, "[contact]", file,
-              {"normal_stiffness", "shear_stiffness", "friction_angle", "cohesion", "tensile_strength", "damping_ratio"});
+              {"normal_stiffness", "shear_stiffness", "friction_angle", "cohesion", "tensile_strength", "damping_ratio",
+               "skin", "dashpot_may_pull"});
     SceneContact c;
     c.line = s.line();
     c.normal_stiffness = s.positive("normal_stiffness", "give the normal stiffness per unit area in Pa/m");
@@ -422,8 +423,10 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
     c.cohesion = s.non_negative("cohesion", 0, "give the cohesion in Pa");
     c.tensile_strength = s.non_negative("tensile_strength", 0, "give the tensile strength in Pa");
     c.damping_ratio = s.non_negative("damping_ratio", 0, "give the fraction of critical damping (0 to 1)");
+    c.skin = s.non_negative("skin", 0, "give the broad phase's Verlet margin in m (0: a quarter of the mean radius)");
+    c.dashpot_may_pull = s.boolean("dashpot_may_pull").value_or(false);
     if (c.friction_angle >= 90) s.fail(s.node("friction_angle"), "friction_angle", "must be below 90 degrees", "give degrees");
-    if (c.damping_ratio > 1) s.fail(s.node("damping_ratio"), "damping_ratio", "must lie in [0, 1]", "give a fraction of critical");
+    if (c.damping_ratio >= 1) s.fail(s.node("damping_ratio"), "damping_ratio", "must lie in [0, 1)", "give a fraction of critical");
     sc.contact = c;
   }
 
@@ -435,8 +438,9 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
 
   // [damping]
   if (const toml::table* t = top.table("damping")) {
-    Section s(*t, "[damping]", file, {"type", "alpha", "ratio", "frequency"});
+    Section s(*t, "[damping]", file, {"type", "alpha", "ratio", "frequency", "particles"});
     sc.damping = s.choice("type", "none", {"local", "viscous", "none"});
+    sc.damp_particles = s.boolean("particles").value_or(true);
     if (sc.damping == "local") {
       sc.damping_alpha = s.number("alpha", 0.8);
       if (!(sc.damping_alpha >= 0 && sc.damping_alpha < 1))

@@ -183,6 +183,44 @@ void write_blocks_vtu(const SimulatorView<Dim>& sim, const std::filesystem::path
   write_file_atomically(file, out);
 }
 
+template <int Dim>
+void write_particles_vtu(const ParticleSet<Dim>& p, double time, const std::filesystem::path& file) {
+  const std::size_t n = std::size_t(p.size());
+  std::vector<std::int64_t> connectivity(n), offsets(n);
+  std::vector<std::uint8_t> types(n, 1);  // VTK_VERTEX
+  std::vector<std::int32_t> ids(n);
+  std::vector<double> radius(p.radius().begin(), p.radius().end()), spin(n * 3, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    connectivity[i] = std::int64_t(i);
+    offsets[i] = std::int64_t(i + 1);
+    ids[i] = std::int32_t(i);
+    if constexpr (Dim == 2) spin[i * 3 + 2] = p.angular_velocities()[i];
+    else
+      for (int k = 0; k < 3; ++k) spin[i * 3 + std::size_t(k)] = p.angular_velocities()[i * 3 + std::size_t(k)];
+  }
+  std::string out;
+  out += "<?xml version=\"1.0\"?>\n";
+  out += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
+  out += "  <UnstructuredGrid>\n    <FieldData>\n";
+  out += fmt::format("      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:.17g}</DataArray>\n",
+                     time);
+  out += "    </FieldData>\n";
+  out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n, n);
+  out += "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
+  array(out, "radius", 1, radius);
+  array(out, "velocity", 3, padded<Dim>(p.velocities()));
+  array(out, "angular_velocity", 3, spin);
+  array(out, "particle_id", 1, ids);
+  out += "      </PointData>\n      <Points>\n";
+  array(out, "", 3, padded<Dim>(p.positions()));
+  out += "      </Points>\n      <Cells>\n";
+  array(out, "connectivity", 1, connectivity);
+  array(out, "offsets", 1, offsets);
+  array(out, "types", 1, types);
+  out += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+  write_file_atomically(file, out);
+}
+
 void PvdCollection::add(double time, const std::string& relative_file) {
   entries_.emplace_back(time, relative_file);
   std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
@@ -195,14 +233,22 @@ void PvdCollection::add(double time, const std::string& relative_file) {
 template <int Dim>
 VtkSeries<Dim>::VtkSeries(std::filesystem::path directory, Schedule schedule)
     : schedule_(schedule),
-      state_(std::make_shared<State>(State{directory, PvdCollection(directory / "blocks.pvd"), -1})) {}
+      state_(std::make_shared<State>(
+          State{directory, PvdCollection(directory / "blocks.pvd"), PvdCollection(directory / "particles.pvd"), -1})) {}
 
 template <int Dim>
 void VtkSeries<Dim>::State::write(const SimulatorView<Dim>& sim) {
   if (last_step == sim.step_count()) return;
-  const std::string name = fmt::format("vtk/blocks_{:06d}.vtu", pvd.size());
-  write_blocks_vtu<Dim>(sim, directory / name);
-  pvd.add(sim.time(), name);
+  if (sim.mesh().n_elements() > 0 || sim.particle_set() == nullptr) {
+    const std::string name = fmt::format("vtk/blocks_{:06d}.vtu", pvd.size());
+    write_blocks_vtu<Dim>(sim, directory / name);
+    pvd.add(sim.time(), name);
+  }
+  if (const ParticleSet<Dim>* p = sim.particle_set()) {
+    const std::string name = fmt::format("vtk/particles_{:06d}.vtu", particles_pvd.size());
+    write_particles_vtu<Dim>(*p, sim.time(), directory / name);
+    particles_pvd.add(sim.time(), name);
+  }
   last_step = sim.step_count();
 }
 
@@ -213,6 +259,8 @@ Observer<Dim> VtkSeries<Dim>::observer() const {
                        [s](const SimulatorView<Dim>& sim) { s->write(sim); }};
 }
 
+template void write_particles_vtu<2>(const ParticleSet<2>&, double, const std::filesystem::path&);
+template void write_particles_vtu<3>(const ParticleSet<3>&, double, const std::filesystem::path&);
 template void write_blocks_vtu<2>(const SimulatorView<2>&, const std::filesystem::path&);
 template void write_blocks_vtu<3>(const SimulatorView<3>&, const std::filesystem::path&);
 template Voigt<2> element_green_lagrange_strain<2>(const Mesh<2>&, std::span<const Real>, ElementId);

@@ -131,3 +131,44 @@ TEMPLATE_TEST_CASE_SIG("random packing: no overlaps, radii in range, inside the 
   full.attempts_per_particle = 200;
   CHECK_THROWS_WITH(random_packing<Dim>(lo, hi, full), Contains("the box is too full") && Contains("enlarge the box"));
 }
+
+namespace {
+/// Random boundary segments (2D) or triangles (3D) of size about `h` scattered over the scene.
+template <int Dim>
+std::pair<std::vector<Real>, std::vector<Real>> random_facet_boxes(Index n, unsigned seed, Real side, Real h) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<Real> u(0, 1);
+  std::vector<Real> lo(std::size_t(n) * Dim), hi(std::size_t(n) * Dim);
+  for (Index f = 0; f < n; ++f)
+    for (int k = 0; k < Dim; ++k) {
+      const Real a = side * u(rng), b = a + h * (u(rng) - 0.5) * 2;
+      lo[std::size_t(f) * Dim + k] = std::min(a, b);
+      hi[std::size_t(f) * Dim + k] = std::max(a, b);
+    }
+  return {lo, hi};
+}
+
+template <int Dim>
+void check_facets_against_brute_force(Index n, Index n_facets, unsigned seed) {
+  auto [x, r] = random_scene<Dim>(n, seed);
+  Real side = 0;
+  for (Real v : x) side = std::max(side, v);
+  // facets from a tenth of a radius to ten cells long, some outside the particles' box
+  auto [lo, hi] = random_facet_boxes<Dim>(n_facets, seed + 1, 1.2 * side, 0.2);
+  const Real skin = 0.002;
+  auto grid = CellGrid<Dim>::around(x, r, skin);
+  grid.build(x, r);
+  grid.build_facets(x, r, lo, hi);
+  const auto expected = brute_force_facet_pairs<Dim>(x, r, lo, hi, skin);
+  CHECK(grid.facet_pairs().size() == expected.size());
+  CHECK(grid.facet_pairs() == expected);
+  CHECK(expected.size() > std::size_t(n_facets));
+}
+}  // namespace
+
+TEST_CASE("particle-facet candidates of the cell grid equal brute force", "[unit][broad_phase]") {
+  check_facets_against_brute_force<2>(1000, 300, 11);
+  check_facets_against_brute_force<3>(1000, 300, 12);
+  check_facets_against_brute_force<2>(5000, 2000, 13);
+  check_facets_against_brute_force<3>(5000, 2000, 14);
+}

@@ -78,8 +78,14 @@ class ParticleSet {
     m_.push_back(m);
     inertia_.push_back((Dim == 2 ? 0.5 : 0.4) * m * radius * radius);
     material_.push_back(material);
+    rotation_locked_.push_back(0);
     return ParticleId(size() - 1);
   }
+
+  /// Keeps a particle from rotating (ω stays 0; its moments do nothing), as a block sliding
+  /// rather than a disk rolling.
+  void lock_rotation(ParticleId p, bool locked = true) { rotation_locked_[std::size_t(p.value)] = locked; }
+  [[nodiscard]] bool rotation_locked(ParticleId p) const { return rotation_locked_[std::size_t(p.value)] != 0; }
 
   [[nodiscard]] Index size() const { return Index(r_.size()); }
   [[nodiscard]] bool empty() const { return r_.empty(); }
@@ -116,6 +122,7 @@ class ParticleSet {
   Real thickness_;
   std::vector<Real> x_, v_, w_, f_, moment_, r_, m_, inertia_;
   std::vector<std::uint16_t> material_;
+  std::vector<std::uint8_t> rotation_locked_;
 };
 
 }  // namespace femdem

@@ -55,6 +55,8 @@ struct SceneParticles {
 struct SceneContact {
   Real normal_stiffness = 0, shear_stiffness = 0, friction_angle = 0, cohesion = 0, tensile_strength = 0,
        damping_ratio = 0;
+  Real skin = 0;                  ///< Verlet margin of the broad phase, m (0: a quarter of the mean radius)
+  bool dashpot_may_pull = false;  ///< let the normal dashpot pull (the total force is clipped at 0 otherwise)
   int line = 0;
 };
 
@@ -89,6 +91,7 @@ struct Scene {
   std::string damping = "none";
   Real damping_alpha = 0.8;
   Real damping_ratio = 0, damping_frequency = 0;
+  bool damp_particles = true;  ///< the damping acts on the particles too
   // [time]
   std::optional<Real> end_time;
   std::optional<long> steps;

@@ -47,6 +47,7 @@ class VtkSeries {
   struct State {
     std::filesystem::path directory;
     PvdCollection pvd;
+    PvdCollection particles_pvd;
     Index last_step = -1;
     void write(const SimulatorView<Dim>& sim);
   };
@@ -59,6 +60,14 @@ template <int Dim>
 [[nodiscard]] Voigt<Dim> element_green_lagrange_strain(const Mesh<Dim>& mesh, std::span<const Real> positions,
                                                        ElementId e);
 
+/// The particles as VTK vertices: point data `radius`, `velocity`, `angular_velocity` (3
+/// components; z only in 2D), `particle_id` (in ParaView: a Point Gaussian or Glyph filter scaled
+/// by `radius`).
+template <int Dim>
+void write_particles_vtu(const ParticleSet<Dim>& particles, double time, const std::filesystem::path& file);
+
+extern template void write_particles_vtu<2>(const ParticleSet<2>&, double, const std::filesystem::path&);
+extern template void write_particles_vtu<3>(const ParticleSet<3>&, double, const std::filesystem::path&);
 extern template void write_blocks_vtu<2>(const SimulatorView<2>&, const std::filesystem::path&);
 extern template void write_blocks_vtu<3>(const SimulatorView<3>&, const std::filesystem::path&);
 extern template class VtkSeries<2>;

@@ -25,4 +25,20 @@ template <int Dim>
   return d2 < reach * reach;
 }
 
+/// Whether particle i and the box [lo_f, hi_f] of facet f are candidates: the box lies closer
+/// than r_i + skin to the centre (boxes: n_facets × Dim corners).
+template <int Dim>
+[[nodiscard]] inline bool box_within_skin(std::span<const Real> x, std::span<const Real> r, Index i,
+                                          std::span<const Real> lo, std::span<const Real> hi, Index f, Real skin) {
+  Real d2 = 0;
+  for (int k = 0; k < Dim; ++k) {
+    const Real c = x[std::size_t(i) * Dim + k];
+    const Real a = lo[std::size_t(f) * Dim + k], b = hi[std::size_t(f) * Dim + k];
+    const Real d = c < a ? a - c : (c > b ? c - b : 0);
+    d2 += d * d;
+  }
+  const Real reach = r[std::size_t(i)] + skin;
+  return d2 < reach * reach;
+}
+
 }  // namespace femdem::contact

@@ -88,6 +88,54 @@ class CellGrid {
     ++n_builds_;
   }
 
+  /// Candidate (particle, facet) pairs from the facets' bounding boxes (n_facets × Dim corners):
+  /// the pairs whose box lies closer than r + skin to the centre, in ascending (particle, facet)
+  /// order. Each facet is registered in every cell its box, grown by r_max + skin, overlaps; a
+  /// particle then looks into its own cell only. Call after build() (which sizes the cells).
+  void build_facets(std::span<const Real> x, std::span<const Real> r, std::span<const Real> box_lo,
+                    std::span<const Real> box_hi) {
+    Real r_max = 0;
+    for (Real ri : r) r_max = std::max(r_max, ri);
+    const Real reach = r_max + skin_;
+    const Index n_facets = Index(box_lo.size() / Dim);
+    std::fill(facet_start_.begin(), facet_start_.end(), 0);
+    facet_start_.resize(cell_start_.size(), 0);
+    auto for_cells = [&](Index f, auto&& g) {
+      std::array<std::int64_t, Dim> lo, hi;
+      for (int k = 0; k < Dim; ++k) {
+        lo[std::size_t(k)] = clamp_cell(box_lo[std::size_t(f) * Dim + k] - reach, k);
+        hi[std::size_t(k)] = clamp_cell(box_hi[std::size_t(f) * Dim + k] + reach, k);
+      }
+      if constexpr (Dim == 2) {
+        for (std::int64_t b = lo[1]; b <= hi[1]; ++b)
+          for (std::int64_t a = lo[0]; a <= hi[0]; ++a) g(b * n_cells_[0] + a);
+      } else {
+        for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
+          for (std::int64_t b = lo[1]; b <= hi[1]; ++b)
+            for (std::int64_t a = lo[0]; a <= hi[0]; ++a) g((z * n_cells_[1] + b) * n_cells_[0] + a);
+      }
+    };
+    for (Index f = 0; f < n_facets; ++f) for_cells(f, [&](std::int64_t c) { ++facet_start_[std::size_t(c) + 1]; });
+    for (std::size_t c = 1; c < facet_start_.size(); ++c) facet_start_[c] += facet_start_[c - 1];
+    facet_members_.resize(std::size_t(facet_start_.back()));
+    fill_.assign(facet_start_.begin(), facet_start_.end() - 1);
+    for (Index f = 0; f < n_facets; ++f)
+      for_cells(f, [&](std::int64_t c) { facet_members_[std::size_t(fill_[std::size_t(c)]++)] = f; });
+    facet_pairs_.clear();
+    const Index n = Index(r.size());
+    for (Index i = 0; i < n; ++i) {
+      const std::int64_t c = linear(cell_coordinates(x, i));
+      // facets are registered in ascending order, so each cell's list is sorted already
+      for (std::int64_t s = facet_start_[std::size_t(c)]; s < facet_start_[std::size_t(c) + 1]; ++s) {
+        const Index f = facet_members_[std::size_t(s)];
+        if (box_within_skin<Dim>(x, r, i, box_lo, box_hi, f, skin_)) facet_pairs_.emplace_back(i, f);
+      }
+    }
+  }
+
+  /// The (particle, facet) candidates of the last build_facets().
+  [[nodiscard]] const std::vector<CandidatePair>& facet_pairs() const { return facet_pairs_; }
+
   /// Whether some particle moved more than skin/2 since the last build (or the count changed).
   [[nodiscard]] bool needs_rebuild(std::span<const Real> x) const {
     if (x.size() != x_at_build_.size()) return true;
@@ -131,6 +179,11 @@ class CellGrid {
     cell_start_.assign(std::size_t(total) + 1, 0);
   }
 
+  std::int64_t clamp_cell(Real coordinate, int k) const {
+    const Real t = std::floor((coordinate - lo_[k]) / cell_size_);
+    return std::int64_t(std::clamp<Real>(t, 0, Real(n_cells_[std::size_t(k)] - 1)));
+  }
+
   std::array<std::int64_t, Dim> cell_coordinates(std::span<const Real> x, Index i) const {
     std::array<std::int64_t, Dim> c;
     for (int k = 0; k < Dim; ++k) {
@@ -169,6 +222,9 @@ class CellGrid {
   std::vector<std::int64_t> cell_start_, fill_, cell_of_;
   std::vector<Index> members_;
   std::vector<CandidatePair> pairs_;
+  std::vector<std::int64_t> facet_start_;
+  std::vector<Index> facet_members_;
+  std::vector<CandidatePair> facet_pairs_;
   std::vector<Real> x_at_build_;
   Index n_builds_ = 0;
 };

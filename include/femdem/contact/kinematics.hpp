@@ -1,0 +1,54 @@
+#pragma once
+/// \file contact/kinematics.hpp
+/// What a contact law sees of one contact (ContactKinematics), what it keeps between steps
+/// (ContactHistory) and what it returns (ContactResponse). The library computes the kinematics
+/// and walks the lists; a law only turns one kinematic state into one force.
+///
+/// Conventions: the contact is between a particle `i` and an other side `j` (a particle or a
+/// point of a block's boundary). `normal` is the unit vector from j to i; `overlap` is positive
+/// when the bodies interpenetrate; `relative_velocity` is the velocity of i's surface point
+/// minus j's at the contact point; the returned force acts on i (−force acts on j).
+#include "femdem/core/types.hpp"
+
+#include <numbers>
+
+namespace femdem::contact {
+
+template <int Dim>
+struct ContactKinematics {
+  Vec<Dim> normal = Vec<Dim>::Zero();
+  Real overlap = 0;
+  Vec<Dim> relative_velocity = Vec<Dim>::Zero();
+  Vec<Dim> point = Vec<Dim>::Zero();
+  Real effective_mass = 0;    ///< m_i m_j / (m_i + m_j); m_i against a block's point
+  Real effective_radius = 0;  ///< the smaller radius (the particle's against a block)
+  Real area = 0;              ///< the contact's area (contact_area), the stiffnesses' multiplier
+  Real dt = 0;                ///< the step over which relative_velocity acts
+};
+
+/// The springs' state carried from step to step (in the global frame; the detector rotates the
+/// tangential force onto each step's tangent plane before the law sees it).
+template <int Dim>
+struct ContactHistory {
+  Vec<Dim> shear_force = Vec<Dim>::Zero();
+  bool bonded = false;  ///< cohesion and tensile strength act until the bond breaks
+};
+
+template <int Dim>
+struct ContactResponse {
+  Vec<Dim> force = Vec<Dim>::Zero();  ///< on particle i, at the contact point
+  Real stored_energy = 0;             ///< in the springs after this step
+  Real slip_dissipation = 0;          ///< this step's frictional work
+  Real damping_dissipation = 0;       ///< this step's dashpot work
+  bool separated = false;             ///< no force: the contact may be forgotten
+};
+
+/// The area that turns stiffness per area (Pa/m) into a spring (N/m): the cross-section of the
+/// smaller body at the contact — 2 r t in 2D (a disk of thickness t), π r² in 3D.
+template <int Dim>
+[[nodiscard]] constexpr Real contact_area(Real radius, Real thickness) {
+  if constexpr (Dim == 2) return 2 * radius * thickness;
+  else return std::numbers::pi * radius * radius;
+}
+
+}  // namespace femdem::contact

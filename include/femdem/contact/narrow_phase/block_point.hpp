@@ -1,0 +1,74 @@
+#pragma once
+/// \file contact/narrow_phase/block_point.hpp
+/// The point of a block's boundary nearest to a particle's centre, as the narrow phases report
+/// it: the feature it lies on (a facet's interior, an edge, a vertex), the nodes that carry it
+/// and their weights (the force on the block goes to those nodes in these proportions).
+#include "femdem/core/types.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+
+namespace femdem::contact {
+
+enum class Feature : std::uint8_t { facet = 0, edge = 1, vertex = 2 };
+
+template <int Dim>
+struct BlockPoint {
+  Vec<Dim> point = Vec<Dim>::Zero();   ///< nearest point of the boundary
+  Vec<Dim> normal = Vec<Dim>::Zero();  ///< unit, from the boundary towards the particle's centre
+  Real distance = 0;                   ///< of the centre along the normal (negative: behind a facet)
+  Feature feature = Feature::facet;
+  int n_nodes = 0;
+  std::array<Index, 4> nodes{-1, -1, -1, -1};  ///< ascending: the feature's identity
+  std::array<Real, 4> weights{};
+};
+
+/// Sorts a feature's nodes (and their weights) so that the node list names the feature.
+template <int Dim>
+inline void canonical_order(BlockPoint<Dim>& p) {
+  for (int a = 1; a < p.n_nodes; ++a)
+    for (int b = a; b > 0 && p.nodes[std::size_t(b)] < p.nodes[std::size_t(b - 1)]; --b) {
+      std::swap(p.nodes[std::size_t(b)], p.nodes[std::size_t(b - 1)]);
+      std::swap(p.weights[std::size_t(b)], p.weights[std::size_t(b - 1)]);
+    }
+}
+
+/// Whether every node of `part` is a node of `whole` (both canonical).
+template <int Dim>
+[[nodiscard]] inline bool nodes_within(const BlockPoint<Dim>& part, const BlockPoint<Dim>& whole) {
+  for (int a = 0; a < part.n_nodes; ++a) {
+    bool found = false;
+    for (int b = 0; b < whole.n_nodes; ++b) found = found || whole.nodes[std::size_t(b)] == part.nodes[std::size_t(a)];
+    if (!found) return false;
+  }
+  return true;
+}
+
+/// Nearest point of segment ab to x: t in [0, 1] along it.
+template <int Dim>
+[[nodiscard]] inline Real segment_parameter(const Vec<Dim>& x, const Vec<Dim>& a, const Vec<Dim>& b) {
+  const Vec<Dim> e = b - a;
+  const Real l2 = e.squaredNorm();
+  return l2 > 0 ? std::clamp<Real>((x - a).dot(e) / l2, 0, 1) : 0;
+}
+
+/// A vertex or edge point: normal from the point to the centre.
+template <int Dim>
+[[nodiscard]] inline BlockPoint<Dim> feature_point(const Vec<Dim>& x, const Vec<Dim>& point, Feature f, int n,
+                                                  const std::array<Index, 4>& nodes, const std::array<Real, 4>& w,
+                                                  const Vec<Dim>& fallback_normal) {
+  BlockPoint<Dim> p;
+  p.point = point;
+  const Vec<Dim> d = x - point;
+  p.distance = d.norm();
+  p.normal = p.distance > 0 ? Vec<Dim>(d / p.distance) : fallback_normal;
+  p.feature = f;
+  p.n_nodes = n;
+  p.nodes = nodes;
+  p.weights = w;
+  canonical_order(p);
+  return p;
+}
+
+}  // namespace femdem::contact

@@ -1,0 +1,242 @@
+// The contact components one by one: exact predicates where floating point rounds the wrong way,
+// the narrow phases (weights, features), the contact law (springs, slip, bonds) and the
+// detector's handling of a particle on a vertex or on two edges at once.
+#include "femdem/contact/contact_detector.hpp"
+#include "femdem/contact/laws/linear_spring_mohr_coulomb.hpp"
+#include "femdem/geometry/predicates.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace femdem;
+using namespace femdem::contact;
+
+namespace {
+// Naive double evaluation, one rounding per operation (volatile keeps the compiler from fusing).
+Real naive_dot(const Vec<2>& p, const Vec<2>& a, const Vec<2>& b) {
+  volatile Real px = p[0] - a[0], py = p[1] - a[1], ex = b[0] - a[0], ey = b[1] - a[1];
+  volatile Real s1 = px * ex, s2 = py * ey;
+  return s1 + s2;
+}
+Real naive_edge_side(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) {
+  const Vec<3> e = b - a, q = p - a, f = c - a;
+  volatile Real n0 = e[1] * f[2] - e[2] * f[1], n1 = e[2] * f[0] - e[0] * f[2], n2 = e[0] * f[1] - e[1] * f[0];
+  volatile Real c0 = e[1] * q[2] - e[2] * q[1], c1 = e[2] * q[0] - e[0] * q[2], c2 = e[0] * q[1] - e[1] * q[0];
+  volatile Real t0 = c0 * n0, t1 = c1 * n1, t2 = c2 * n2;
+  volatile Real s = t0 + t1;
+  return s + t2;
+}
+}  // namespace
+
+TEST_CASE("exact predicates classify near-degenerate projections that floating point gets wrong",
+          "[unit][contact][predicates]") {
+  SECTION("2D: a point on the perpendicular through an edge's end") {
+    // found by a search with exact rationals: (p − a)·(b − a) = −9.98e-18 exactly, +1.1e-16 in doubles
+    const Vec<2> a(0.10023796462709189, 0.20054422922529597), b(0.4002379646270919, 0.9005442292252959);
+    const Vec<2> p(-2.4894482012094628, 1.3104097288695338);
+    CHECK(naive_dot(p, a, b) > 0);  // naive: p projects onto the edge's side of a
+    CHECK(geometry::projection_side(p, a, b) == geometry::Sign::negative);
+    CHECK(geometry::project_on_segment(p, a, b) == geometry::Projection::outside);
+  }
+  SECTION("3D: a point on the plane through a triangle's edge, normal to the triangle") {
+    const Vec<3> a(0.10098242110882594, 0.2008724077654368, 0.30028930516774693);
+    const Vec<3> b(0.6009824211088259, 0.3008724077654368, 0.500289305167747);
+    const Vec<3> c(0.20098242110882594, 0.8008724077654368, 0.40028930516774697);
+    const Vec<3> p(0.5791326666383942, 0.29631418422077055, 0.4994097865412847);
+    CHECK(naive_edge_side(p, a, b, c) > 0);  // naive: inside edge ab
+    CHECK(geometry::project_on_triangle(p, a, b, c) == geometry::Projection::outside);
+  }
+  SECTION("exactly on an edge's end, and exactly on a triangle's edge") {
+    CHECK(geometry::project_on_segment(Vec<2>(0, 3), Vec<2>(0, 0), Vec<2>(1, 0)) == geometry::Projection::boundary);
+    CHECK(geometry::project_on_triangle(Vec<3>(0.5, 0, 7), Vec<3>(0, 0, 0), Vec<3>(1, 0, 0), Vec<3>(0, 1, 0)) ==
+          geometry::Projection::boundary);
+    CHECK(geometry::project_on_triangle(Vec<3>(0.25, 0.25, -2), Vec<3>(0, 0, 0), Vec<3>(1, 0, 0), Vec<3>(0, 1, 0)) ==
+          geometry::Projection::inside);
+    CHECK(geometry::project_on_quad(Vec<3>(0.9, 0.9, 1), Vec<3>(0, 0, 0), Vec<3>(1, 0, 0), Vec<3>(1, 1, 0),
+                                    Vec<3>(0, 1, 0)) == geometry::Projection::inside);
+    CHECK(geometry::project_on_quad(Vec<3>(1.1, 0.5, 1), Vec<3>(0, 0, 0), Vec<3>(1, 0, 0), Vec<3>(1, 1, 0),
+                                    Vec<3>(0, 1, 0)) == geometry::Projection::outside);
+  }
+}
+
+TEST_CASE("point-edge and point-face narrow phases: the seed's weights and the features", "[unit][contact]") {
+  SECTION("2D edge: w_i = d_jk / d_ij, w_j = d_ik / d_ij") {
+    // edge from i = (0, 0) to j = (2, 0), outward normal −y (to the right of i→j)
+    const auto p = nearest_on_edge(Vec<2>(0.5, -0.3), Vec<2>(0, 0), Vec<2>(2, 0), 7, 3);
+    CHECK(p.feature == Feature::facet);
+    CHECK(p.nodes[0] == 3);  // canonical: ascending nodes, weights follow
+    CHECK(p.weights[0] == Approx(0.25));   // node 3 = j: d_ik / d_ij = 0.5 / 2
+    CHECK(p.weights[1] == Approx(0.75));   // node 7 = i: d_jk / d_ij = 1.5 / 2
+    CHECK(p.distance == Approx(0.3));
+    CHECK(p.normal[1] == Approx(-1));
+    const auto v = nearest_on_edge(Vec<2>(2.3, -0.4), Vec<2>(0, 0), Vec<2>(2, 0), 7, 3);
+    CHECK(v.feature == Feature::vertex);
+    CHECK(v.nodes[0] == 3);
+    CHECK(v.distance == Approx(0.5));
+    CHECK(v.normal[0] == Approx(0.6));
+  }
+  SECTION("3D triangle: barycentric weights; beyond an edge, the edge") {
+    const std::array<Vec<3>, 3> c{Vec<3>(0, 0, 0), Vec<3>(1, 0, 0), Vec<3>(0, 1, 0)};
+    const auto p = nearest_on_triangle(Vec<3>(0.2, 0.3, 0.1), c, {0, 1, 2});
+    CHECK(p.feature == Feature::facet);
+    CHECK(p.weights[0] == Approx(0.5));
+    CHECK(p.weights[1] == Approx(0.2));
+    CHECK(p.weights[2] == Approx(0.3));
+    CHECK(p.distance == Approx(0.1));
+    const auto e = nearest_on_triangle(Vec<3>(0.5, -0.2, 0.1), c, {0, 1, 2});
+    CHECK(e.feature == Feature::edge);
+    CHECK(e.n_nodes == 2);
+    CHECK(e.weights[0] == Approx(0.5));
+    CHECK(e.distance == Approx(std::sqrt(0.05)));
+    const auto v = nearest_on_triangle(Vec<3>(-0.1, -0.1, 0.1), c, {0, 1, 2});
+    CHECK(v.feature == Feature::vertex);
+    CHECK(v.nodes[0] == 0);
+  }
+  SECTION("3D quadrilateral: bilinear weights on a warped face") {
+    const std::array<Vec<3>, 4> c{Vec<3>(0, 0, 0), Vec<3>(2, 0, 0), Vec<3>(2, 2, 0.2), Vec<3>(0, 2, 0)};
+    const auto p = nearest_on_quad(Vec<3>(1.5, 0.5, 0.3), c, {10, 11, 12, 13});
+    CHECK(p.feature == Feature::facet);
+    Real sum = 0;
+    Vec<3> at = Vec<3>::Zero();
+    for (int a = 0; a < 4; ++a) {
+      sum += p.weights[std::size_t(a)];
+      at += p.weights[std::size_t(a)] * c[std::size_t(p.nodes[std::size_t(a)] - 10)];
+    }
+    CHECK(sum == Approx(1).epsilon(1e-12));
+    CHECK((at - p.point).norm() < 1e-12);                              // the weights place the point
+    CHECK(std::abs((Vec<3>(1.5, 0.5, 0.3) - p.point).cross(p.normal).norm()) < 1e-10);  // along the normal
+  }
+}
+
+TEST_CASE("linear spring Mohr-Coulomb law: springs, slip limit, bonds, dashpot", "[unit][contact][law]") {
+  LinearSpringMohrCoulomb<2>::Parameters prm;
+  prm.normal_stiffness = 1e9;
+  prm.shear_stiffness = 4e8;
+  prm.friction_angle = 30;
+  const LinearSpringMohrCoulomb<2> law(prm);
+  ContactKinematics<2> k;
+  k.normal = Vec<2>(0, 1);
+  k.overlap = 1e-4;
+  k.area = 2e-3;
+  k.effective_mass = 0.1;
+  k.dt = 1e-5;
+  ContactHistory<2> h;
+  SECTION("normal spring: f = k_n A δ, energy ½ k δ²") {
+    const auto r = law.force(k, h);
+    CHECK(r.force[1] == Approx(1e9 * 2e-3 * 1e-4));
+    CHECK(r.stored_energy == Approx(0.5 * 2e6 * 1e-8));
+  }
+  SECTION("shear: incremental until μ f_n, then slides and dissipates") {
+    k.relative_velocity = Vec<2>(0.01, 0);
+    auto r = law.force(k, h);
+    CHECK(r.force[0] == Approx(-8e5 * 1e-5 * 0.01));  // −k_s A v_t Δt
+    for (int s = 0; s < 2000; ++s) r = law.force(k, h);
+    const Real limit = std::tan(30 * std::numbers::pi / 180) * 200;
+    CHECK(r.force[0] == Approx(-limit));
+    CHECK(r.slip_dissipation == Approx(limit * 0.01 * 1e-5));  // sliding: all the motion slips
+  }
+  SECTION("a bond pulls up to T A, then breaks for good") {
+    prm.tensile_strength = 1e6;
+    const LinearSpringMohrCoulomb<2> bonded(prm);
+    CHECK(bonded.bonds_initial_contacts());
+    h.bonded = true;
+    k.overlap = -0.9e-3;  // k_n A δ = −1800 N against T A = 2000 N
+    auto r = bonded.force(k, h);
+    CHECK(r.force[1] == Approx(-1800));
+    CHECK(h.bonded);
+    k.overlap = -1.1e-3;
+    r = bonded.force(k, h);
+    CHECK_FALSE(h.bonded);
+    CHECK(r.separated);
+    k.overlap = -0.5e-3;
+    r = bonded.force(k, h);
+    CHECK(r.force.norm() == 0);
+  }
+  SECTION("dashpot: c = 2 ζ √(k m); the total force is clipped at zero unless it may pull") {
+    prm.damping_ratio = 0.3;
+    const LinearSpringMohrCoulomb<2> damped(prm);
+    k.relative_velocity = Vec<2>(0, 2.0);  // separating fast
+    const auto r = damped.force(k, h);
+    CHECK(r.force[1] == 0);
+    prm.dashpot_may_pull = true;
+    const LinearSpringMohrCoulomb<2> pulling(prm);
+    const auto q = pulling.force(k, h);
+    CHECK(q.force[1] == Approx(200 - 2 * 0.3 * std::sqrt(2e6 * 0.1) * 2.0));
+    CHECK(q.damping_dissipation == Approx(2 * 0.3 * std::sqrt(2e6 * 0.1) * 4.0 * 1e-5));
+  }
+  SECTION("bad parameters are rejected with the key's name") {
+    prm.friction_angle = 95;
+    CHECK_THROWS_WITH(LinearSpringMohrCoulomb<2>(prm), Catch::Matchers::Contains("friction_angle"));
+  }
+}
+
+namespace {
+/// A particle of radius 0.1 at x over boundary edges; returns the detector's contacts.
+std::vector<Contact<2>> touch_edges(const Vec<2>& x, const std::vector<Vec<2>>& nodes, const std::vector<Facet>& edges,
+                                    Vec<2>* node_force_sum = nullptr) {
+  LinearSpringMohrCoulomb<2>::Parameters prm;
+  prm.normal_stiffness = 1e9;
+  prm.shear_stiffness = 1e8;
+  prm.friction_angle = 20;
+  ContactDetector<2, LinearSpringMohrCoulomb<2>> det(LinearSpringMohrCoulomb<2>(prm), 1.0, 0.01);
+  ParticleSet<2> p(1.0);
+  p.add(x, 0.1, 2000);
+  BlockBoundary<2> boundary;
+  boundary.set(edges);
+  std::vector<Real> X, V(nodes.size() * 2, 0), inv(nodes.size() * 2, 1), F(nodes.size() * 2, 0);
+  for (const auto& n : nodes) X.insert(X.end(), {n[0], n[1]});
+  det.compute(p, boundary, NodeFields{X, V, inv, F}, 1e-6);
+  if (node_force_sum) {
+    *node_force_sum = Vec<2>::Zero();
+    for (std::size_t n = 0; n < nodes.size(); ++n) *node_force_sum += Vec<2>(F[2 * n], F[2 * n + 1]);
+    *node_force_sum += Vec<2>(p.forces()[0], p.forces()[1]);  // action + reaction
+  }
+  return det.contacts();
+}
+Facet edge(Index a, Index b) {
+  Facet f;
+  f.nodes = {a, b, -1, -1};
+  f.size = 2;
+  return f;
+}
+}  // namespace
+
+TEST_CASE("a particle on a vertex or on two edges at once: one contact per feature", "[unit][contact]") {
+  // a block's top 0-1-2 (collinear, edges oriented right to left so that the outward normal is +y)
+  // and its right side 3-0 (convex corner at node 0 = (1, 0))
+  const std::vector<Vec<2>> nodes{Vec<2>(1, 0), Vec<2>(0, 0), Vec<2>(-1, 0), Vec<2>(1, -1)};
+  const std::vector<Facet> top{edge(0, 1), edge(1, 2)};
+  Vec<2> sum;
+  SECTION("above the node shared by two collinear edges: one contact, not two") {
+    const auto c = touch_edges(Vec<2>(0, 0.09), nodes, top, &sum);
+    REQUIRE(c.size() == 1);
+    CHECK(c[0].block.feature == Feature::vertex);
+    CHECK(c[0].force[1] == Approx(1e9 * 0.2 * 0.01));
+    CHECK(sum.norm() < 1e-9);
+  }
+  SECTION("just beside the shared node: the edge it projects on, not the node as well") {
+    const auto c = touch_edges(Vec<2>(1e-9, 0.09), nodes, top, &sum);
+    REQUIRE(c.size() == 1);
+    CHECK(c[0].block.feature == Feature::facet);
+    CHECK(c[0].force[1] == Approx(1e9 * 0.2 * 0.01));
+    CHECK(sum.norm() < 1e-9);
+  }
+  SECTION("beyond a convex corner: one vertex contact reached from both edges") {
+    const std::vector<Facet> corner{edge(0, 1), edge(3, 0)};
+    const auto c = touch_edges(Vec<2>(1.06, 0.06), nodes, corner, &sum);
+    REQUIRE(c.size() == 1);
+    CHECK(c[0].block.feature == Feature::vertex);
+    CHECK(c[0].normal[0] == Approx(std::sqrt(0.5)));
+    CHECK(sum.norm() < 1e-9);
+  }
+  SECTION("in a concave corner: two edge contacts, both kept") {
+    // floor 1→0 (normal +y) and a wall 0→4 on the left going up (normal +x)
+    const std::vector<Vec<2>> n2{Vec<2>(0, 0), Vec<2>(2, 0), Vec<2>(-1, 0), Vec<2>(1, -1), Vec<2>(0, 2)};
+    const auto c = touch_edges(Vec<2>(0.095, 0.095), n2, {edge(1, 0), edge(0, 4)}, &sum);
+    REQUIRE(c.size() == 2);
+    CHECK(c[0].block.feature == Feature::facet);
+    CHECK(c[1].block.feature == Feature::facet);
+    CHECK(sum.norm() < 1e-9);
+  }
+}
