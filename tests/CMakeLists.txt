@@ -77,7 +77,7 @@ set_tests_properties(packaging.find_package_consumer PROPERTIES LABELS "slow" RE
 # ---- the groove impact example runs to rest and its charts are drawn
 add_test(NAME validation.groove_impact
   COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli>
-          /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/groove_impact/check.py ${CMAKE_CURRENT_BINARY_DIR}/groove_impact 0.05)
+          /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/groove_impact/check.py ${CMAKE_CURRENT_BINARY_DIR}/groove_impact)
 set_tests_properties(validation.groove_impact PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "groove impact: OK")
 
 # ---- the speed-against-accuracy script runs (two coarse meshes × three speeds) and draws its chart

@@ -5,9 +5,7 @@ all 181 particles stay in the model, the groove deflects and springs back toward
 rest shape. Then draws the charts (plot.py).
 
 Usage: FEMDEM=path/to/femdem /usr/bin/python3 check.py OUT_DIR [MAX_BALANCE_ERROR]
-MAX_BALANCE_ERROR defaults to 0.01, the seed case's target. The test suite passes 0.05 for now:
-this version measures 4.5e-2 (the soft groove kinks under the particles and contacts pass
-between nodes and edges; open, see docs/validation.md).
+MAX_BALANCE_ERROR defaults to 0.01, the seed case's target.
 """
 import csv
 import json

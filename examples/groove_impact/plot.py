@@ -20,7 +20,7 @@ import meshio
 import numpy as np
 from matplotlib.collections import EllipseCollection, PolyCollection
 
-MAGNIFY = 20.0
+MAGNIFY = 2.0
 
 
 def frames(out, kind):
@@ -52,7 +52,7 @@ def main(out):
                                                     transOffset=ax.transData, facecolor="#d9822b", edgecolor="k",
                                                     linewidth=0.3))
             ax.set_xlim(-0.05, 1.05)
-            ax.set_ylim(-0.1, 0.6)
+            ax.set_ylim(-0.15, 0.6)
             ax.set_aspect("equal")
             ax.set_title(f"t = {t:.3f} s (groove displacement × {MAGNIFY:g})")
             fig.savefig(out / "frames" / f"frame_{k:03d}.png", dpi=110)

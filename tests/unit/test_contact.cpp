@@ -161,9 +161,13 @@ TEST_CASE("linear spring Mohr-Coulomb law: springs, slip limit, bonds, dashpot",
     CHECK(r.force[1] == 0);
     prm.dashpot_may_pull = true;
     const LinearSpringMohrCoulomb<2> pulling(prm);
+    h = {};
     const auto q = pulling.force(k, h);
     CHECK(q.force[1] == Approx(200 - 2 * 0.3 * std::sqrt(2e6 * 0.1) * 2.0));
-    CHECK(q.damping_dissipation == Approx(2 * 0.3 * std::sqrt(2e6 * 0.1) * 4.0 * 1e-5));
+    // the dashpot's work over a step: the trapezoid of the last and this step's forces
+    CHECK(q.damping_dissipation == Approx(0.5 * 2 * 0.3 * std::sqrt(2e6 * 0.1) * 4.0 * 1e-5));
+    const auto q2 = pulling.force(k, h);
+    CHECK(q2.damping_dissipation == Approx(2 * 0.3 * std::sqrt(2e6 * 0.1) * 4.0 * 1e-5));
   }
   SECTION("bad parameters are rejected with the key's name") {
     prm.friction_angle = 95;

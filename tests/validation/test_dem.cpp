@@ -213,6 +213,7 @@ Drop drop(Mesh<2> block, const std::string& base, Real x0, Real top) {
   const Real r = 0.02;
   const ParticleId id = sim.particles().add(Vec<2>(x0, top + r + 0.002), r, 2000, Vec<2>(0, -1));
   sim.set_contact_law(law<2>(26));
+  sim.use_automatic_time_step(0.1);  // ~30 steps per contact period: the impact is resolved
   Drop out;
   bool touched = false;
   for (int s = 0; s < 200000; ++s) {
@@ -265,7 +266,7 @@ TEST_CASE("drops on an elastic block: on an edge, on a vertex, across two edges"
     CHECK(std::abs(d.vx) < 1e-9 * d.vy);
     CHECK(std::abs(d.spin) < 1e-9 * d.vy);
     CHECK(d.vy > 0.5);
-    CHECK(d.balance_error < 2e-3);
+    CHECK(d.balance_error < 1e-3);
     WARN(fmt::format("drop on an edge: rebound {:.4f} m/s, balance {:.1e}", d.vy, d.balance_error));
   }
   SECTION("across two edges (on the node between them)") {
@@ -274,11 +275,9 @@ TEST_CASE("drops on an elastic block: on an edge, on a vertex, across two edges"
     CHECK(std::abs(d.vx) < 1e-9 * d.vy);
     CHECK(std::abs(d.spin) < 1e-9 * d.vy);
     CHECK(d.vy > 0.5);
-    // measured 3.4e-2: the block's surface kinks under the particle and the contact passes from the
-    // node to the two edges, whose springs start with a different overlap (open: see docs/validation.md)
-    CHECK(d.balance_error < 5e-2);
-    WARN(fmt::format("drop across two edges: rebound {:.4f} m/s, |vx| {:.1e}, features vertex {} facet {}", d.vy,
-                     std::abs(d.vx), d.vertex, d.facet));
+    CHECK(d.balance_error < 2e-3);
+    WARN(fmt::format("drop across two edges: rebound {:.4f} m/s, |vx| {:.1e}, features vertex {} facet {}, balance {:.1e}",
+                     d.vy, std::abs(d.vx), d.vertex, d.facet, d.balance_error));
   }
   SECTION("on a convex vertex") {
     const auto d = drop(diamond(0.2), "base", 0.0, 0.2);
@@ -287,7 +286,7 @@ TEST_CASE("drops on an elastic block: on an edge, on a vertex, across two edges"
     CHECK(std::abs(d.vx) < 1e-9 * d.vy);
     CHECK(std::abs(d.spin) < 1e-9 * d.vy);
     CHECK(d.vy > 0.3);
-    CHECK(d.balance_error < 5e-2);  // measured 2.8e-2 (open, as above)
+    CHECK(d.balance_error < 2e-3);
     WARN(fmt::format("drop on a vertex: rebound {:.4f} m/s, balance {:.1e}", d.vy, d.balance_error));
   }
 }

@@ -191,7 +191,10 @@ class ContactDetector {
         const ContactHistory<Dim>* h = find_old(c);
         if (h) c.history = *h;
         else if (g.overlap > 0) c.history.bonded = bond_new;
-        if (g.overlap <= 0 && !c.history.bonded) continue;
+        if (g.overlap <= 0 && !c.history.bonded) {
+          if (h) release(*h, std::min(ri, rj), result);
+          continue;
+        }
         const Real li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;
         ContactKinematics<Dim> k;
         k.normal = g.normal;
@@ -262,10 +265,23 @@ class ContactDetector {
       (void)first_block;
       (void)inertia;
     }
+    // contacts gone without a last call (a particle left a facet's reach): their springs relax
+    for (std::size_t o = 0; o < previous_.size(); ++o)
+      if (!matched_[o]) {
+        const Contact<Dim>& c = previous_[o];
+        release(c.history, c.with_block() ? r[std::size_t(c.particle)]
+                                          : std::min(r[std::size_t(c.particle)], r[std::size_t(c.partner)]), result);
+      }
     return result;
   }
 
  private:
+  /// Books the energy of a vanished contact's shear spring as slip (it relaxes by sliding).
+  void release(const ContactHistory<Dim>& h, Real radius, ContactPassResult& result) const {
+    const Real ks = law_.stiffness(contact_area<Dim>(radius, thickness_)).shear;
+    if (ks > 0) result.slip_work += 0.5 * h.shear_force.squaredNorm() / ks;
+  }
+
   static Real mean_inverse_mass(const NodeFields& nodes, std::size_t n) {
     Real s = 0;
     for (int d = 0; d < Dim; ++d) s += nodes.inverse_mass[n * Dim + d];

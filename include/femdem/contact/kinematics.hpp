@@ -31,7 +31,9 @@ struct ContactKinematics {
 template <int Dim>
 struct ContactHistory {
   Vec<Dim> shear_force = Vec<Dim>::Zero();
-  bool bonded = false;  ///< cohesion and tensile strength act until the bond breaks
+  Real dashpot_force = 0;  ///< the normal dashpot's force of the last step (its work is booked
+                           ///< with the trapezoid rule over the step, see the law)
+  bool bonded = false;     ///< cohesion and tensile strength act until the bond breaks
 };
 
 template <int Dim>

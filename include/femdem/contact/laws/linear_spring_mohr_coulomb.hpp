@@ -90,9 +90,17 @@ class LinearSpringMohrCoulomb {
       const bool shear_fails = ft.norm() > shear_.friction_coefficient * std::max<Real>(fn, 0) + parameters_.cohesion * k.area;
       if (tension_fails || shear_fails) h.bonded = false;
     }
+    // Dissipation over the step is booked with the trapezoid rule (the forces of the last step
+    // and of this one on the step's motion): the forces act at whole steps, the motion between
+    // them, and booking with one end only leaves a first-order error that adds up over impacts.
+    const Real dashpot_before = h.dashpot_force;
+    const Real shear_before = h.shear_force.norm();
     if (!h.bonded) {
-      if (k.overlap <= 0) {  // apart: no force, the springs relax
+      if (k.overlap <= 0) {  // apart: no force; the shear spring's energy is released by slip
+        r.damping_dissipation = -0.5 * dashpot_before * vn * k.dt;
+        r.slip_dissipation = ks > 0 ? 0.5 * shear_before * shear_before / ks : 0;
         h.shear_force.setZero();
+        h.dashpot_force = 0;
         r.separated = true;
         return r;
       }
@@ -102,11 +110,13 @@ class LinearSpringMohrCoulomb {
     const Real ft_norm = ft.norm();
     if (ft_norm > limit) {
       const Real slip = ks > 0 ? (ft_norm - limit) / ks : 0;
-      r.slip_dissipation = limit * slip;
+      r.slip_dissipation = 0.5 * (std::min(shear_before, ft_norm) + limit) * slip;
       ft *= ft_norm > 0 ? limit / ft_norm : 0;
     }
     h.shear_force = ft;
-    r.damping_dissipation = -(fn - spring) * vn * k.dt;
+    const Real dashpot = fn - spring;
+    r.damping_dissipation = -0.5 * (dashpot_before + dashpot) * vn * k.dt;
+    h.dashpot_force = dashpot;
     r.stored_energy = 0.5 * spring * k.overlap + (ks > 0 ? 0.5 * ft.squaredNorm() / ks : 0);
     r.force = fn * k.normal + ft;
     return r;
