@@ -40,6 +40,7 @@ template <int Dim>
 void run(benchmark::State& state, ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, NoNodes& nodes) {
   ContactDetector<Dim, LinearSpringMohrCoulomb<Dim>> det(law<Dim>(), 1.0, 0.002);
   det.compute(p, boundary, nodes.fields(), 1e-6);  // builds the lists
+  det.compute(p, boundary, nodes.fields(), 1e-6);  // both contact buffers at full size (steady state)
   Index contacts = 0;
   for (auto _ : state) {
     det.compute(p, boundary, nodes.fields(), 1e-6);

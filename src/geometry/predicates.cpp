@@ -6,6 +6,8 @@
 #include <CGAL/Interval_nt.h>
 
 #include <array>
+#include <cmath>
+#include <limits>
 
 namespace femdem::geometry {
 namespace {
@@ -40,6 +42,21 @@ NT edge_side(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c)
 }
 
 Sign exact_edge_side(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) {
+  {  // semi-static filter: the double value against a bound of its rounding error, computed from
+     // the same expression in absolute values (16 ε covers the few roundings of each term)
+    const double v = edge_side<double>(p, a, b, c);
+    std::array<double, 3> e, q, f;
+    for (int k = 0; k < 3; ++k) {
+      e[std::size_t(k)] = std::abs(b[k] - a[k]);
+      q[std::size_t(k)] = std::abs(p[k] - a[k]);
+      f[std::size_t(k)] = std::abs(c[k] - a[k]);
+    }
+    const std::array<double, 3> n{e[1] * f[2] + e[2] * f[1], e[2] * f[0] + e[0] * f[2], e[0] * f[1] + e[1] * f[0]};
+    const std::array<double, 3> x{e[1] * q[2] + e[2] * q[1], e[2] * q[0] + e[0] * q[2], e[0] * q[1] + e[1] * q[0]};
+    const double bound = 16 * std::numeric_limits<double>::epsilon() * (x[0] * n[0] + x[1] * n[1] + x[2] * n[2]);
+    if (v > bound) return Sign::positive;
+    if (v < -bound) return Sign::negative;
+  }
   {
     CGAL::Protect_FPU_rounding<true> protect;
     const CGAL::Interval_nt<false> v = edge_side<CGAL::Interval_nt<false>>(p, a, b, c);

@@ -88,11 +88,11 @@ inline void add_moment(std::span<Real> moment, Index i, const Vec<Dim>& r, const
 /// The history carried onto this step's tangent plane, its magnitude kept.
 template <int Dim>
 inline void rotate_onto(ContactHistory<Dim>& h, const Vec<Dim>& n) {
-  const Real before = h.shear_force.norm();
-  if (before == 0) return;
+  const Real before2 = h.shear_force.squaredNorm();
+  if (before2 == 0) return;
   h.shear_force -= h.shear_force.dot(n) * n;
-  const Real after = h.shear_force.norm();
-  h.shear_force *= after > 0 ? before / after : 0;
+  const Real after2 = h.shear_force.squaredNorm();
+  h.shear_force *= after2 > 0 ? std::sqrt(before2 / after2) : 0;
 }
 }  // namespace detail
 
@@ -220,7 +220,11 @@ class ContactDetector {
       // block contacts: the nearest point of every candidate facet, one contact per feature
       hits_.clear();
       for (; facet < facet_pairs.size() && facet_pairs[facet].first == i; ++facet) {
-        const BlockPoint<Dim> bp = nearest_point(boundary.facets()[std::size_t(facet_pairs[facet].second)], xi, nodes);
+        // the facet lies within its box of the last build grown by skin/2 (its nodes moved less):
+        // a particle farther than r from that is not touching it
+        const Index fi = facet_pairs[facet].second;
+        if (!box_within_skin<Dim>(x, r, i, box_lo_, box_hi_, fi, 0.5 * skin_)) continue;
+        const BlockPoint<Dim> bp = nearest_point(boundary.facets()[std::size_t(fi)], xi, nodes);
         if (const Real d = bp.distance; d < ri && d > -ri) hits_.push_back(bp);
       }
       select_features();

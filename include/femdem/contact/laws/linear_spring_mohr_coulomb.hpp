@@ -26,7 +26,7 @@ struct NormalDashpot {
   Real damping_ratio = 0;  ///< fraction of critical damping of the contact's normal oscillator
   bool may_pull = false;   ///< let the dashpot make the total normal force tensile (unbonded)
   [[nodiscard]] Real coefficient(Real stiffness, Real effective_mass) const {
-    return 2 * damping_ratio * std::sqrt(stiffness * effective_mass);
+    return damping_ratio > 0 ? 2 * damping_ratio * std::sqrt(stiffness * effective_mass) : 0;
   }
 };
 
@@ -94,11 +94,11 @@ class LinearSpringMohrCoulomb {
     // and of this one on the step's motion): the forces act at whole steps, the motion between
     // them, and booking with one end only leaves a first-order error that adds up over impacts.
     const Real dashpot_before = h.dashpot_force;
-    const Real shear_before = h.shear_force.norm();
+    auto shear_before = [&h] { return h.shear_force.norm(); };  // only when slipping or separating
     if (!h.bonded) {
       if (k.overlap <= 0) {  // apart: no force; the shear spring's energy is released by slip
         r.damping_dissipation = -0.5 * dashpot_before * vn * k.dt;
-        r.slip_dissipation = ks > 0 ? 0.5 * shear_before * shear_before / ks : 0;
+        r.slip_dissipation = ks > 0 ? 0.5 * h.shear_force.squaredNorm() / ks : 0;
         h.shear_force.setZero();
         h.dashpot_force = 0;
         r.separated = true;
@@ -107,11 +107,11 @@ class LinearSpringMohrCoulomb {
       if (!dashpot_.may_pull) fn = std::max<Real>(fn, 0);
     }
     const Real limit = shear_.friction_coefficient * std::max<Real>(fn, 0) + (h.bonded ? parameters_.cohesion * k.area : 0);
-    const Real ft_norm = ft.norm();
-    if (ft_norm > limit) {
+    if (const Real ft2 = ft.squaredNorm(); ft2 > limit * limit) {  // slips (one square root, then)
+      const Real ft_norm = std::sqrt(ft2);
       const Real slip = ks > 0 ? (ft_norm - limit) / ks : 0;
-      r.slip_dissipation = 0.5 * (std::min(shear_before, ft_norm) + limit) * slip;
-      ft *= ft_norm > 0 ? limit / ft_norm : 0;
+      r.slip_dissipation = 0.5 * (std::min(shear_before(), ft_norm) + limit) * slip;
+      ft *= limit / ft_norm;
     }
     h.shear_force = ft;
     const Real dashpot = fn - spring;

@@ -80,7 +80,7 @@ inline BlockPoint<3> nearest_on_loop(const Vec<3>& x, const Vec<3>* c, const Ind
       const Eigen::Matrix<Real, 2, 1> step = J.inverse() * g;
       xi = std::clamp<Real>(xi - step[0], -1, 1);
       eta = std::clamp<Real>(eta - step[1], -1, 1);
-      if (step.squaredNorm() < 1e-28) break;
+      if (step.squaredNorm() < 1e-24) break;  // |Δξ| < 1e-12: converged (planar faces: one step)
     }
     const Real N[4] = {0.25 * (1 - xi) * (1 - eta), 0.25 * (1 + xi) * (1 - eta), 0.25 * (1 + xi) * (1 + eta),
                        0.25 * (1 - xi) * (1 + eta)};
