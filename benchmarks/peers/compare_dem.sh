@@ -22,6 +22,8 @@ if ! command -v lmp >/dev/null || ! command -v liggghts >/dev/null; then
   echo "installing the peers from Debian: lammps liggghts"
   sudo_cmd=""; [[ $(id -u) -ne 0 ]] && sudo_cmd="sudo"
   $sudo_cmd env DEBIAN_FRONTEND=noninteractive apt-get install -y -q lammps liggghts >/dev/null
+  # apt may drop python3-vtk9 (the tests' VTU reader) to install liggghts: put femdem's set back
+  "$root/tools/install-dependencies.sh" >/dev/null
 fi
 if [[ ! -x "$build/bin/femdem_dem_box" && ! -x "$build/benchmarks/femdem_dem_box" ]]; then
   "$root/tools/install-dependencies.sh" >/dev/null
