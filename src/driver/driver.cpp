@@ -354,6 +354,16 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   return result;
 }
 
+/// The contact slot: the shipped law when the scene has particles, none otherwise.
+template <int Dim, class M, class Conversion>
+RunResult run_with_contacts(bool dem, const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> materials,
+                            const Arguments& args, const fs::path& out_dir, std::ostream& out, std::ostream& err) {
+  if (dem)
+    return run_model<Dim, M, Conversion, contact::LinearSpringMohrCoulomb<Dim>>(sc, std::move(mesh), std::move(materials),
+                                                                                args, out_dir, out, err);
+  return run_model<Dim, M, Conversion>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+}
+
 template <int Dim>
 RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& out_dir, std::ostream& out,
                     std::ostream& err) {
@@ -372,8 +382,8 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
     if (!sc.materials.empty())
       throw InputError(fmt::format("{}:{}", sc.file.string(), sc.materials.front().line),
                        "[[material]] without a [mesh]: there are no elements to take it", "add a [mesh] or remove the material");
-    return run_model<Dim, LinearElastic, NoConversion, contact::LinearSpringMohrCoulomb<Dim>>(
-        sc, MeshBuilder<Dim>().build(), {}, args, out_dir, out, err);
+    return run_with_contacts<Dim, LinearElastic, NoConversion>(true, sc, MeshBuilder<Dim>().build(), {}, args, out_dir,
+                                                               out, err);
   }
   if (sc.materials.empty())
     throw InputError(sc.file.string(), "the scene has no [[material]]", "give each element group a [[material]]");
@@ -399,10 +409,8 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
     std::vector<LinearElastic> materials;
     for (const auto& m : sc.materials)
       in_scene(sc, m.line, "[[material]]", [&] { materials.emplace_back(m.density, m.young_modulus, m.poisson_ratio); });
-    if (dem)
-      return run_model<Dim, LinearElastic, NoConversion, contact::LinearSpringMohrCoulomb<Dim>>(
-          sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
-    return run_model<Dim, LinearElastic, NoConversion>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+    return run_with_contacts<Dim, LinearElastic, NoConversion>(dem, sc, std::move(mesh), std::move(materials), args,
+                                                               out_dir, out, err);
   }
   std::vector<MohrCoulombSoftening> materials;
   for (const auto& m : sc.materials)
@@ -429,16 +437,11 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
       if (!m.tension_table.empty()) p.tension_table = PiecewiseLinear(m.tension_table, "tension_table");
       materials.emplace_back(p);
     });
-  if (dem) {
-    if (sc.conversion_rule == "delete")
-      return run_model<Dim, MohrCoulombSoftening, DeleteElement, contact::LinearSpringMohrCoulomb<Dim>>(
-          sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
-    return run_model<Dim, MohrCoulombSoftening, NoConversion, contact::LinearSpringMohrCoulomb<Dim>>(
-        sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
-  }
   if (sc.conversion_rule == "delete")
-    return run_model<Dim, MohrCoulombSoftening, DeleteElement>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
-  return run_model<Dim, MohrCoulombSoftening, NoConversion>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+    return run_with_contacts<Dim, MohrCoulombSoftening, DeleteElement>(dem, sc, std::move(mesh), std::move(materials), args,
+                                                                       out_dir, out, err);
+  return run_with_contacts<Dim, MohrCoulombSoftening, NoConversion>(dem, sc, std::move(mesh), std::move(materials), args,
+                                                                    out_dir, out, err);
 }
 
 }  // namespace
