@@ -106,14 +106,7 @@ class CellGrid {
         lo[std::size_t(k)] = clamp_cell(box_lo[std::size_t(f) * Dim + k] - reach, k);
         hi[std::size_t(k)] = clamp_cell(box_hi[std::size_t(f) * Dim + k] + reach, k);
       }
-      if constexpr (Dim == 2) {
-        for (std::int64_t b = lo[1]; b <= hi[1]; ++b)
-          for (std::int64_t a = lo[0]; a <= hi[0]; ++a) g(b * n_cells_[0] + a);
-      } else {
-        for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
-          for (std::int64_t b = lo[1]; b <= hi[1]; ++b)
-            for (std::int64_t a = lo[0]; a <= hi[0]; ++a) g((z * n_cells_[1] + b) * n_cells_[0] + a);
-      }
+      for_each_cell(lo, hi, g);
     };
     for (Index f = 0; f < n_facets; ++f) for_cells(f, [&](std::int64_t c) { ++facet_start_[std::size_t(c) + 1]; });
     for (std::size_t c = 1; c < facet_start_.size(); ++c) facet_start_[c] += facet_start_[c - 1];
@@ -206,6 +199,12 @@ class CellGrid {
       lo[std::size_t(k)] = std::max<std::int64_t>(0, c[std::size_t(k)] - 1);
       hi[std::size_t(k)] = std::min<std::int64_t>(n_cells_[std::size_t(k)] - 1, c[std::size_t(k)] + 1);
     }
+    for_each_cell(lo, hi, f);
+  }
+
+  /// The cells of the block [lo, hi] (cell coordinates, inclusive), in ascending linear order.
+  template <class F>
+  void for_each_cell(const std::array<std::int64_t, Dim>& lo, const std::array<std::int64_t, Dim>& hi, F&& f) const {
     if constexpr (Dim == 2) {
       for (std::int64_t b = lo[1]; b <= hi[1]; ++b)
         for (std::int64_t a = lo[0]; a <= hi[0]; ++a) f(b * n_cells_[0] + a);
