@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # DEM speed against the peers, measured in one run on this machine, one core each:
-# the same scenes (make_scene.py: spheres in an open box, Hooke contact with history, the same
-# stiffness, friction and step) in femdem (femdem_dem_box), LAMMPS (gran/hooke/history) and
-# LIGGGHTS (hooke/stiffness, tangential history).
+# the same scenes (make_scene.py: spheres in an open box of rigid plane walls, Hooke contact with
+# history, the same stiffness, friction and step) in femdem (femdem_dem_box), LAMMPS
+# (gran/hooke/history, wall/gran) and LIGGGHTS (hooke/stiffness, tangential history, primitive
+# walls). femdem is also timed with the box as a fixed block's faces (--mesh-walls), for information.
 #
 #   benchmarks/peers/compare_dem.sh [--quick]
 #
@@ -47,6 +48,8 @@ for kind in settled poured; do
     # seconds per particle-step of each code, from its own timer of the stepping loop
     fem_line=$("$femdem_box" $(cat femdem.args))
     echo "  $fem_line"
+    # not a ratio (the peers' walls are planes): femdem with the box as a block's faces
+    echo "  with mesh walls: $("$femdem_box" $(cat femdem.args) --mesh-walls)"
     t_femdem=$(echo "$fem_line" | sed -E 's/.*, ([0-9.e+-]+) s per particle-step.*/\1/')
     lmp_line=$(lmp -in in.lammps -log none | grep "Loop time")
     echo "  lammps: $lmp_line"

@@ -1,7 +1,8 @@
 // femdem's side of the peer comparison (compare_dem.sh): spheres in an open box (a floor and four
-// walls, fixed hexahedral slabs), Hooke contact with history, gravity, a fixed step.
+// walls: rigid planes as in the peers, or with --mesh-walls fixed hexahedral slabs whose faces
+// the particles touch), Hooke contact with history, gravity, a fixed step.
 //
-//   femdem_dem_box PARTICLES.csv BOX_SIDE KN_PER_AREA KS_PER_AREA FRICTION_DEG DT STEPS
+//   femdem_dem_box PARTICLES.csv BOX_SIDE KN_PER_AREA KS_PER_AREA FRICTION_DEG DT STEPS [--mesh-walls]
 //
 // PARTICLES.csv: x,y,z,radius,vx,vy,vz (density 2500). Prints one line:
 //   femdem: N particles, S steps, W s, T s per particle-step, C contacts
@@ -39,8 +40,9 @@ Mesh<3> open_box(Real L, Real height) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 8) {
-    fmt::print(stderr, "usage: femdem_dem_box PARTICLES.csv BOX_SIDE KN_PER_AREA KS_PER_AREA FRICTION_DEG DT STEPS\n");
+  const bool mesh_walls = argc == 9 && std::string(argv[8]) == "--mesh-walls";
+  if (argc != 8 && !mesh_walls) {
+    fmt::print(stderr, "usage: femdem_dem_box PARTICLES.csv BOX_SIDE KN_PER_AREA KS_PER_AREA FRICTION_DEG DT STEPS [--mesh-walls]\n");
     return 1;
   }
   try {
@@ -52,9 +54,19 @@ int main(int argc, char** argv) {
     for (const auto& p : particles) top = std::max(top, p.position[2] + p.radius);
     SimulatorOptions<3> o;
     o.gravity = Vec<3>(0, 0, -9.81);
-    Simulator<3, LinearElastic, contact::LinearSpringMohrCoulomb<3>> sim(open_box(L, 1.2 * top), o);
-    sim.set_material("walls", LinearElastic{2500, 1e9, 0.25});
-    sim.fix("walls", {Axis::x, Axis::y, Axis::z});
+    // the peers' walls are planes; --mesh-walls makes them a block's faces (particle–face contact)
+    Simulator<3, LinearElastic, contact::LinearSpringMohrCoulomb<3>> sim(mesh_walls ? open_box(L, 1.2 * top)
+                                                                                    : MeshBuilder<3>().build(), o);
+    if (mesh_walls) {
+      sim.set_material("walls", LinearElastic{2500, 1e9, 0.25});
+      sim.fix("walls", {Axis::x, Axis::y, Axis::z});
+    } else {
+      sim.add_wall(Vec<3>::Zero(), Vec<3>::UnitZ());
+      sim.add_wall(Vec<3>::Zero(), Vec<3>::UnitX());
+      sim.add_wall(Vec<3>(L, 0, 0), -Vec<3>::UnitX());
+      sim.add_wall(Vec<3>::Zero(), Vec<3>::UnitY());
+      sim.add_wall(Vec<3>(0, L, 0), -Vec<3>::UnitY());
+    }
     for (const auto& p : particles) sim.particles().add(p.position, p.radius, 2500, p.velocity);
     contact::LinearSpringMohrCoulomb<3>::Parameters prm;
     prm.normal_stiffness = kn;

@@ -65,6 +65,7 @@ struct DemSlot<Dim, Law, true> {
   ParticleSet<Dim> particles;
   std::optional<contact::ContactDetector<Dim, Law>> detector;
   contact::BlockBoundary<Dim> boundary;
+  std::vector<contact::PlaneWall<Dim>> walls;  ///< handed to the detector when it is made
   std::vector<Real> node_force;
 };
 }  // namespace detail
@@ -145,6 +146,14 @@ class Simulator final : public SimulatorView<Dim> {
   void set_contact_law(const Law& law, Real skin = 0) requires has_contact {
     require_not_started("set_contact_law");
     dem_.detector.emplace(law, options_.thickness, skin);
+    for (const auto& w : dem_.walls) dem_.detector->add_wall(w);
+  }
+  /// Adds a rigid, fixed plane wall (any point of it, its normal towards the particles); its
+  /// contacts use the contact law. Returns its index (contact_detector().wall_force(index)).
+  Index add_wall(const Vec<Dim>& point, const Vec<Dim>& normal) requires has_contact {
+    dem_.walls.emplace_back(point, normal);
+    if (dem_.detector) dem_.detector->add_wall(dem_.walls.back());
+    return Index(dem_.walls.size()) - 1;
   }
   [[nodiscard]] const contact::ContactDetector<Dim, Law>& contact_detector() const requires has_contact {
     return *dem_.detector;
@@ -320,8 +329,8 @@ class Simulator final : public SimulatorView<Dim> {
     ledger_.kinetic = sums.kinetic + ps.kinetic;
     bool contacts_rebuilt = false;
     if constexpr (has_contact) {
-      const auto cp = contact_pass(dt_);
-      ledger_.contact = cp.stored_energy;
+      const auto cp = contact_pass(dt_, ledger_due);
+      if (ledger_due) ledger_.contact = cp.stored_energy;  // like the strain energy: sampled
       ledger_.friction += cp.slip_work + cp.damping_work;
       contacts_rebuilt = cp.rebuilt;
     }
@@ -714,10 +723,10 @@ class Simulator final : public SimulatorView<Dim> {
 
   /// The contact forces at the current positions: on the particles, and on the nodes as a part
   /// of the internal force (so that reactions, the node update and the ledger see them).
-  contact::ContactPassResult contact_pass(Real dt) requires has_contact {
+  contact::ContactPassResult contact_pass(Real dt, bool with_stored_energy = true) requires has_contact {
     std::fill(dem_.node_force.begin(), dem_.node_force.end(), 0);
     const contact::NodeFields nodes{x_, v_, inv_mass_, dem_.node_force};
-    const auto r = dem_.detector->compute(dem_.particles, dem_.boundary, nodes, dt);
+    const auto r = dem_.detector->compute(dem_.particles, dem_.boundary, nodes, dt, with_stored_energy);
     for (std::size_t d = 0; d < dem_.node_force.size(); ++d) f_int_[d] -= dem_.node_force[d];
     return r;
   }

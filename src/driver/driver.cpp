@@ -174,6 +174,8 @@ void add_scene_particles(const io::Scene& sc, Sim& sim) {
     prm.dashpot_may_pull = c.dashpot_may_pull;
     sim.set_contact_law(contact::LinearSpringMohrCoulomb<Dim>(prm), c.skin);
   });
+  for (const auto& w : sc.walls)
+    in_scene(sc, w.line, "[[wall]]", [&] { sim.add_wall(vec_of<Dim>(w.point), vec_of<Dim>(w.normal)); });
 }
 
 template <int Dim, class M, class Conversion, class ContactLaw = NoContact>
@@ -374,6 +376,9 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
     throw InputError(fmt::format("{}:{}", sc.file.string(), sc.particles.front().line),
                      "[[particles]] need a [contact] table (their contact law)",
                      "add [contact] with normal_stiffness, shear_stiffness and friction_angle");
+  if (!sc.walls.empty() && !dem)
+    throw InputError(fmt::format("{}:{}", sc.file.string(), sc.walls.front().line),
+                     "[[wall]] needs [[particles]] (walls touch particles only)", "add particles, or remove the wall");
   if (!sc.cracks.empty())
     throw InputError(fmt::format("{}:{}", sc.file.string(), sc.cracks.front().line),
                      "[[crack]]: pre-existing cracks are not available in this version of femdem",

@@ -2,8 +2,8 @@
 #include "femdem/geometry/predicates.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Exact_rational.h>
 #include <CGAL/Interval_nt.h>
+#include <CGAL/Mpzf.h>
 
 #include <array>
 #include <cmath>
@@ -63,8 +63,10 @@ Sign exact_edge_side(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Ve
     if (v.inf() > 0) return Sign::positive;
     if (v.sup() < 0) return Sign::negative;
   }
-  const CGAL::Exact_rational v = edge_side<CGAL::Exact_rational>(p, a, b, c);
-  return v > 0 ? Sign::positive : (v < 0 ? Sign::negative : Sign::zero);
+  // the expression has +, −, × only: CGAL's exact ring float Mpzf does (small values on the
+  // stack, no rational normalisation, unlike Exact_rational)
+  const CGAL::Sign sign = edge_side<CGAL::Mpzf>(p, a, b, c).sign();
+  return sign == CGAL::POSITIVE ? Sign::positive : (sign == CGAL::NEGATIVE ? Sign::negative : Sign::zero);
 }
 }  // namespace
 

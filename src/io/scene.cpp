@@ -243,7 +243,7 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
                      "correct the syntax (strings in quotes, one key = value per line)");
   }
   const std::vector<std::string> sections{"model", "mesh", "crack", "material", "boundary", "initial_stress", "particles",
-                                          "contact", "conversion", "damping", "time", "output", "probe", "checks"};
+                                          "wall", "contact", "conversion", "damping", "time", "output", "probe", "checks"};
   Section top(root, "the scene", file, sections);
   auto abs_path = [&](const std::string& p) {
     const std::filesystem::path q(p);
@@ -408,6 +408,24 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
       p.seed = gs.integer("seed").value_or(1);
     }
     sc.particles.push_back(p);
+  }
+
+  // [[wall]]
+  for (const toml::table* t : tables_of(root, "wall", fname)) {
+    Section s(*t, "[[wall]]", file, {"point", "normal"});
+    SceneWall w;
+    w.line = s.line();
+    const auto point = s.vector("point", dim), normal = s.vector("normal", dim);
+    if (!point || !normal)
+      throw InputError(s.where(), "[[wall]] needs 'point' and 'normal'",
+                       "give a point of the plane and its normal towards the particles, e.g. normal = [0, 1]");
+    w.point = *point;
+    w.normal = *normal;
+    Real length2 = 0;
+    for (Real c : w.normal) length2 += c * c;
+    if (!(length2 > 0) || !std::isfinite(length2))
+      s.fail(s.node("normal"), "normal", "must be a finite non-zero vector", "give the direction towards the particles");
+    sc.walls.push_back(w);
   }
 
   // [contact]

@@ -176,14 +176,19 @@ TEST_CASE("linear spring Mohr-Coulomb law: springs, slip limit, bonds, dashpot",
 }
 
 namespace {
-/// A particle of radius 0.1 at x over boundary edges; returns the detector's contacts.
-std::vector<Contact<2>> touch_edges(const Vec<2>& x, const std::vector<Vec<2>>& nodes, const std::vector<Facet>& edges,
-                                    Vec<2>* node_force_sum = nullptr) {
+/// A 2D detector (k_n 1e9, k_s 1e8 Pa/m, φ 20°, t = 1, skin 0.01).
+ContactDetector<2, LinearSpringMohrCoulomb<2>> detector_2d() {
   LinearSpringMohrCoulomb<2>::Parameters prm;
   prm.normal_stiffness = 1e9;
   prm.shear_stiffness = 1e8;
   prm.friction_angle = 20;
-  ContactDetector<2, LinearSpringMohrCoulomb<2>> det(LinearSpringMohrCoulomb<2>(prm), 1.0, 0.01);
+  return ContactDetector<2, LinearSpringMohrCoulomb<2>>(LinearSpringMohrCoulomb<2>(prm), 1.0, 0.01);
+}
+
+/// A particle of radius 0.1 at x over boundary edges; returns the detector's contacts.
+std::vector<Contact<2>> touch_edges(const Vec<2>& x, const std::vector<Vec<2>>& nodes, const std::vector<Facet>& edges,
+                                    Vec<2>* node_force_sum = nullptr) {
+  auto det = detector_2d();
   ParticleSet<2> p(1.0);
   p.add(x, 0.1, 2000);
   BlockBoundary<2> boundary;
@@ -243,4 +248,38 @@ TEST_CASE("a particle on a vertex or on two edges at once: one contact per featu
     CHECK(c[1].block.feature == Feature::facet);
     CHECK(sum.norm() < 1e-9);
   }
+}
+
+TEST_CASE("pairs, plane walls and block facets together: each contact once, in key order, forces balance",
+          "[unit][contact]") {
+  auto det = detector_2d();
+  // a floor edge 0→1 along y = 0 (normal +y), a wall x = −0.09 facing +x, two particles in a row
+  ParticleSet<2> p(1.0);
+  p.add(Vec<2>(0, 0.09), 0.1, 2000);
+  p.add(Vec<2>(0.19, 0.09), 0.1, 2000);
+  BlockBoundary<2> boundary;
+  Facet floor;
+  floor.nodes = {0, 1, -1, -1};
+  floor.size = 2;
+  boundary.set({floor});
+  const Index wall = det.add_wall(PlaneWall<2>(Vec<2>(-0.09, 5), Vec<2>(3, 0)));
+  std::vector<Real> X{1, 0, -1, 0}, V(4, 0), inv(4, 1), F(4, 0);
+  det.compute(p, boundary, NodeFields{X, V, inv, F}, 1e-6);
+  const auto& c = det.contacts();
+  REQUIRE(c.size() == 4);
+  REQUIRE(det.size() == 4);
+  CHECK((c[0].particle == 0 && c[0].partner == 1));
+  CHECK((c[1].particle == 0 && c[1].wall == wall));
+  CHECK((c[2].particle == 0 && c[2].with_block()));
+  CHECK((c[3].particle == 1 && c[3].with_block()));
+  const Real f = 1e9 * 0.2 * 0.01;  // k_n A δ, A = 2 r t
+  CHECK(c[0].force[0] == Approx(-f));
+  CHECK(c[1].force[0] == Approx(f));
+  CHECK(c[1].overlap == Approx(0.01));
+  CHECK(det.wall_force(wall)[0] == Approx(-f));
+  CHECK(c[2].force[1] == Approx(f));
+  Vec<2> sum = det.wall_force(wall);
+  for (int k = 0; k < 2; ++k) sum += Vec<2>(F[2 * k], F[2 * k + 1]) + Vec<2>(p.forces()[2 * k], p.forces()[2 * k + 1]);
+  CHECK(sum.norm() < 1e-6);
+  CHECK_THROWS_AS(PlaneWall<2>(Vec<2>(0, 0), Vec<2>(0, 0)), InputError);
 }

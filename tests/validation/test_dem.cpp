@@ -118,6 +118,14 @@ TEST_CASE("two-particle impact: restitution of the linear spring-dashpot, moment
 }
 
 namespace {
+/// The least-squares slope of v over t.
+struct SlopeFit {
+  Real st = 0, sv = 0, stt = 0, stv = 0;
+  int n = 0;
+  void add(Real t, Real v) { st += t, sv += v, stt += t * t, stv += t * v, ++n; }
+  [[nodiscard]] Real slope() const { return (n * stv - st * sv) / (n * stt - st * st); }
+};
+
 struct Incline {
   Real acceleration = 0, displacement = 0, final_speed = 0, balance_error = 0;
 };
@@ -146,17 +154,13 @@ Incline incline(Real theta_deg, Real friction_deg, bool rolls) {
   const ParticleId id = sim.particles().add(x, r, 2000);
   if (!rolls) sim.particles().lock_rotation(id);
   sim.set_contact_law(law<Dim>(friction_deg, 0.3));
-  Real st = 0, sv = 0, stt = 0, stv = 0;
-  int n = 0;
+  SlopeFit fit;
   while (sim.time() < 0.25) {
     sim.step();
-    if (sim.time() >= 0.05) {
-      const Real t = sim.time(), v = sim.particles().velocity(id)[0];
-      st += t, sv += v, stt += t * t, stv += t * v, ++n;
-    }
+    if (sim.time() >= 0.05) fit.add(sim.time(), sim.particles().velocity(id)[0]);
   }
   Incline out;
-  out.acceleration = (n * stv - st * sv) / (n * stt - st * st);
+  out.acceleration = fit.slope();
   out.displacement = (sim.particles().position(id) - x)[0];
   out.final_speed = sim.particles().velocity(id).norm();
   sim.request_energy();
@@ -288,5 +292,109 @@ TEST_CASE("drops on an elastic block: on an edge, on a vertex, across two edges"
     CHECK(d.vy > 0.3);
     CHECK(d.balance_error < 2e-3);
     WARN(fmt::format("drop on a vertex: rebound {:.4f} m/s, balance {:.1e}", d.vy, d.balance_error));
+  }
+}
+
+namespace {
+/// A particle on a rigid plane wall through the origin tilted by θ (normal (−sin θ, cos θ) in
+/// the x–(last axis) plane), vertical gravity; returns the acceleration down the slope (the
+/// least-squares slope of the downhill speed over t in [0.05, 0.25] s).
+template <int Dim>
+Real wall_incline(Real theta_deg, Real friction_deg, bool rolls) {
+  const Real theta = theta_deg * std::numbers::pi / 180, g = 9.81;
+  SimulatorOptions<Dim> o;
+  o.thickness = 0.05;
+  o.gravity = -g * Vec<Dim>::Unit(Dim - 1);
+  DemSimulator<Dim> sim(MeshBuilder<Dim>().build(), o);
+  Vec<Dim> n = Vec<Dim>::Zero(), downhill = Vec<Dim>::Zero();
+  n[0] = -std::sin(theta), n[Dim - 1] = std::cos(theta);
+  downhill[0] = -std::cos(theta), downhill[Dim - 1] = -std::sin(theta);
+  sim.add_wall(Vec<Dim>::Zero(), n);
+  const Real r = 0.02;
+  const ParticleId id = sim.particles().add(r * n, r, 2000);
+  if (!rolls) sim.particles().lock_rotation(id);
+  sim.set_contact_law(law<Dim>(friction_deg, 0.3));
+  SlopeFit fit;
+  while (sim.time() < 0.25) {
+    sim.step();
+    if (sim.time() >= 0.05) fit.add(sim.time(), sim.particles().velocity(id).dot(downhill));
+  }
+  return fit.slope();
+}
+}  // namespace
+
+TEST_CASE("plane walls: the weight at rest, a tilted wall (slide, roll), an elastic bounce, the stable step",
+          "[validation][dem]") {
+  const Real g = 9.81, deg = std::numbers::pi / 180;
+  SECTION("a particle at rest on a floor: the wall carries its weight") {
+    SimulatorOptions<3> o;
+    o.gravity = Vec<3>(0, 0, -g);
+    DemSimulator<3> sim(MeshBuilder<3>().build(), o);
+    const Index floor = sim.add_wall(Vec<3>(0, 0, 0), Vec<3>(0, 0, 2));  // normalised by the wall
+    const Real r = 0.01;
+    const ParticleId id = sim.particles().add(Vec<3>(0.3, -0.2, r), r, 2500);
+    sim.set_contact_law(law<3>(26, 0.5));
+    while (sim.time() < 0.2) sim.step();
+    const Real m = sim.particles().mass()[0];
+    const auto& contacts = sim.contact_detector().contacts();
+    REQUIRE(contacts.size() == 1);
+    CHECK(contacts[0].with_wall());
+    const Real expected_overlap = m * g / (2e9 * std::numbers::pi * r * r);
+    WARN(fmt::format("at rest on a wall: force {:.10g} N (weight {:.10g}), overlap {:.6e} m ({:.6e})",
+                     -sim.contact_detector().wall_force(floor)[2], m * g, contacts[0].overlap, expected_overlap));
+    CHECK(sim.contact_detector().wall_force(floor)[2] == Approx(-m * g).epsilon(1e-9));
+    CHECK(std::abs(sim.contact_detector().wall_force(floor)[0]) < 1e-12);
+    CHECK(contacts[0].overlap == Approx(expected_overlap).epsilon(1e-9));
+    CHECK(sim.particles().velocity(id).norm() < 1e-9);
+  }
+  SECTION("a tilted wall: slides at g(sin θ − μ cos θ), rolls at 2/3 (disk) and 5/7 (sphere) g sin θ") {
+    const Real slide = g * (std::sin(30 * deg) - std::tan(15 * deg) * std::cos(30 * deg));
+    const Real s2 = wall_incline<2>(30, 15, false), s3 = wall_incline<3>(30, 15, false);
+    const Real r2 = wall_incline<2>(30, 40, true), r3 = wall_incline<3>(30, 40, true);
+    WARN(fmt::format("tilted wall: slide {:.4f} / {:.4f} against {:.4f}; roll {:.4f} against {:.4f}, {:.4f} against {:.4f}",
+                     s2, s3, slide, r2, 2.0 / 3.0 * g * 0.5, r3, 5.0 / 7.0 * g * 0.5));
+    CHECK(s2 == Approx(slide).epsilon(0.01));
+    CHECK(s3 == Approx(slide).epsilon(0.01));
+    CHECK(r2 == Approx(2.0 / 3.0 * g * std::sin(30 * deg)).epsilon(0.01));
+    CHECK(r3 == Approx(5.0 / 7.0 * g * std::sin(30 * deg)).epsilon(0.01));
+  }
+  SECTION("an elastic bounce (no damping, no gravity): the speed comes back, the energy balances") {
+    SimulatorOptions<3> o;
+    DemSimulator<3> sim(MeshBuilder<3>().build(), o);
+    sim.add_wall(Vec<3>(0, 0, 0), Vec<3>(0, 0, 1));
+    const Real r = 0.01;
+    const ParticleId id = sim.particles().add(Vec<3>(0, 0, r + 1e-4), r, 2500, Vec<3>(0, 0, -1));
+    sim.set_contact_law(law<3>(26, 0));
+    // 2000 steps per contact period: ω² = k/m
+    const Real m = sim.particles().mass()[0], k = 2e9 * std::numbers::pi * r * r;
+    sim.set_time_step(2 * std::numbers::pi / std::sqrt(k / m) / 2000);
+    bool touched = false;
+    for (int s = 0; s < 100000; ++s) {
+      sim.step();
+      touched = touched || sim.n_contacts() > 0;
+      if (touched && sim.n_contacts() == 0) break;
+    }
+    REQUIRE(touched);
+    sim.request_energy();
+    sim.step();
+    WARN(fmt::format("bounce on a wall: v_z = {:.8f} m/s after, balance {:.2e}", sim.particles().velocity(id)[2],
+                     sim.energy().balance_error()));
+    CHECK(sim.particles().velocity(id)[2] == Approx(1.0).epsilon(1e-6));
+    CHECK(sim.energy().balance_error() < 1e-6);
+  }
+  SECTION("the stable step counts the wall's springs (normal; shear with rotation)") {
+    SimulatorOptions<3> o;
+    DemSimulator<3> sim(MeshBuilder<3>().build(), o);
+    sim.add_wall(Vec<3>(0, 0, 0), Vec<3>(0, 0, 1));
+    const Real r = 0.01;
+    sim.particles().add(Vec<3>(0, 0, r), r, 2500);
+    sim.set_contact_law(law<3>(26, 0));
+    sim.use_automatic_time_step(0.5);
+    sim.prepare();
+    const Real m = sim.particles().mass()[0], area = std::numbers::pi * r * r;
+    // shear: k_s (1/m + r²/I) = k_s · 3.5/m for a sphere, against k_n/m
+    const Real lambda = std::max(2e9 * area / m, 0.83e9 * area * 3.5 / m);
+    CHECK(sim.stable_step_set_by_contacts());
+    CHECK(sim.stable_time_step().dt == Approx(2 / std::sqrt(lambda)).epsilon(1e-12));
   }
 }

@@ -6,6 +6,11 @@
 /// from step to step. The library owns the loops: one pass per step, in ascending particle order,
 /// so that the forces are the same bits on every run.
 ///
+/// History. Particle pairs and particle–wall pairs (rigid planes, contact/plane_wall.hpp) keep
+/// their state in arrays aligned with their candidate lists, moved only when the lists are
+/// rebuilt (a merge); the pass itself walks the arrays in order and copies nothing. Block
+/// contacts (a few per particle at the body's surface) are keyed records matched pass to pass.
+///
 /// Particle–block contacts. Each candidate facet reports the point of it nearest to the centre
 /// (BlockPoint: a facet's interior, an edge or a vertex). A particle touching a vertex or two edges
 /// at once then gets exactly one contact per feature: an edge or vertex point is dropped when a
@@ -19,9 +24,11 @@
 #include "femdem/contact/narrow_phase/particle_edge.hpp"
 #include "femdem/contact/narrow_phase/particle_face.hpp"
 #include "femdem/contact/narrow_phase/particle_particle.hpp"
+#include "femdem/contact/plane_wall.hpp"
 #include "femdem/dem/particle_set.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <vector>
@@ -48,52 +55,128 @@ struct ContactPassResult {
 template <int Dim>
 struct Contact {
   Index particle = -1;
-  Index partner = -1;    ///< the other particle, or -1 for a block contact
+  Index partner = -1;    ///< the other particle, or -1
+  Index wall = -1;       ///< the plane wall, or -1
   BlockPoint<Dim> block; ///< block contacts: the feature, its nodes and weights
   ContactHistory<Dim> history;
   Vec<Dim> normal = Vec<Dim>::Zero();
   Vec<Dim> force = Vec<Dim>::Zero();  ///< on the particle, this step
   Real overlap = 0;
-  [[nodiscard]] bool with_block() const { return partner < 0; }
+  [[nodiscard]] bool with_particle() const { return partner >= 0; }
+  [[nodiscard]] bool with_wall() const { return wall >= 0; }
+  [[nodiscard]] bool with_block() const { return partner < 0 && wall < 0; }
+  /// pairs, walls, blocks: the order of a particle's contacts
+  [[nodiscard]] int kind() const { return with_particle() ? 0 : (with_wall() ? 1 : 2); }
 };
 
 namespace detail {
-/// (particle, pairs before blocks, partner or feature nodes): the order contacts are kept in.
+/// (particle, pairs, walls, blocks, partner, wall or feature nodes): the order contacts are kept in.
 template <int Dim>
 inline int compare_keys(const Contact<Dim>& a, const Contact<Dim>& b) {
   if (a.particle != b.particle) return a.particle < b.particle ? -1 : 1;
-  if (a.with_block() != b.with_block()) return a.with_block() ? 1 : -1;
-  if (!a.with_block()) return a.partner == b.partner ? 0 : (a.partner < b.partner ? -1 : 1);
+  if (a.kind() != b.kind()) return a.kind() < b.kind() ? -1 : 1;
+  if (a.with_particle()) return a.partner == b.partner ? 0 : (a.partner < b.partner ? -1 : 1);
+  if (a.with_wall()) return a.wall == b.wall ? 0 : (a.wall < b.wall ? -1 : 1);
   for (std::size_t k = 0; k < 4; ++k)
     if (a.block.nodes[k] != b.block.nodes[k]) return a.block.nodes[k] < b.block.nodes[k] ? -1 : 1;
   return 0;
 }
 
+/// An angular velocity or a moment: about z in 2D, a vector in 3D.
 template <int Dim>
-inline Vec<Dim> spin_velocity(std::span<const Real> w, Index i, const Vec<Dim>& r) {
-  if constexpr (Dim == 2) {
-    const Real wz = w[std::size_t(i)];
-    return Vec<2>(-wz * r[1], wz * r[0]);
-  } else {
-    return Eigen::Map<const Vec<3>>(w.data() + std::size_t(i) * 3).cross(r);
-  }
+using Spin = std::conditional_t<Dim == 2, Real, Vec<3>>;
+
+template <int Dim>
+inline Spin<Dim> zero_spin() {
+  if constexpr (Dim == 2) return 0;
+  else return Vec<3>::Zero();
 }
 
 template <int Dim>
-inline void add_moment(std::span<Real> moment, Index i, const Vec<Dim>& r, const Vec<Dim>& f) {
-  if constexpr (Dim == 2) moment[std::size_t(i)] += r[0] * f[1] - r[1] * f[0];
-  else Eigen::Map<Vec<3>>(moment.data() + std::size_t(i) * 3) += r.cross(f);
+inline Spin<Dim> spin_of(std::span<const Real> w, Index i) {
+  if constexpr (Dim == 2) return w[std::size_t(i)];
+  else return Eigen::Map<const Vec<3>>(w.data() + std::size_t(i) * 3);
+}
+
+/// ω × r
+template <int Dim>
+inline Vec<Dim> spin_cross(const Spin<Dim>& w, const Vec<Dim>& r) {
+  if constexpr (Dim == 2) return Vec<2>(-w * r[1], w * r[0]);
+  else return w.cross(r);
+}
+
+/// r × f
+template <int Dim>
+inline Spin<Dim> moment_of(const Vec<Dim>& r, const Vec<Dim>& f) {
+  if constexpr (Dim == 2) return r[0] * f[1] - r[1] * f[0];
+  else return r.cross(f);
+}
+
+template <int Dim>
+inline void add_spin(std::span<Real> moment, Index i, const Spin<Dim>& m) {
+  if constexpr (Dim == 2) moment[std::size_t(i)] += m;
+  else Eigen::Map<Vec<3>>(moment.data() + std::size_t(i) * 3) += m;
 }
 
 /// The history carried onto this step's tangent plane, its magnitude kept.
 template <int Dim>
-inline void rotate_onto(ContactHistory<Dim>& h, const Vec<Dim>& n) {
-  const Real before2 = h.shear_force.squaredNorm();
-  if (before2 == 0) return;
-  h.shear_force -= h.shear_force.dot(n) * n;
+[[gnu::always_inline]] inline void rotate_onto(ContactHistory<Dim>& h, const Vec<Dim>& n) {
+  const Real along = h.shear_force.dot(n);
+  if (along == 0) return;  // on the plane already (or no shear force)
+  h.shear_force -= along * n;
   const Real after2 = h.shear_force.squaredNorm();
-  h.shear_force *= after2 > 0 ? std::sqrt(before2 / after2) : 0;
+  if (!(after2 > 0)) {  // the force was along the normal: nothing of it is tangential
+    h.shear_force.setZero();
+    return;
+  }
+  // the magnitude is restored by sqrt(1 + e), e = along² / after2. In a packing at rest
+  // 1 + e/2 rounds to 1: nothing to do (and no division). A step turns the normal little
+  // (e ~ the angle², ≤ 1e-6), where the series' error e³/16 is below rounding.
+  if (along * along < 0x1p-52 * after2) return;
+  const Real e = along * along / after2;
+  h.shear_force *= e < 1e-6 ? 1 + e * (0.5 - 0.125 * e) : std::sqrt(1 + e);
 }
+
+/// The state of the contacts of a candidate list (particle pairs, particle–wall pairs) kept in
+/// arrays aligned with it: entry q belongs to candidate q, and the history moves only when the
+/// list is rebuilt (one merge of the two sorted lists), as LAMMPS keeps its shear history.
+template <int Dim>
+struct AlignedContacts {
+  struct Output {
+    Vec<Dim> normal, force;
+    Real overlap;
+  };
+  std::vector<ContactHistory<Dim>> history;  ///< empty (default) unless active
+  std::vector<std::uint8_t> active;          ///< in contact after the last pass
+  std::vector<Output> output;                ///< of the active ones, the last pass
+  Index n_active = 0;
+
+  /// Moves the state from the candidates `before` to `after` (both ascending); an active
+  /// contact that is no longer a candidate is handed to released(candidate, history).
+  template <class Released>
+  void carry(const std::vector<CandidatePair>& before, const std::vector<CandidatePair>& after, Released&& released) {
+    old_history_.swap(history);
+    old_active_.swap(active);
+    history.assign(after.size(), ContactHistory<Dim>{});
+    active.assign(after.size(), 0);
+    output.resize(after.size());
+    std::size_t q = 0;
+    for (std::size_t o = 0; o < old_active_.size(); ++o) {
+      if (!old_active_[o]) continue;
+      while (q < after.size() && after[q] < before[o]) ++q;
+      if (q < after.size() && after[q] == before[o]) {
+        history[q] = old_history_[o];
+        active[q] = 1;
+      } else {
+        released(before[o], old_history_[o]);
+      }
+    }
+  }
+
+ private:
+  std::vector<ContactHistory<Dim>> old_history_;
+  std::vector<std::uint8_t> old_active_;
+};
 }  // namespace detail
 
 template <int Dim, class Law>
@@ -111,8 +194,25 @@ class ContactDetector {
   }
 
   [[nodiscard]] const Law& law() const { return law_; }
-  [[nodiscard]] const std::vector<Contact<Dim>>& contacts() const { return contacts_; }
-  [[nodiscard]] Index size() const { return Index(contacts_.size()); }
+  /// The contacts of the last pass, in (particle, pairs before blocks, partner or feature nodes)
+  /// order. Assembled on the first call after a pass (the pass itself keeps particle pairs in
+  /// arrays aligned with the candidate list); not thread-safe.
+  [[nodiscard]] const std::vector<Contact<Dim>>& contacts() const {
+    if (contacts_stale_) assemble_contacts();
+    return contacts_;
+  }
+  [[nodiscard]] Index size() const { return pair_state_.n_active + wall_state_.n_active + Index(block_contacts_.size()); }
+
+  /// Adds a rigid plane wall (its contacts use the same law); returns its index.
+  Index add_wall(const PlaneWall<Dim>& wall) {
+    walls_.push_back(wall);
+    wall_force_.push_back(Vec<Dim>::Zero());
+    walls_changed_ = true;
+    return Index(walls_.size()) - 1;
+  }
+  [[nodiscard]] const std::vector<PlaneWall<Dim>>& walls() const { return walls_; }
+  /// The force of the particles on wall w, the last pass (the wall's reaction is its negative).
+  [[nodiscard]] const Vec<Dim>& wall_force(Index w) const { return wall_force_.at(std::size_t(w)); }
   [[nodiscard]] Real skin() const { return skin_; }
   [[nodiscard]] Index n_builds() const { return grid_ ? grid_->n_builds() : 0; }
   /// The candidate lists of the last build (particle pairs, particle–facet pairs).
@@ -128,8 +228,12 @@ class ContactDetector {
 
   /// Forces of all contacts on the particles (forces(), moments(), added) and on the block's
   /// nodes (nodes.force, added), from positions at the end of the step and the velocities over it.
-  ContactPassResult compute(ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, Real dt) {
+  /// The energy stored in the springs is summed only when `with_stored_energy` (the ledger's
+  /// sampling steps); the dissipated work is summed at every step.
+  ContactPassResult compute(ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, Real dt,
+                            bool with_stored_energy = true) {
     ContactPassResult result;
+    Real stored = 0, slip = 0, damping = 0;  // locals: the force spans cannot alias them
     const auto x = p.positions();
     const auto r = p.radius();
     if (skin_ == 0 && p.size() > 0) {
@@ -138,20 +242,32 @@ class ContactDetector {
       skin_ = 0.25 * mean / Real(p.size());
     }
     if (needs_rebuild(p, boundary, nodes)) {
+      if (grid_) old_pairs_ = grid_->pairs();
+      old_wall_pairs_.swap(wall_pairs_);
       rebuild(p, boundary, nodes);
+      // a contact no longer a candidate (a bonded one that drifted beyond the skin) is released
+      pair_state_.carry(old_pairs_, grid_->pairs(), [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
+        release(h, std::min(r[std::size_t(c.first)], r[std::size_t(c.second)]), result);
+      });
+      wall_state_.carry(old_wall_pairs_, wall_pairs_, [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
+        release(h, r[std::size_t(c.first)], result);
+      });
       result.rebuilt = true;
     }
     const auto v = p.velocities();
     const auto w = p.angular_velocities();
     const auto m = p.mass();
-    const auto inertia = p.inertia();
     auto f = p.forces();
     auto moment = p.moments();
     const auto& pairs = grid_->pairs();
     const auto& facet_pairs = grid_->facet_pairs();
-    previous_.swap(contacts_);
-    contacts_.clear();
+    previous_.swap(block_contacts_);
+    block_contacts_.clear();
     matched_.assign(previous_.size(), 0);
+    contacts_stale_ = true;
+    pair_state_.n_active = wall_state_.n_active = 0;
+    for (auto& fw : wall_force_) fw.setZero();
+    std::size_t wall_pair = 0;
     std::size_t old = 0, pair = 0, facet = 0;
     const bool bond_new = first_pass_ && law_.bonds_initial_contacts();
     first_pass_ = false;
@@ -164,14 +280,14 @@ class ContactDetector {
       }
       return nullptr;
     };
-    auto respond = [&](Contact<Dim>& c, const ContactKinematics<Dim>& k) {
-      detail::rotate_onto<Dim>(c.history, k.normal);
-      const ContactResponse<Dim> resp = law_.force(k, c.history);
-      result.slip_work += resp.slip_dissipation;
-      result.damping_work += resp.damping_dissipation;
+    auto respond = [&](ContactHistory<Dim>& h, const ContactKinematics<Dim>& k, Vec<Dim>& force) __attribute__((always_inline)) {
+      detail::rotate_onto<Dim>(h, k.normal);
+      const ContactResponse<Dim> resp = law_.force(k, h);
+      slip += resp.slip_dissipation;
+      damping += resp.damping_dissipation;
       if (resp.separated) return false;
-      result.stored_energy += resp.stored_energy;
-      c.force = resp.force;
+      stored += resp.stored_energy;
+      force = resp.force;
       return true;
     };
 
@@ -179,20 +295,26 @@ class ContactDetector {
       const Vec<Dim> xi = p.position(ParticleId(i));
       const Vec<Dim> vi = p.velocity(ParticleId(i));
       const Real ri = r[std::size_t(i)], mi = m[std::size_t(i)];
-      // particle pairs (i, j > i), ascending j
+      const detail::Spin<Dim> wi = detail::spin_of<Dim>(w, i);
+      // particle i's pair and wall forces are summed here, then added once
+      Vec<Dim> force_i = Vec<Dim>::Zero();
+      detail::Spin<Dim> moment_i = detail::zero_spin<Dim>();
+      // particle pairs (i, j > i), ascending j; the state of candidate q is pair_*_[q]
       for (; pair < pairs.size() && pairs[pair].first == i; ++pair) {
         const Index j = pairs[pair].second;
         const Vec<Dim> xj = p.position(ParticleId(j));
         const Real rj = r[std::size_t(j)];
+        ContactHistory<Dim>& h = pair_state_.history[pair];
+        std::uint8_t& active = pair_state_.active[pair];
+        if (!active && clearly_apart(xi, ri, xj, rj)) continue;  // and was: no square root
         const auto g = particle_pair_geometry<Dim>(xi, ri, xj, rj);
-        Contact<Dim> c;
-        c.particle = i;
-        c.partner = j;
-        const ContactHistory<Dim>* h = find_old(c);
-        if (h) c.history = *h;
-        else if (g.overlap > 0) c.history.bonded = bond_new;
-        if (g.overlap <= 0 && !c.history.bonded) {
-          if (h) release(*h, std::min(ri, rj), result);
+        if (!active) {  // a new contact (an inactive candidate's history is empty)
+          if (g.overlap <= 0) continue;
+          h.bonded = bond_new;
+        } else if (g.overlap <= 0 && !h.bonded) {
+          release(h, std::min(ri, rj), result);
+          h = {};
+          active = 0;
           continue;
         }
         const Real li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;
@@ -200,35 +322,77 @@ class ContactDetector {
         k.normal = g.normal;
         k.overlap = g.overlap;
         k.point = xi - li * g.normal;
-        k.relative_velocity = vi + detail::spin_velocity<Dim>(w, i, Vec<Dim>(-li * g.normal)) -
-                              p.velocity(ParticleId(j)) - detail::spin_velocity<Dim>(w, j, Vec<Dim>(lj * g.normal));
+        // v_i + ω_i × (−l_i n) − v_j − ω_j × (l_j n)
+        k.relative_velocity = vi - p.velocity(ParticleId(j)) -
+                              detail::spin_cross<Dim>(li * wi + lj * detail::spin_of<Dim>(w, j), g.normal);
         k.effective_mass = mi * m[std::size_t(j)] / (mi + m[std::size_t(j)]);
         k.effective_radius = std::min(ri, rj);
         k.area = contact_area<Dim>(k.effective_radius, thickness_);
         k.dt = dt;
-        if (!respond(c, k)) continue;
-        c.normal = g.normal;
-        c.overlap = g.overlap;
-        for (int d = 0; d < Dim; ++d) {
-          f[std::size_t(i) * Dim + d] += c.force[d];
-          f[std::size_t(j) * Dim + d] -= c.force[d];
-        }
-        detail::add_moment<Dim>(moment, i, Vec<Dim>(-li * g.normal), c.force);
-        detail::add_moment<Dim>(moment, j, Vec<Dim>(lj * g.normal), Vec<Dim>(-c.force));
-        contacts_.push_back(c);
+        k.with_stored_energy = with_stored_energy;
+        Vec<Dim> force;
+        active = respond(h, k, force);
+        if (!active) continue;  // the law separated it (and emptied its history)
+        ++pair_state_.n_active;
+        pair_state_.output[pair] = {g.normal, force, g.overlap};
+        force_i += force;
+        for (int d = 0; d < Dim; ++d) f[std::size_t(j) * Dim + d] -= force[d];
+        // moments (−l_i n) × F on i and (l_j n) × (−F) on j
+        const detail::Spin<Dim> nf = detail::moment_of<Dim>(g.normal, force);
+        moment_i -= li * nf;
+        detail::add_spin<Dim>(moment, j, detail::Spin<Dim>(-lj * nf));
       }
+      // plane walls, ascending wall
+      for (; wall_pair < wall_pairs_.size() && wall_pairs_[wall_pair].first == i; ++wall_pair) {
+        const Index wall_id = wall_pairs_[wall_pair].second;
+        const PlaneWall<Dim>& wall = walls_[std::size_t(wall_id)];
+        const Real d = wall.distance(xi);
+        ContactHistory<Dim>& h = wall_state_.history[wall_pair];
+        std::uint8_t& active = wall_state_.active[wall_pair];
+        if (!active) {
+          if (d >= ri) continue;
+          h.bonded = bond_new;
+        } else if (d >= ri && !h.bonded) {
+          release(h, ri, result);
+          h = {};
+          active = 0;
+          continue;
+        }
+        ContactKinematics<Dim> k;
+        k.normal = wall.normal();
+        k.overlap = ri - d;
+        k.point = xi - d * wall.normal();
+        k.relative_velocity = vi - d * detail::spin_cross<Dim>(wi, wall.normal());
+        k.effective_mass = mi;
+        k.effective_radius = ri;
+        k.area = contact_area<Dim>(ri, thickness_);
+        k.dt = dt;
+        k.with_stored_energy = with_stored_energy;
+        Vec<Dim> force;
+        active = respond(h, k, force);
+        if (!active) continue;
+        ++wall_state_.n_active;
+        wall_state_.output[wall_pair] = {wall.normal(), force, k.overlap};
+        force_i += force;
+        moment_i -= d * detail::moment_of<Dim>(wall.normal(), force);
+        wall_force_[std::size_t(wall_id)] -= force;
+      }
+      for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += force_i[d];
+      detail::add_spin<Dim>(moment, i, moment_i);
       // block contacts: the nearest point of every candidate facet, one contact per feature
+      if (facet == facet_pairs.size() || facet_pairs[facet].first != i) continue;
       hits_.clear();
       for (; facet < facet_pairs.size() && facet_pairs[facet].first == i; ++facet) {
         // the facet lies within its box of the last build grown by skin/2 (its nodes moved less):
         // a particle farther than r from that is not touching it
         const Index fi = facet_pairs[facet].second;
         if (!box_within_skin<Dim>(x, r, i, box_lo_, box_hi_, fi, 0.5 * skin_)) continue;
-        const BlockPoint<Dim> bp = nearest_point(boundary.facets()[std::size_t(fi)], xi, nodes);
+        const Facet& facet_i = boundary.facets()[std::size_t(fi)];
+        if (beyond_reach(facet_i, xi, ri, nodes)) continue;
+        const BlockPoint<Dim> bp = nearest_point(facet_i, xi, nodes);
         if (const Real d = bp.distance; d < ri && d > -ri) hits_.push_back(bp);
       }
       select_features();
-      const std::size_t first_block = contacts_.size();
       const std::size_t old_begin = old;
       for (const BlockPoint<Dim>& bp : hits_) {
         Contact<Dim> c;
@@ -250,36 +414,66 @@ class ContactDetector {
           vb += wa * Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + n * Dim);
           inv_b += wa * wa * mean_inverse_mass(nodes, n);
         }
-        k.relative_velocity = vi + detail::spin_velocity<Dim>(w, i, Vec<Dim>(-lever * bp.normal)) - vb;
+        k.relative_velocity = vi - lever * detail::spin_cross<Dim>(wi, bp.normal) - vb;
         k.effective_mass = 1 / (1 / mi + inv_b);
         k.effective_radius = ri;
         k.area = contact_area<Dim>(ri, thickness_);
         k.dt = dt;
-        if (!respond(c, k)) continue;
+        k.with_stored_energy = with_stored_energy;
+        if (!respond(c.history, k, c.force)) continue;
         c.normal = bp.normal;
         c.overlap = k.overlap;
         for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += c.force[d];
-        detail::add_moment<Dim>(moment, i, Vec<Dim>(-lever * bp.normal), c.force);
+        detail::add_spin<Dim>(moment, i, detail::Spin<Dim>(-lever * detail::moment_of<Dim>(bp.normal, c.force)));
         for (int a = 0; a < bp.n_nodes; ++a) {
           const std::size_t n = std::size_t(bp.nodes[std::size_t(a)]);
           for (int d = 0; d < Dim; ++d) nodes.force[n * Dim + d] -= bp.weights[std::size_t(a)] * c.force[d];
         }
-        contacts_.push_back(c);
+        block_contacts_.push_back(c);
       }
-      (void)first_block;
-      (void)inertia;
     }
-    // contacts gone without a last call (a particle left a facet's reach): their springs relax
+    // block contacts gone without a last call (a particle left a facet's reach): their springs relax
     for (std::size_t o = 0; o < previous_.size(); ++o)
-      if (!matched_[o]) {
-        const Contact<Dim>& c = previous_[o];
-        release(c.history, c.with_block() ? r[std::size_t(c.particle)]
-                                          : std::min(r[std::size_t(c.particle)], r[std::size_t(c.partner)]), result);
-      }
+      if (!matched_[o]) release(previous_[o].history, r[std::size_t(previous_[o].particle)], result);
+    result.stored_energy += stored;
+    result.slip_work += slip;
+    result.damping_work += damping;
     return result;
   }
 
  private:
+  /// contacts(): the active pairs and wall contacts, and the block contacts, in key order.
+  void assemble_contacts() const {
+    contacts_.clear();
+    auto add_active = [&](const detail::AlignedContacts<Dim>& state, const std::vector<CandidatePair>& list, bool walls) {
+      for (std::size_t q = 0; q < list.size(); ++q) {
+        if (!state.active[q]) continue;
+        Contact<Dim> c;
+        c.particle = list[q].first;
+        (walls ? c.wall : c.partner) = list[q].second;
+        c.history = state.history[q];
+        c.normal = state.output[q].normal;
+        c.force = state.output[q].force;
+        c.overlap = state.output[q].overlap;
+        contacts_.push_back(c);
+      }
+    };
+    if (grid_) add_active(pair_state_, grid_->pairs(), false);
+    add_active(wall_state_, wall_pairs_, true);
+    contacts_.insert(contacts_.end(), block_contacts_.begin(), block_contacts_.end());
+    // each part is in key order already: a stable sort by (particle, kind) merges them
+    std::stable_sort(contacts_.begin(), contacts_.end(), [](const Contact<Dim>& a, const Contact<Dim>& b) {
+      return a.particle != b.particle ? a.particle < b.particle : a.kind() < b.kind();
+    });
+    contacts_stale_ = false;
+  }
+
+  /// Whether two spheres are apart by more than rounding (the exact test is the overlap's sign).
+  static bool clearly_apart(const Vec<Dim>& xi, Real ri, const Vec<Dim>& xj, Real rj) {
+    const Real reach = ri + rj;
+    return (xi - xj).squaredNorm() > reach * reach * (1 + 1e-12);
+  }
+
   /// Books the energy of a vanished contact's shear spring as slip (it relaxes by sliding).
   void release(const ContactHistory<Dim>& h, Real radius, ContactPassResult& result) const {
     const Real ks = law_.stiffness(contact_area<Dim>(radius, thickness_)).shear;
@@ -290,6 +484,22 @@ class ContactDetector {
     Real s = 0;
     for (int d = 0; d < Dim; ++d) s += nodes.inverse_mass[n * Dim + d];
     return s / Dim;
+  }
+
+  /// Whether a triangle is clearly (by 1e-6 r, far above rounding) farther than r from x: the
+  /// exact classification of nearest_point() is then not needed.
+  static bool beyond_reach(const Facet& facet, const Vec<Dim>& x, Real r, const NodeFields& nodes) {
+    if constexpr (Dim == 3) {
+      if (facet.size != 3) return false;
+      auto at = [&](int a) {
+        return Vec<3>(Eigen::Map<const Vec<3>>(nodes.position.data() + std::size_t(facet.nodes[std::size_t(a)]) * 3));
+      };
+      const Real reach = r * (1 + 1e-6);
+      return squared_distance_to_triangle(x, at(0), at(1), at(2)) > reach * reach;  // false for NaN
+    } else {
+      (void)facet, (void)x, (void)r, (void)nodes;
+      return false;
+    }
   }
 
   BlockPoint<Dim> nearest_point(const Facet& facet, const Vec<Dim>& x, const NodeFields& nodes) const {
@@ -346,7 +556,7 @@ class ContactDetector {
   }
 
   bool needs_rebuild(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) const {
-    if (!grid_ || boundary.version() != boundary_version_ || p.size() != built_particles_) return true;
+    if (!grid_ || walls_changed_ || boundary.version() != boundary_version_ || p.size() != built_particles_) return true;
     if (grid_->needs_rebuild(p.positions())) return true;
     const Real limit2 = 0.25 * skin_ * skin_;
     for (std::size_t a = 0; a < boundary_nodes_.size(); ++a) {
@@ -413,6 +623,12 @@ class ContactDetector {
       }
     }
     grid_->build_facets(x, r, box_lo_, box_hi_);
+    // wall candidates: closer than r + skin (a handful of walls: every particle against each)
+    wall_pairs_.clear();
+    for (Index i = 0; i < p.size(); ++i)
+      for (std::size_t wi = 0; wi < walls_.size(); ++wi)
+        if (walls_[wi].distance(p.position(ParticleId(i))) < r[std::size_t(i)] + skin_) wall_pairs_.emplace_back(i, Index(wi));
+    walls_changed_ = false;
     built_particles_ = p.size();
     estimate_stiffness(p, boundary, nodes);
   }
@@ -445,6 +661,16 @@ class ContactDetector {
         if (inv_n > 0) node_lambda_[n] += std::max(s.normal, s.shear) * (inv_n + 1 / m[std::size_t(i)]);
       }
     }
+    // a contact of particle i with something rigid (a plane wall)
+    auto rigid = [&](Index i) {
+      const SpringStiffness s = law_.stiffness(contact_area<Dim>(r[std::size_t(i)], thickness_));
+      const Real inv = 1 / m[std::size_t(i)];
+      return std::max(s.normal * inv, s.shear * (inv + r[std::size_t(i)] * r[std::size_t(i)] / I[std::size_t(i)]));
+    };
+    for (const auto& [i, wi] : wall_pairs_) lambda_[std::size_t(i)] += rigid(i);
+    // at least one such contact: a particle without candidates (a pure DEM scene whose
+    // particles start apart) still gets a finite step, until a rebuild finds some
+    for (Index i = 0; i < p.size(); ++i) lambda_[std::size_t(i)] = std::max(lambda_[std::size_t(i)], rigid(i));
     particle_lambda_ = 0;
     for (Real l : lambda_) particle_lambda_ = std::max(particle_lambda_, l);
   }
@@ -453,7 +679,16 @@ class ContactDetector {
   Real thickness_ = 1, skin_ = 0;
   std::optional<CellGrid<Dim>> grid_;
   Vec<Dim> grid_lo_ = Vec<Dim>::Zero(), grid_hi_ = Vec<Dim>::Zero();
-  std::vector<Contact<Dim>> contacts_, previous_;
+  // particle pairs and particle–wall pairs: state aligned with the candidate lists
+  detail::AlignedContacts<Dim> pair_state_, wall_state_;
+  std::vector<CandidatePair> old_pairs_, wall_pairs_, old_wall_pairs_;  ///< (particle, wall)
+  std::vector<PlaneWall<Dim>> walls_;
+  std::vector<Vec<Dim>> wall_force_;
+  bool walls_changed_ = false;
+  // block contacts (few): keyed records, matched from pass to pass
+  std::vector<Contact<Dim>> block_contacts_, previous_;
+  mutable std::vector<Contact<Dim>> contacts_;
+  mutable bool contacts_stale_ = false;
   std::vector<char> matched_;
   std::vector<BlockPoint<Dim>> hits_, kept_;
   std::vector<Index> boundary_nodes_;

@@ -24,6 +24,8 @@ struct ContactKinematics {
   Real effective_radius = 0;  ///< the smaller radius (the particle's against a block)
   Real area = 0;              ///< the contact's area (contact_area), the stiffnesses' multiplier
   Real dt = 0;                ///< the step over which relative_velocity acts
+  bool with_stored_energy = true;  ///< whether the response's stored_energy is wanted this step
+                                   ///< (the ledger samples it; a law may fill it always)
 };
 
 /// The springs' state carried from step to step (in the global frame; the detector rotates the
@@ -39,7 +41,7 @@ struct ContactHistory {
 template <int Dim>
 struct ContactResponse {
   Vec<Dim> force = Vec<Dim>::Zero();  ///< on particle i, at the contact point
-  Real stored_energy = 0;             ///< in the springs after this step
+  Real stored_energy = 0;             ///< in the springs after this step (if asked)
   Real slip_dissipation = 0;          ///< this step's frictional work
   Real damping_dissipation = 0;       ///< this step's dashpot work
   bool separated = false;             ///< no force: the contact may be forgotten

@@ -60,6 +60,12 @@ struct SceneContact {
   int line = 0;
 };
 
+/// A rigid plane wall ([[wall]], femdem's addition): a point of it and its normal towards the particles.
+struct SceneWall {
+  std::array<Real, 3> point{}, normal{};
+  int line = 0;
+};
+
 struct SceneCrack {
   std::array<Real, 3> from{}, to{};
   int line = 0;
@@ -86,6 +92,7 @@ struct Scene {
   std::vector<SceneInitialStress> initial_stresses;
   std::vector<SceneParticles> particles;
   std::optional<SceneContact> contact;
+  std::vector<SceneWall> walls;
   std::string conversion_rule = "none";
   // [damping]
   std::string damping = "none";

@@ -76,7 +76,8 @@ class LinearSpringMohrCoulomb {
     return parameters_.cohesion > 0 || parameters_.tensile_strength > 0;
   }
 
-  [[nodiscard]] ContactResponse<Dim> force(const ContactKinematics<Dim>& k, ContactHistory<Dim>& h) const {
+  // inlined into the detector's pair loop (a call per contact costs as much as the law)
+  [[nodiscard, gnu::always_inline]] ContactResponse<Dim> force(const ContactKinematics<Dim>& k, ContactHistory<Dim>& h) const {
     ContactResponse<Dim> r;
     const Real kn = normal_.stiffness(k.area), ks = shear_.stiffness(k.area);
     const Real vn = k.relative_velocity.dot(k.normal);
@@ -117,7 +118,7 @@ class LinearSpringMohrCoulomb {
     const Real dashpot = fn - spring;
     r.damping_dissipation = -0.5 * (dashpot_before + dashpot) * vn * k.dt;
     h.dashpot_force = dashpot;
-    r.stored_energy = 0.5 * spring * k.overlap + (ks > 0 ? 0.5 * ft.squaredNorm() / ks : 0);
+    if (k.with_stored_energy) r.stored_energy = 0.5 * spring * k.overlap + (ks > 0 ? 0.5 * ft.squaredNorm() / ks : 0);
     r.force = fn * k.normal + ft;
     return r;
   }

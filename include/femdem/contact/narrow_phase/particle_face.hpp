@@ -32,6 +32,30 @@ inline BlockPoint<3> nearest_on_loop(const Vec<3>& x, const Vec<3>* c, const Ind
 }
 }  // namespace detail
 
+/// The squared distance from x to triangle abc in plain doubles (the closest point by Voronoi
+/// regions: vertices, edges, interior) — the cheap test that spares the exact classification to
+/// the triangles a particle cannot touch. NaN for a degenerate triangle (then no test is spared).
+[[nodiscard]] inline Real squared_distance_to_triangle(const Vec<3>& x, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) {
+  const Vec<3> ab = b - a, ac = c - a, ax = x - a;
+  const Real d1 = ab.dot(ax), d2 = ac.dot(ax);
+  if (d1 <= 0 && d2 <= 0) return ax.squaredNorm();  // vertex a
+  const Vec<3> bx = x - b;
+  const Real d3 = ab.dot(bx), d4 = ac.dot(bx);
+  if (d3 >= 0 && d4 <= d3) return bx.squaredNorm();  // vertex b
+  const Real vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (ax - d1 / (d1 - d3) * ab).squaredNorm();  // edge ab
+  const Vec<3> cx = x - c;
+  const Real d5 = ab.dot(cx), d6 = ac.dot(cx);
+  if (d6 >= 0 && d5 <= d6) return cx.squaredNorm();  // vertex c
+  const Real vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (ax - d2 / (d2 - d6) * ac).squaredNorm();  // edge ac
+  const Real va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)  // edge bc
+    return (bx - (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b)).squaredNorm();
+  const Real inv = 1 / (va + vb + vc);
+  return (ax - vb * inv * ab - vc * inv * ac).squaredNorm();  // interior
+}
+
 /// Nearest point of a boundary triangle (nodes in outward right-hand order) to x.
 [[nodiscard]] inline BlockPoint<3> nearest_on_triangle(const Vec<3>& x, const std::array<Vec<3>, 3>& c,
                                                        const std::array<Index, 3>& nodes) {
@@ -66,13 +90,14 @@ inline BlockPoint<3> nearest_on_loop(const Vec<3>& x, const Vec<3>* c, const Ind
     // the nearest point of the bilinear patch X(ξ, η) = Σ N_a(ξ, η) c_a: Newton on (X − x)·X_ξ,η = 0
     Real xi = 0, eta = 0;
     Vec<3> X, Xxi, Xeta;
+    const Vec<3> Xxieta = 0.25 * (c[0] - c[1] + c[2] - c[3]);
+    const bool affine = Xxieta.isZero(0);  // a parallelogram: one Newton step is exact
     for (int it = 0; it < 8; ++it) {
       const Real N[4] = {0.25 * (1 - xi) * (1 - eta), 0.25 * (1 + xi) * (1 - eta), 0.25 * (1 + xi) * (1 + eta),
                          0.25 * (1 - xi) * (1 + eta)};
       X = N[0] * c[0] + N[1] * c[1] + N[2] * c[2] + N[3] * c[3];
       Xxi = 0.25 * ((1 - eta) * (c[1] - c[0]) + (1 + eta) * (c[2] - c[3]));
       Xeta = 0.25 * ((1 - xi) * (c[3] - c[0]) + (1 + xi) * (c[2] - c[1]));
-      const Vec<3> Xxieta = 0.25 * (c[0] - c[1] + c[2] - c[3]);
       const Vec<3> r = X - x;
       Eigen::Matrix<Real, 2, 2> J;
       J << Xxi.dot(Xxi), Xxi.dot(Xeta) + r.dot(Xxieta), Xxi.dot(Xeta) + r.dot(Xxieta), Xeta.dot(Xeta);
@@ -80,7 +105,7 @@ inline BlockPoint<3> nearest_on_loop(const Vec<3>& x, const Vec<3>* c, const Ind
       const Eigen::Matrix<Real, 2, 1> step = J.inverse() * g;
       xi = std::clamp<Real>(xi - step[0], -1, 1);
       eta = std::clamp<Real>(eta - step[1], -1, 1);
-      if (step.squaredNorm() < 1e-24) break;  // |Δξ| < 1e-12: converged (planar faces: one step)
+      if (affine || step.squaredNorm() < 1e-24) break;  // |Δξ| < 1e-12: converged
     }
     const Real N[4] = {0.25 * (1 - xi) * (1 - eta), 0.25 * (1 + xi) * (1 - eta), 0.25 * (1 + xi) * (1 + eta),
                        0.25 * (1 - xi) * (1 + eta)};

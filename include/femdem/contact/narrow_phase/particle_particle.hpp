@@ -23,7 +23,7 @@ template <int Dim>
   PairGeometry<Dim> g;
   g.distance = dist;
   g.overlap = ri + rj - dist;
-  if (dist > 0) g.normal = d / dist;
+  if (dist > 0) g.normal = d * (1 / dist);  // one division, not Dim
   else g.normal = Vec<Dim>::Unit(0);
   return g;
 }
