@@ -194,7 +194,7 @@ class ContactDetector {
   }
 
   [[nodiscard]] const Law& law() const { return law_; }
-  /// The contacts of the last pass, in (particle, pairs before blocks, partner or feature nodes)
+  /// The contacts of the last pass, in (particle; pairs, walls, blocks; partner, wall or feature)
   /// order. Assembled on the first call after a pass (the pass itself keeps particle pairs in
   /// arrays aligned with the candidate list); not thread-safe.
   [[nodiscard]] const std::vector<Contact<Dim>>& contacts() const {
