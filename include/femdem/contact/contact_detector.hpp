@@ -151,6 +151,23 @@ struct AlignedContacts {
   std::vector<Output> output;                ///< of the active ones, the last pass
   Index n_active = 0;
 
+  /// Whether candidate q takes part in this pass: a new contact once it touches (bonded when
+  /// bond_new), an active one until it is apart and unbonded — then its history is handed to
+  /// released(history) and emptied.
+  template <class Released>
+  bool engage(std::size_t q, bool touching, bool bond_new, Released&& released) {
+    if (!active[q]) {
+      if (!touching) return false;
+      history[q].bonded = bond_new;  // an inactive candidate's history is empty
+      return true;
+    }
+    if (touching || history[q].bonded) return true;
+    released(history[q]);
+    history[q] = {};
+    active[q] = 0;
+    return false;
+  }
+
   /// Moves the state from the candidates `before` to `after` (both ascending); an active
   /// contact that is no longer a candidate is handed to released(candidate, history).
   template <class Released>
@@ -304,19 +321,13 @@ class ContactDetector {
         const Index j = pairs[pair].second;
         const Vec<Dim> xj = p.position(ParticleId(j));
         const Real rj = r[std::size_t(j)];
-        ContactHistory<Dim>& h = pair_state_.history[pair];
         std::uint8_t& active = pair_state_.active[pair];
         if (!active && clearly_apart(xi, ri, xj, rj)) continue;  // and was: no square root
         const auto g = particle_pair_geometry<Dim>(xi, ri, xj, rj);
-        if (!active) {  // a new contact (an inactive candidate's history is empty)
-          if (g.overlap <= 0) continue;
-          h.bonded = bond_new;
-        } else if (g.overlap <= 0 && !h.bonded) {
-          release(h, std::min(ri, rj), result);
-          h = {};
-          active = 0;
+        if (!pair_state_.engage(pair, g.overlap > 0, bond_new,
+                                [&](const ContactHistory<Dim>& old) { release(old, std::min(ri, rj), result); }))
           continue;
-        }
+        ContactHistory<Dim>& h = pair_state_.history[pair];
         const Real li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;
         ContactKinematics<Dim> k;
         k.normal = g.normal;
@@ -347,17 +358,11 @@ class ContactDetector {
         const Index wall_id = wall_pairs_[wall_pair].second;
         const PlaneWall<Dim>& wall = walls_[std::size_t(wall_id)];
         const Real d = wall.distance(xi);
+        if (!wall_state_.engage(wall_pair, d < ri, bond_new,
+                                [&](const ContactHistory<Dim>& old) { release(old, ri, result); }))
+          continue;
         ContactHistory<Dim>& h = wall_state_.history[wall_pair];
         std::uint8_t& active = wall_state_.active[wall_pair];
-        if (!active) {
-          if (d >= ri) continue;
-          h.bonded = bond_new;
-        } else if (d >= ri && !h.bonded) {
-          release(h, ri, result);
-          h = {};
-          active = 0;
-          continue;
-        }
         ContactKinematics<Dim> k;
         k.normal = wall.normal();
         k.overlap = ri - d;
