@@ -45,6 +45,18 @@ Real clipped_restitution(Real zeta) {
   return -u;
 }
 
+/// Steps until a contact has formed and ended (at most max_steps); whether it did.
+template <class Sim>
+bool step_through_one_contact(Sim& sim, int max_steps) {
+  bool touched = false;
+  for (int s = 0; s < max_steps; ++s) {
+    sim.step();
+    touched = touched || sim.n_contacts() > 0;
+    if (touched && sim.n_contacts() == 0) return true;
+  }
+  return false;
+}
+
 struct Impact {
   Real restitution = 0, momentum_error = 0, energy_error = 0, balance_error = 0;
 };
@@ -73,14 +85,7 @@ Impact impact(Real zeta, bool may_pull) {
   const Real energy0 = 0.5 * (m1 * v1.squaredNorm() + m2 * v2.squaredNorm());
   const Vec<Dim> n0 = (x1 - x2).normalized();
   const Real approach = (v1 - v2).dot(n0);
-  bool touched = false;
-  for (int s = 0; s < 20000; ++s) {
-    sim.step();
-    touched = touched || sim.n_contacts() > 0;
-    if (touched && sim.n_contacts() == 0) break;
-  }
-  REQUIRE(touched);
-  REQUIRE(sim.n_contacts() == 0);
+  REQUIRE(step_through_one_contact(sim, 20000));
   sim.request_energy();
   sim.step();
   const Vec<Dim> w1 = p.velocity(ParticleId(0)), w2 = p.velocity(ParticleId(1));
@@ -368,13 +373,7 @@ TEST_CASE("plane walls: the weight at rest, a tilted wall (slide, roll), an elas
     // 2000 steps per contact period: ω² = k/m
     const Real m = sim.particles().mass()[0], k = 2e9 * std::numbers::pi * r * r;
     sim.set_time_step(2 * std::numbers::pi / std::sqrt(k / m) / 2000);
-    bool touched = false;
-    for (int s = 0; s < 100000; ++s) {
-      sim.step();
-      touched = touched || sim.n_contacts() > 0;
-      if (touched && sim.n_contacts() == 0) break;
-    }
-    REQUIRE(touched);
+    REQUIRE(step_through_one_contact(sim, 100000));
     sim.request_energy();
     sim.step();
     WARN(fmt::format("bounce on a wall: v_z = {:.8f} m/s after, balance {:.2e}", sim.particles().velocity(id)[2],
