@@ -3,6 +3,7 @@
 /// The umbrella header: everything a custom driver needs.
 #include "femdem/contact/contact_detector.hpp"
 #include "femdem/contact/laws/linear_spring_mohr_coulomb.hpp"
+#include "femdem/conversion/inherit_motion.hpp"
 #include "femdem/conversion/rules.hpp"
 #include "femdem/core/error.hpp"
 #include "femdem/core/types.hpp"
@@ -16,6 +17,7 @@
 #include "femdem/material/concepts.hpp"
 #include "femdem/material/linear_elastic.hpp"
 #include "femdem/material/mohr_coulomb_softening.hpp"
+#include "femdem/mesh/crack.hpp"
 #include "femdem/mesh/element.hpp"
 #include "femdem/mesh/generators.hpp"
 #include "femdem/mesh/mesh.hpp"

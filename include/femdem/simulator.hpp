@@ -14,7 +14,7 @@
 /// A scene with only elastic elements pays for the element kernel and the node update only.
 #include "femdem/contact/contact_detector.hpp"
 #include "femdem/core/error.hpp"
-#include "femdem/conversion/rules.hpp"
+#include "femdem/conversion/inherit_motion.hpp"
 #include "femdem/dem/particle_update.hpp"
 #include "femdem/core/parallel.hpp"
 #include "femdem/fem/boundary_conditions.hpp"
@@ -30,6 +30,7 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -69,6 +70,33 @@ struct DemSlot<Dim, Law, true> {
   std::vector<Real> node_force;
 };
 }  // namespace detail
+
+/// One element conversion (Simulator::conversions(), in the order they happened).
+template <int Dim>
+struct ConversionEvent {
+  Index step = 0;            ///< the step at whose end it converted (step_count() then)
+  Real time = 0;
+  ElementId element{-1};
+  Index first_particle = 0;  ///< its particles are [first_particle, first_particle + n_particles)
+  Index n_particles = 0;
+  Vec<Dim> centre = Vec<Dim>::Zero();  ///< mass centre of the element (and of its particles)
+  Real mass = 0;
+  std::vector<Real> state;   ///< the element's material-state fields (Gauss-point mean), as state_field_names()
+};
+
+/// Wall-clock seconds of each part of the steps so far (Simulator::profile()).
+struct StepProfile {
+  double fem = 0;                ///< loads, constraints, node update, element pass
+  double particles = 0;          ///< particle update (DEM motion)
+  double contact_detection = 0;  ///< candidate-list builds (broad phase)
+  double contact_forces = 0;     ///< narrow phase and contact law (one fused loop), force scatter
+  double conversion = 0;         ///< removing elements, making particles, skin and list updates
+  double time_step = 0;          ///< stable-step evaluations
+  double output = 0;             ///< observers (files, probes, callbacks)
+  [[nodiscard]] double total() const {
+    return fem + particles + contact_detection + contact_forces + conversion + time_step + output;
+  }
+};
 
 /// When an observer is called: every `seconds` of simulated time, or every `steps` steps.
 struct Schedule {
@@ -117,7 +145,15 @@ class Simulator final : public SimulatorView<Dim> {
   using Law = std::conditional_t<detail::check_contact_slot<ContactLaw, Dim>(), ContactLaw, detail::StandInContactLaw<Dim>>;
   static_assert(femdem::ConversionRule<ConversionRule>,
                 "femdem::Simulator: the conversion rule must model femdem::ConversionRule "
-                "(NoConversion or DeleteElement; see conversion/rules.hpp)");
+                "(NoConversion, DeleteElement, InscribedParticle or ParticleCluster; see conversion/rules.hpp)");
+  static_assert(!creates_particles_v<ConversionRule> || has_contact,
+                "femdem::Simulator: a conversion rule that creates particles needs a contact law (the "
+                "ContactLaw slot) for them to touch anything");
+  static_assert(!creates_particles_v<ConversionRule> || [] {
+    return []<class... S>(std::tuple<S...>*) { return (ParticleSeeding<ConversionRule, S, Dim> && ...); }(
+        static_cast<typename Mesh<Dim>::Shapes*>(nullptr));
+  }(), "femdem::Simulator: a conversion rule with creates_particles needs "
+       "`template <ElementShape S, int Dim> static void seeds(xe, nodal_masses, std::vector<ParticleSeed<Dim>>&)`");
 
  public:
   using Options = SimulatorOptions<Dim>;
@@ -296,6 +332,12 @@ class Simulator final : public SimulatorView<Dim> {
   /// observers. Throws NumericalError when a check fails (the state stays as it was found).
   void step() {
     prepare();
+    auto mark = Clock::now();
+    auto lap = [&mark](double& into) {
+      const auto now = Clock::now();
+      into += std::chrono::duration<double>(now - mark).count();
+      mark = now;
+    };
     const bool ledger_due = force_ledger_ || observers_due_after_step() ||
                             (checks_.energy_interval > 0 && (step_ + 1) % checks_.energy_interval == 0);
     force_ledger_ = false;
@@ -313,6 +355,7 @@ class Simulator final : public SimulatorView<Dim> {
       sums = time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, damping_, options_.threads);
     dem::ParticleStepSums ps;
     if constexpr (has_contact) {
+      lap(profile_.fem);
       if (!damp_particles_)
         ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, NoDamping{});
       else if constexpr (is_shipped_damping<Damp>)
@@ -320,6 +363,7 @@ class Simulator final : public SimulatorView<Dim> {
                         damping_);
       else
         ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, damping_);
+      lap(profile_.particles);
     }
     const auto pass = ledger_due ? element_pass_all<true>(dt_) : element_pass_all<false>(dt_);
     ledger_.external_work += sums.external_work + cw.reaction_work + cw.external_correction + ps.gravity_work;
@@ -328,8 +372,14 @@ class Simulator final : public SimulatorView<Dim> {
     ledger_.plastic += pass.plastic_work;
     ledger_.kinetic = sums.kinetic + ps.kinetic;
     bool contacts_rebuilt = false;
+    lap(profile_.fem);
     if constexpr (has_contact) {
+      const double built_before = dem_.detector->build_seconds();
       const auto cp = contact_pass(dt_, ledger_due);
+      const double built = dem_.detector->build_seconds() - built_before;
+      profile_.contact_detection += built;
+      lap(profile_.contact_forces);
+      profile_.contact_forces -= built;
       if (ledger_due) ledger_.contact = cp.stored_energy;  // like the strain energy: sampled
       ledger_.friction += cp.slip_work + cp.damping_work;
       contacts_rebuilt = cp.rebuilt;
@@ -342,10 +392,12 @@ class Simulator final : public SimulatorView<Dim> {
     ++step_;
     dt_prev_ = dt_;
     run_checks(pass, ledger_due);
+    lap(profile_.fem);
     if constexpr (!MaterialModel::is_elastic) {
       n_reached_limit_ += Index(pass.reached_limit.size());
       if constexpr (ConversionRule::removes_elements)
-        if (!pass.reached_limit.empty()) remove_elements(pass.reached_limit);
+        if (!pass.reached_limit.empty()) remove_elements(pass.reached_limit);  // times itself
+      mark = Clock::now();
     }
     if (checks_.time_step_interval > 0 && step_ % checks_.time_step_interval == 0) {
       update_stable_step();
@@ -356,7 +408,9 @@ class Simulator final : public SimulatorView<Dim> {
       if (automatic_dt_) dt_ = safety_ * stable_.dt;
       check_time_step();
     }
+    lap(profile_.time_step);
     observe_due(false);
+    lap(profile_.output);
   }
 
   /// Steps until time() reaches t_end; the last step evaluates the energy ledger.
@@ -366,6 +420,19 @@ class Simulator final : public SimulatorView<Dim> {
       if (time_ + dt_ >= t_end * (1 - 1e-12)) force_ledger_ = true;
       step();
     }
+  }
+  /// Converts these elements now, as if they had reached their material limit (an excavation, a
+  /// test); the rule decides what replaces them. Elements already removed are skipped.
+  void convert_elements(const std::vector<ElementId>& elements) requires ConversionRule::removes_elements {
+    prepare();
+    std::vector<Index> ids;
+    for (ElementId e : elements) {
+      if (e.value < 0 || e.value >= mesh_.n_elements())
+        throw InputError("convert_elements", fmt::format("element id {} does not exist", e.value),
+                         fmt::format("give ids in [0, {})", mesh_.n_elements()));
+      if (mesh_.alive(e) && std::find(ids.begin(), ids.end(), e.value) == ids.end()) ids.push_back(e.value);
+    }
+    if (!ids.empty()) remove_elements(ids);
   }
   /// Asks the next step to evaluate the energy ledger.
   void request_energy() { force_ledger_ = true; }
@@ -484,10 +551,19 @@ class Simulator final : public SimulatorView<Dim> {
     if constexpr (has_contact) return dem_.detector ? dem_.detector->size() : 0;
     else return 0;
   }
+  /// Conversions whose particle had to be made smaller than its void, because a face or a
+  /// particle reached into it (see place_new_particles()).
+  [[nodiscard]] Index n_conversions_limited() const { return n_limited_; }
+  /// The conversions so far, in order (rules that create particles).
+  [[nodiscard]] const std::vector<ConversionEvent<Dim>>& conversions() const { return conversions_; }
+  /// Where the wall-clock time of the steps went.
+  [[nodiscard]] const StepProfile& profile() const { return profile_; }
   /// Whether the stable step is set by the contacts (not by an element).
   [[nodiscard]] bool stable_step_set_by_contacts() const { return stable_by_contacts_; }
 
  private:
+  using Clock = std::chrono::steady_clock;
+  static double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
   static constexpr std::uint16_t unassigned = 0xffff;
   template <class Tuple>
   struct StatesOf;
@@ -802,14 +878,19 @@ class Simulator final : public SimulatorView<Dim> {
     return total;
   }
 
-  /// Removes elements (DeleteElement): their mass leaves their nodes, their force leaves the
-  /// internal forces, their strain energy and the kinetic energy of their mass go to the ledger's
-  /// conversion term; nodes left without elements stop. Then masses, the force gather and the
-  /// stable step follow the new topology.
+  /// Converts elements (a rule that removes them): their mass leaves their nodes, their force
+  /// leaves the internal forces, their strain energy goes to the ledger's conversion term. A rule
+  /// that creates particles lays them out (seeds()); they take the removed nodal mass and give it
+  /// the element's linear and angular momentum (see create_particles()); the kinetic energy
+  /// they do not carry goes to the conversion term too. Nodes left without elements stop (their
+  /// mass and momentum went with the element). Then masses, the force gather, the block skin,
+  /// the contact lists and the stable step follow the new topology, in this step.
   void remove_elements(const std::vector<Index>& ids) {
+    const auto started = Clock::now();
     const auto& X = mesh_.reference_positions();
     std::vector<Index> touched;
-    Real removed_energy = 0, removed_strain = 0;
+    Real removed_kinetic = 0, removed_strain = 0, added_kinetic = 0;
+    if constexpr (creates_particles_v<ConversionRule>) made_.clear();
     for (Index id : ids) {
       with_element(ElementId(id), [&](const auto& b, const auto& bs, Index local) {
         using S = typename std::decay_t<decltype(b)>::Shape;
@@ -819,11 +900,18 @@ class Simulator final : public SimulatorView<Dim> {
         const Real* stress = bs.stress.data() + std::size_t(local) * S::n_points * voigt_size<Dim>;
         const auto f = fem::element_force<S, Dim>(xe, stress, options_.thickness);
         const auto share = fem::lumped_mass<S, Dim>(gather<S>(X, n), m.density(), options_.thickness);
-        removed_strain += element_strain_energy<S>(bs, local, xe);
+        // the ledger's strain energy is the half-step measure ½(U^n + U^{n+1}) − ¼ Δuᵀ K Δu; for the
+        // element it equals U^{n+1} − ½ f^{n+1}·Δu (exact when linear), Δu = Δt v^{n+½}
+        Real f_dot_v = 0;
+        for (int a = 0; a < S::n_nodes; ++a)
+          for (int k = 0; k < Dim; ++k) f_dot_v += f(k, a) * v_[std::size_t(n[a]) * Dim + k];
+        removed_strain += element_strain_energy<S>(bs, local, xe) - 0.5 * dt_prev_ * f_dot_v;
+        if constexpr (creates_particles_v<ConversionRule>)
+          added_kinetic += create_particles<S>(ElementId(id), bs.material[std::size_t(local)], xe, gather<S>(v_, n), share);
         for (int a = 0; a < S::n_nodes; ++a) {
           const std::size_t i = std::size_t(n[a]);
           for (int k = 0; k < Dim; ++k) {
-            removed_energy += 0.5 * share[a] * v_[i * Dim + k] * v_[i * Dim + k];
+            removed_kinetic += 0.5 * share[a] * v_[i * Dim + k] * v_[i * Dim + k];
             f_int_[i * Dim + k] -= f(k, a);
           }
           mass_[i] -= share[a];
@@ -832,8 +920,8 @@ class Simulator final : public SimulatorView<Dim> {
       });
       mesh_.remove_element(ElementId(id));
     }
-    removed_energy += removed_strain;
-    ledger_.conversion += removed_energy;
+    ledger_.conversion += removed_strain + removed_kinetic - added_kinetic;
+    ledger_.kinetic += added_kinetic - removed_kinetic;
     // a ledger evaluated in this step counted the element's strain energy: it has left with it
     if (ledger_step_ == step_) ledger_.strain -= removed_strain;
     n_removed_ += Index(ids.size());
@@ -842,7 +930,7 @@ class Simulator final : public SimulatorView<Dim> {
     const Real tiny = 1e-12 * total_mass();
     for (Index i : touched) {
       Real& m = mass_[std::size_t(i)];
-      if (m <= tiny) {  // no element left: the node stops (its kinetic energy was booked above)
+      if (m <= tiny) {  // no element left: the node stops (its momentum went with the elements)
         m = 0;
         for (int k = 0; k < Dim; ++k) {
           v_[std::size_t(i) * Dim + k] = 0;
@@ -857,10 +945,80 @@ class Simulator final : public SimulatorView<Dim> {
       }
     }
     if (options_.threads > 1) build_gather();
-    if constexpr (has_contact) dem_.boundary.rebuild(mesh_);
+    if constexpr (has_contact) {
+      dem_.boundary.rebuild(mesh_);
+      if constexpr (creates_particles_v<ConversionRule>) place_new_particles();
+      // the new particles and faces join the candidate lists now, so that the step bound sees them
+      const contact::NodeFields nodes{x_, v_, inv_mass_, dem_.node_force};
+      ledger_.friction += dem_.detector->update_lists(dem_.particles, dem_.boundary, nodes).slip_work;
+    }
+    profile_.conversion += seconds_since(started);
+    const auto bound = Clock::now();
     update_stable_step();
     if (automatic_dt_) dt_ = safety_ * stable_.dt;
     check_time_step();
+    profile_.time_step += seconds_since(bound);
+  }
+
+  /// The particles of one converted element (conversion/inherit_motion.hpp: mass, momentum and
+  /// angular momentum exactly), with its material, id and stress, queued for place_new_particles().
+  /// Returns their kinetic energy.
+  template <ElementShape S>
+  Real create_particles(ElementId element, std::uint16_t material, const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
+                        const Eigen::Matrix<Real, Dim, S::n_nodes>& ve, const Eigen::Matrix<Real, S::n_nodes, 1>& share)
+    requires has_contact
+  {
+    const std::size_t first = made_.size();
+    const Real kinetic = conversion::make_particles<ConversionRule, S, Dim>(xe, ve, share, seeds_, made_);
+    ConversionEvent<Dim> event{step_, time_, element, dem_.particles.size() + Index(first), Index(made_.size() - first),
+                               xe * share / share.sum(), share.sum(), {}};
+    for (int k = 0; k < int(MaterialModel::state_field_names.size()); ++k)
+      event.state.push_back(element_state_field(element, k));
+    const Voigt<Dim> stress = element_stress(element);
+    for (std::size_t i = first; i < made_.size(); ++i) {
+      made_[i].material = material;
+      made_[i].element = element.value;
+      made_[i].stress = stress;
+    }
+    conversions_.push_back(std::move(event));
+    return kinetic;
+  }
+
+  /// Adds the queued particles of this step's conversions. A particle fills its element's void
+  /// without touching its sides; if something else reaches into the void (a neighbour's face
+  /// pushed across it, a particle pressed into the element) its radius shrinks to clear it, so
+  /// that no particle starts with an overlap (an impulse the ledger would not see). Its mass and
+  /// motion stay; such particles are counted (n_conversions_limited()).
+  void place_new_particles() requires has_contact {
+    const auto& facets = dem_.boundary.facets();
+    for (auto& p : made_) {
+      Real room = p.radius / (1 - conversion::radius_clearance);
+      for (const Facet& f : facets) {
+        bool near = true;  // cheap reject: the facet's box is farther than the room left
+        for (int k = 0; k < Dim && near; ++k) {
+          Real lo = infinity, hi = -infinity;
+          for (int a = 0; a < f.size; ++a) {
+            const Real c = x_[std::size_t(f.nodes[std::size_t(a)]) * Dim + k];
+            lo = std::min(lo, c);
+            hi = std::max(hi, c);
+          }
+          near = p.position[k] > lo - room && p.position[k] < hi + room;
+        }
+        if (near) room = std::min(room, conversion::distance_to_facet<Dim>(p.position, f, x_));
+      }
+      const auto& set = dem_.particles;
+      for (Index j = 0; j < set.size(); ++j) {
+        const Real gap = (set.position(ParticleId(j)) - p.position).norm() - set.radius()[std::size_t(j)];
+        room = std::min(room, gap);
+      }
+      const Real r = (1 - conversion::radius_clearance) * room;
+      if (r < (1 - 1e-6) * p.radius) {  // (not the round-off of the void's own sides)
+        ++n_limited_;
+        // a centre inside another body (faces that crossed): a token radius, the rest is overlap
+        p.radius = std::max(r, 1e-3 * p.radius);
+      }
+      dem_.particles.add(p);
+    }
   }
 
   Real total_mass() const {
@@ -1067,7 +1225,11 @@ class Simulator final : public SimulatorView<Dim> {
   bool damp_particles_ = true;
   [[no_unique_address]] detail::DemSlot<Dim, Law, has_contact> dem_;
   std::vector<Real> element_lambda_, node_mass_, node_demand_;  // scratch of update_stable_step()
-  Index n_reached_limit_ = 0, n_removed_ = 0;
+  Index n_reached_limit_ = 0, n_removed_ = 0, n_limited_ = 0;
+  std::vector<ConversionEvent<Dim>> conversions_;
+  std::vector<ParticleSeed<Dim>> seeds_;  // scratch of create_particles()
+  std::vector<InheritedParticle<Dim>> made_;
+  StepProfile profile_;
   EnergyLedger ledger_;
   Index ledger_step_ = 0;
   bool force_ledger_ = false;

@@ -3,6 +3,7 @@
 /// Discrete particles (disks in 2D, spheres in 3D), struct-of-arrays, and Particle<Dim>, the view
 /// of one of them. Rotation has one component in 2D (about z) and three in 3D.
 #include "femdem/core/error.hpp"
+#include "femdem/core/sym_tensor.hpp"
 #include "femdem/core/types.hpp"
 
 #include <fmt/format.h>
@@ -37,8 +38,23 @@ class Particle {
   ParticleId id_;
 };
 
+/// What a particle made from a converted element carries over from it (see conversion/rules.hpp):
+/// its mass and rotational inertia are the element's, not those of a disk or sphere of its radius.
+template <int Dim>
+struct InheritedParticle {
+  Vec<Dim> position = Vec<Dim>::Zero();
+  Real radius = 0, mass = 0, inertia = 0;
+  Vec<Dim> velocity = Vec<Dim>::Zero();
+  Eigen::Matrix<Real, rotation_dim<Dim>, 1> angular_velocity = Eigen::Matrix<Real, rotation_dim<Dim>, 1>::Zero();
+  std::uint16_t material = 0;
+  Index element = -1;                   ///< the element it replaces
+  Voigt<Dim> stress = Voigt<Dim>::Zero();  ///< the element's stress (Gauss-point mean) at conversion
+};
+
 /// Particle storage: one array per field, indexed by ParticleId. In 2D the particles are disks of
 /// the model's thickness (mass ρ π r² t, inertia ½ m r²); in 3D spheres (ρ 4/3 π r³, 2/5 m r²).
+/// A particle made by conversion has the mass and inertia of its element instead, and keeps the
+/// element's id and stress (origin_element(), inherited_stress(); -1 and zero for the others).
 template <int Dim>
 class ParticleSet {
   static_assert(Dim == 2 || Dim == 3, "femdem::ParticleSet<Dim>: Dim must be 2 or 3");
@@ -65,21 +81,24 @@ class ParticleSet {
                        "check the particle file or generator");
     const Real m = Dim == 2 ? density * std::numbers::pi * radius * radius * thickness_
                             : density * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
-    for (int k = 0; k < Dim; ++k) {
-      x_.push_back(x[k]);
-      v_.push_back(v[k]);
-      f_.push_back(0);
-    }
-    for (int k = 0; k < rot; ++k) {
-      w_.push_back(0);
-      moment_.push_back(0);
-    }
-    r_.push_back(radius);
-    m_.push_back(m);
-    inertia_.push_back((Dim == 2 ? 0.5 : 0.4) * m * radius * radius);
-    material_.push_back(material);
-    rotation_locked_.push_back(0);
-    return ParticleId(size() - 1);
+    InheritedParticle<Dim> b;
+    b.position = x;
+    b.radius = radius;
+    b.mass = m;
+    b.inertia = (Dim == 2 ? 0.5 : 0.4) * m * radius * radius;
+    b.velocity = v;
+    b.material = material;
+    return append(b);
+  }
+
+  /// Adds the particle of a converted element (its mass, inertia, motion and stress as given).
+  ParticleId add(const InheritedParticle<Dim>& b) {
+    if (!(b.radius > 0) || !(b.mass > 0) || !(b.inertia > 0) || !b.position.allFinite() || !b.velocity.allFinite() ||
+        !b.angular_velocity.allFinite())
+      throw InputError("ParticleSet", fmt::format("particle {} of element {}: radius {}, mass {}, inertia {}", size(),
+                                                  b.element, b.radius, b.mass, b.inertia),
+                       "a converted element must be non-degenerate: check the mesh and the conversion rule");
+    return append(b);
   }
 
   /// Keeps a particle from rotating (ω stays 0; its moments do nothing), as a block sliding
@@ -110,6 +129,10 @@ class ParticleSet {
   [[nodiscard]] std::span<const Real> mass() const { return m_; }
   [[nodiscard]] std::span<const Real> inertia() const { return inertia_; }
   [[nodiscard]] std::span<const std::uint16_t> material() const { return material_; }
+  /// The element a particle was made from (-1: added as a particle).
+  [[nodiscard]] std::span<const Index> origin_element() const { return origin_; }
+  /// The stress of that element at conversion, n × voigt_size (zero for the others).
+  [[nodiscard]] std::span<const Real> inherited_stress() const { return stress_; }
 
   /// Largest radius (0 when empty).
   [[nodiscard]] Real max_radius() const {
@@ -119,8 +142,29 @@ class ParticleSet {
   }
 
  private:
+  ParticleId append(const InheritedParticle<Dim>& b) {
+    for (int k = 0; k < Dim; ++k) {
+      x_.push_back(b.position[k]);
+      v_.push_back(b.velocity[k]);
+      f_.push_back(0);
+    }
+    for (int k = 0; k < rot; ++k) {
+      w_.push_back(b.angular_velocity[k]);
+      moment_.push_back(0);
+    }
+    r_.push_back(b.radius);
+    m_.push_back(b.mass);
+    inertia_.push_back(b.inertia);
+    material_.push_back(b.material);
+    rotation_locked_.push_back(0);
+    origin_.push_back(b.element);
+    for (int k = 0; k < voigt_size<Dim>; ++k) stress_.push_back(b.stress[k]);
+    return ParticleId(size() - 1);
+  }
+
   Real thickness_;
-  std::vector<Real> x_, v_, w_, f_, moment_, r_, m_, inertia_;
+  std::vector<Real> x_, v_, w_, f_, moment_, r_, m_, inertia_, stress_;
+  std::vector<Index> origin_;
   std::vector<std::uint16_t> material_;
   std::vector<std::uint8_t> rotation_locked_;
 };
