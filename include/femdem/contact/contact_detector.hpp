@@ -28,6 +28,7 @@
 #include "femdem/dem/particle_set.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -243,6 +244,37 @@ class ContactDetector {
   [[nodiscard]] Real particle_lambda() const { return particle_lambda_; }
   [[nodiscard]] const std::vector<Real>& node_lambda() const { return node_lambda_; }
 
+  /// Rebuilds the candidate lists if the particles, the boundary or the walls changed or moved
+  /// beyond half the skin (compute() calls it; call it yourself to see new particles or faces
+  /// in the stable-step data before the next pass). A bonded contact that is no longer a
+  /// candidate is released: its spring energy is returned as slip work.
+  ContactPassResult update_lists(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) {
+    ContactPassResult result;
+    if (skin_ == 0 && p.size() > 0) {
+      Real mean = 0;
+      for (Real ri : p.radius()) mean += ri;
+      skin_ = 0.25 * mean / Real(p.size());
+    }
+    if (!needs_rebuild(p, boundary, nodes)) return result;
+    const auto started = std::chrono::steady_clock::now();
+    const auto r = p.radius();
+    if (grid_) old_pairs_ = grid_->pairs();
+    old_wall_pairs_.swap(wall_pairs_);
+    rebuild(p, boundary, nodes);
+    // a contact no longer a candidate (a bonded one that drifted beyond the skin) is released
+    pair_state_.carry(old_pairs_, grid_->pairs(), [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
+      release(h, std::min(r[std::size_t(c.first)], r[std::size_t(c.second)]), result);
+    });
+    wall_state_.carry(old_wall_pairs_, wall_pairs_, [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
+      release(h, r[std::size_t(c.first)], result);
+    });
+    result.rebuilt = true;
+    build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return result;
+  }
+  /// Wall-clock seconds spent building candidate lists (the broad phase) so far.
+  [[nodiscard]] double build_seconds() const { return build_seconds_; }
+
   /// Forces of all contacts on the particles (forces(), moments(), added) and on the block's
   /// nodes (nodes.force, added), from positions at the end of the step and the velocities over it.
   /// The energy stored in the springs is summed only when `with_stored_energy` (the ledger's
@@ -251,26 +283,9 @@ class ContactDetector {
                             bool with_stored_energy = true) {
     ContactPassResult result;
     Real stored = 0, slip = 0, damping = 0;  // locals: the force spans cannot alias them
+    result = update_lists(p, boundary, nodes);
     const auto x = p.positions();
     const auto r = p.radius();
-    if (skin_ == 0 && p.size() > 0) {
-      Real mean = 0;
-      for (Real ri : r) mean += ri;
-      skin_ = 0.25 * mean / Real(p.size());
-    }
-    if (needs_rebuild(p, boundary, nodes)) {
-      if (grid_) old_pairs_ = grid_->pairs();
-      old_wall_pairs_.swap(wall_pairs_);
-      rebuild(p, boundary, nodes);
-      // a contact no longer a candidate (a bonded one that drifted beyond the skin) is released
-      pair_state_.carry(old_pairs_, grid_->pairs(), [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
-        release(h, std::min(r[std::size_t(c.first)], r[std::size_t(c.second)]), result);
-      });
-      wall_state_.carry(old_wall_pairs_, wall_pairs_, [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
-        release(h, r[std::size_t(c.first)], result);
-      });
-      result.rebuilt = true;
-    }
     const auto v = p.velocities();
     const auto w = p.angular_velocities();
     const auto m = p.mass();
@@ -602,14 +617,19 @@ class ContactDetector {
         lo[k] = std::min(lo[k], x[std::size_t(i) * Dim + k]);
         hi[k] = std::max(hi[k], x[std::size_t(i) * Dim + k]);
       }
-    const Real cell = std::max<Real>(2 * p.max_radius() + skin_, 1e-12);
+    Real cell = std::max<Real>(2 * p.max_radius() + skin_, 1e-12);
     if (!(lo.array() <= hi.array()).all()) lo.setZero(), hi.setConstant(cell);
-    const bool inside = grid_ && (lo.array() >= grid_lo_.array()).all() && (hi.array() <= grid_hi_.array()).all();
+    if (p.empty()) cell = std::max(cell, (hi - lo).maxCoeff());  // no particles yet (conversion makes them): one cell
+    // the grid's skin is the detector's: a skin set when the first particles appeared makes a new grid
+    // (a grid made before particles appeared has one large cell: it is remade too)
+    const bool inside = grid_ && grid_skin_ == skin_ && grid_->cell_size() <= 4 * cell &&
+                        (lo.array() >= grid_lo_.array()).all() && (hi.array() <= grid_hi_.array()).all();
     if (!inside) {  // a domain with room to move: a fifth of its size on each side
       const Vec<Dim> margin = (0.2 * (hi - lo)).array().max(cell);
       grid_lo_ = lo - margin;
       grid_hi_ = hi + margin;
       grid_.emplace(grid_lo_, grid_hi_, cell, skin_);
+      grid_skin_ = skin_;
     }
     grid_->build(x, r);
     box_lo_.assign(std::size_t(boundary.size()) * Dim, 0);
@@ -684,6 +704,7 @@ class ContactDetector {
   Real thickness_ = 1, skin_ = 0;
   std::optional<CellGrid<Dim>> grid_;
   Vec<Dim> grid_lo_ = Vec<Dim>::Zero(), grid_hi_ = Vec<Dim>::Zero();
+  Real grid_skin_ = 0;
   // particle pairs and particle–wall pairs: state aligned with the candidate lists
   detail::AlignedContacts<Dim> pair_state_, wall_state_;
   std::vector<CandidatePair> old_pairs_, wall_pairs_, old_wall_pairs_;  ///< (particle, wall)
@@ -700,6 +721,7 @@ class ContactDetector {
   std::vector<Real> node_x_at_build_, box_lo_, box_hi_;
   std::vector<Real> lambda_, node_lambda_;
   Real particle_lambda_ = 0;
+  double build_seconds_ = 0;
   Index boundary_version_ = -1, built_particles_ = -1;
   bool first_pass_ = true;
 };
