@@ -57,6 +57,7 @@ add_library(femdem
   $<TARGET_OBJECTS:femdem_cgal_glue>
   src/mesh/mesh.cpp
   src/mesh/skin.cpp
+  src/mesh/crack.cpp
   src/mesh/generators.cpp
   src/fem/boundary_conditions.cpp
   src/io/atomic_file.cpp
