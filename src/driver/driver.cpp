@@ -39,6 +39,7 @@ struct Arguments {
   std::optional<fs::path> out;
   int threads = 1;
   bool quiet = false;
+  bool profile = false;
 };
 
 /// Above this lower-quartile unbalanced-force ratio a quasi-static run is loaded too fast (the
@@ -46,7 +47,7 @@ struct Arguments {
 constexpr Real quasi_static_ratio_limit = 1e-2;
 
 const char* usage =
-    "usage: femdem run SCENE.toml [--out DIR] [--threads N] [--quiet]\n"
+    "usage: femdem run SCENE.toml [--out DIR] [--threads N] [--quiet] [--profile]\n"
     "       femdem check SCENE.toml\n"
     "       femdem --version\n";
 
@@ -73,13 +74,14 @@ Arguments parse_arguments(const std::vector<std::string>& args) {
       }
       if (a.threads < 1) throw InputError("femdem", fmt::format("--threads {} is not a positive integer", v), "e.g. --threads 2");
     } else if (s == "--quiet") a.quiet = true;
+    else if (s == "--profile") a.profile = true;
     else if (!s.empty() && s[0] == '-')
       throw InputError("femdem", fmt::format("unknown option '{}'", s), std::string("\n") + usage);
     else if (a.scene.empty()) a.scene = s;
     else throw InputError("femdem", fmt::format("unexpected argument '{}'", s), "give one scene file");
   }
   if (a.scene.empty()) throw InputError("femdem", fmt::format("{} needs a scene file", a.command), std::string("\n") + usage);
-  if (a.command == "check" && (a.out || a.quiet))
+  if (a.command == "check" && (a.out || a.quiet || a.profile))
     throw InputError("femdem", "check takes only the scene file", "femdem check SCENE.toml");
   return a;
 }
@@ -176,6 +178,26 @@ void add_scene_particles(const io::Scene& sc, Sim& sim) {
   });
   for (const auto& w : sc.walls)
     in_scene(sc, w.line, "[[wall]]", [&] { sim.add_wall(vec_of<Dim>(w.point), vec_of<Dim>(w.normal)); });
+}
+
+/// conversions.csv: one row per converted element, in the order they converted.
+template <int Dim, class Sim>
+void write_conversions(const fs::path& file, const Sim& sim) {
+  std::string text = "step,time,element,element_tag,first_particle,n_particles,x,y";
+  if (Dim == 3) text += ",z";
+  text += ",mass,radius";
+  for (std::string_view name : sim.state_field_names()) text += fmt::format(",{}", name);
+  text += "\n";
+  const auto radius = sim.particles().radius();
+  for (const auto& c : sim.conversions()) {
+    text += fmt::format("{},{:.9g},{},{},{},{}", c.step, c.time, c.element.value, sim.mesh().element_tag(c.element),
+                        c.first_particle, c.n_particles);
+    for (int k = 0; k < Dim; ++k) text += fmt::format(",{:.9g}", c.centre[k]);
+    text += fmt::format(",{:.9g},{:.9g}", c.mass, radius[std::size_t(c.first_particle)]);
+    for (Real v : c.state) text += fmt::format(",{:.9g}", v);
+    text += "\n";
+  }
+  io::write_file_atomically(file, text);
 }
 
 template <int Dim, class M, class Conversion, class ContactLaw = NoContact>
@@ -349,6 +371,31 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   summary.set("stable_dt", stable.dt).set("unbalanced_force_ratio", sim.unbalanced_force_ratio());
   summary.set("unbalanced_force_ratio_lower_quartile", ratio_lower_quartile);
   summary.set("threads", args.threads).set("femdem_version", FEMDEM_VERSION_STRING).set("warnings", warnings);
+  const StepProfile& prof = sim.profile();
+  io::JsonObject profile;
+  profile.set("fem", prof.fem).set("particles", prof.particles).set("contact_detection", prof.contact_detection);
+  profile.set("contact_forces", prof.contact_forces).set("conversion", prof.conversion).set("time_step", prof.time_step);
+  profile.set("output", prof.output).set("steps_total", prof.total());
+  summary.set("profile", profile).set("n_conversions", static_cast<long long>(sim.n_converted()));
+  if constexpr (creates_particles_v<Conversion>) {
+    summary.set("n_conversions_limited", static_cast<long long>(sim.n_conversions_limited()));
+    if (sim.n_conversions_limited() > 0 && !args.quiet)
+      fmt::print(err,
+                 "femdem: note: {} of {} converted elements had a face or a particle reaching into their void; their "
+                 "particles were made smaller to start without overlap (the blocks' faces do not touch each other: "
+                 "faces that slide into each other are not stopped)\n",
+                 sim.n_conversions_limited(), sim.n_converted());
+  }
+  if constexpr (creates_particles_v<Conversion>) write_conversions<Dim>(out_dir / "conversions.csv", sim);
+  if (args.profile)
+    fmt::print(out,
+               "profile (wall s): fem {:.3f} ({:.1f} %), particles {:.3f} ({:.1f} %), contact detection {:.3f} ({:.1f} %), "
+               "contact forces {:.3f} ({:.1f} %), conversion {:.3f} ({:.1f} %), time step {:.3f} ({:.1f} %), output {:.3f} "
+               "({:.1f} %); steps {:.3f} of {:.3f} s\n",
+               prof.fem, 100 * prof.fem / wall, prof.particles, 100 * prof.particles / wall, prof.contact_detection,
+               100 * prof.contact_detection / wall, prof.contact_forces, 100 * prof.contact_forces / wall, prof.conversion,
+               100 * prof.conversion / wall, prof.time_step, 100 * prof.time_step / wall, prof.output, 100 * prof.output / wall,
+               prof.total(), wall);
   io::write_file_atomically(out_dir / "summary.json", summary.dump() + "\n");
   if (!args.quiet && result.status == 0)
     fmt::print(out, "finished {} steps to t = {:.6g} s in {:.2f} s; energy balance error {:.2e}; outputs in {}\n",
@@ -356,14 +403,16 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   return result;
 }
 
-/// The contact slot: the shipped law when the scene has particles, none otherwise.
+/// The contact slot: the shipped law when the scene has particles or makes them, none otherwise.
 template <int Dim, class M, class Conversion>
 RunResult run_with_contacts(bool dem, const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> materials,
                             const Arguments& args, const fs::path& out_dir, std::ostream& out, std::ostream& err) {
-  if (dem)
+  if (dem || creates_particles_v<Conversion>)
     return run_model<Dim, M, Conversion, contact::LinearSpringMohrCoulomb<Dim>>(sc, std::move(mesh), std::move(materials),
                                                                                 args, out_dir, out, err);
-  return run_model<Dim, M, Conversion>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+  if constexpr (!creates_particles_v<Conversion>)
+    return run_model<Dim, M, Conversion>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+  return {};
 }
 
 template <int Dim>
@@ -379,10 +428,9 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
   if (!sc.walls.empty() && !dem)
     throw InputError(fmt::format("{}:{}", sc.file.string(), sc.walls.front().line),
                      "[[wall]] needs [[particles]] (walls touch particles only)", "add particles, or remove the wall");
-  if (!sc.cracks.empty())
+  if (!sc.cracks.empty() && !sc.mesh_file)
     throw InputError(fmt::format("{}:{}", sc.file.string(), sc.cracks.front().line),
-                     "[[crack]]: pre-existing cracks are not available in this version of femdem",
-                     "run the scene without [[crack]]");
+                     "[[crack]] needs a [mesh] (a crack cuts the mesh)", "add a [mesh] or remove the crack");
   if (!sc.mesh_file) {  // pure DEM (the scene reader made sure there are particles)
     if (!sc.materials.empty())
       throw InputError(fmt::format("{}:{}", sc.file.string(), sc.materials.front().line),
@@ -392,9 +440,13 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
   }
   if (sc.materials.empty())
     throw InputError(sc.file.string(), "the scene has no [[material]]", "give each element group a [[material]]");
-  if (sc.conversion_rule == "inscribed-particle")
-    throw InputError(sc.file.string(), "[conversion] rule \"inscribed-particle\" is not available in this version of femdem",
-                     "use \"none\" (failed elements keep their residual strength) or \"delete\"");
+  const bool makes_particles = sc.conversion_rule == "inscribed-particle" || sc.conversion_rule == "particle-cluster";
+  if (makes_particles && !sc.contact)
+    throw InputError(sc.file.string(),
+                     fmt::format("[conversion] rule \"{}\" makes particles, and they need a [contact] table (their contact law)",
+                                 sc.conversion_rule),
+                     "add [contact] with normal_stiffness (of the order of E / h per unit area: 1e13 Pa/m for "
+                     "rock of 30 GPa and 3 mm elements), shear_stiffness and friction_angle");
   // The mesh of a .geo scene is made in the output directory (run) or a scratch one (check).
   fs::path work = args.command == "check" ? fs::temp_directory_path() / fmt::format("femdem-check-{}", ::getpid()) : out_dir;
   Mesh<Dim> mesh = [&] {
@@ -406,6 +458,12 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
     }
   }();
   if (args.command == "check") fs::remove_all(work);
+  if (!sc.cracks.empty()) {
+    std::vector<CrackSegment<Dim>> cracks;
+    for (const auto& c : sc.cracks)
+      cracks.push_back({vec_of<Dim>(c.from), vec_of<Dim>(c.to), fmt::format("{}:{}", sc.file.string(), c.line)});
+    mesh = cut_along_cracks(mesh, cracks);
+  }
   // The policies, chosen once here: an all-elastic scene runs the LinearElastic kernel; a scene
   // with a softening material runs Mohr-Coulomb (its elastic regions as never-yielding MC).
   const bool all_elastic = std::all_of(sc.materials.begin(), sc.materials.end(),
@@ -445,6 +503,12 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
   if (sc.conversion_rule == "delete")
     return run_with_contacts<Dim, MohrCoulombSoftening, DeleteElement>(dem, sc, std::move(mesh), std::move(materials), args,
                                                                        out_dir, out, err);
+  if (sc.conversion_rule == "inscribed-particle")
+    return run_with_contacts<Dim, MohrCoulombSoftening, InscribedParticle>(true, sc, std::move(mesh), std::move(materials),
+                                                                           args, out_dir, out, err);
+  if (sc.conversion_rule == "particle-cluster")
+    return run_with_contacts<Dim, MohrCoulombSoftening, ParticleCluster>(true, sc, std::move(mesh), std::move(materials),
+                                                                         args, out_dir, out, err);
   return run_with_contacts<Dim, MohrCoulombSoftening, NoConversion>(dem, sc, std::move(mesh), std::move(materials), args,
                                                                     out_dir, out, err);
 }

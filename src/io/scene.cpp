@@ -451,7 +451,7 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
   // [conversion]
   if (const toml::table* t = top.table("conversion")) {
     Section s(*t, "[conversion]", file, {"rule"});
-    sc.conversion_rule = s.choice("rule", "none", {"none", "delete", "inscribed-particle"});
+    sc.conversion_rule = s.choice("rule", "none", {"none", "delete", "inscribed-particle", "particle-cluster"});
   }
 
   // [damping]

@@ -189,11 +189,14 @@ void write_particles_vtu(const ParticleSet<Dim>& p, double time, const std::file
   std::vector<std::int64_t> connectivity(n), offsets(n);
   std::vector<std::uint8_t> types(n, 1);  // VTK_VERTEX
   std::vector<std::int32_t> ids(n);
-  std::vector<double> radius(p.radius().begin(), p.radius().end()), spin(n * 3, 0.0);
+  std::vector<double> radius(p.radius().begin(), p.radius().end()), spin(n * 3, 0.0), stress;
+  std::vector<std::int32_t> origin(n);
   for (std::size_t i = 0; i < n; ++i) {
     connectivity[i] = std::int64_t(i);
     offsets[i] = std::int64_t(i + 1);
     ids[i] = std::int32_t(i);
+    origin[i] = std::int32_t(p.origin_element()[i]);
+    push_tensor<Dim>(stress, Voigt<Dim>(Eigen::Map<const Voigt<Dim>>(p.inherited_stress().data() + i * voigt_size<Dim>)));
     if constexpr (Dim == 2) spin[i * 3 + 2] = p.angular_velocities()[i];
     else
       for (int k = 0; k < 3; ++k) spin[i * 3 + std::size_t(k)] = p.angular_velocities()[i * 3 + std::size_t(k)];
@@ -211,6 +214,8 @@ void write_particles_vtu(const ParticleSet<Dim>& p, double time, const std::file
   array(out, "velocity", 3, padded<Dim>(p.velocities()));
   array(out, "angular_velocity", 3, spin);
   array(out, "particle_id", 1, ids);
+  array(out, "origin_element", 1, origin);
+  array(out, "inherited_stress", 9, stress);
   out += "      </PointData>\n      <Points>\n";
   array(out, "", 3, padded<Dim>(p.positions()));
   out += "      </Points>\n      <Cells>\n";
