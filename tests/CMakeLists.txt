@@ -14,6 +14,8 @@ add_executable(femdem_tests
   unit/test_material.cpp
   unit/test_mohr_coulomb.cpp
   unit/test_conversion.cpp
+  unit/test_conversion_particles.cpp
+  unit/test_crack.cpp
   unit/test_broad_phase.cpp
   unit/test_contact.cpp
   unit/test_kernel.cpp
@@ -28,7 +30,8 @@ add_executable(femdem_tests
   validation/test_static.cpp
   validation/test_stability.cpp
   validation/test_softening.cpp
-  validation/test_dem.cpp)
+  validation/test_dem.cpp
+  validation/test_conversion.cpp)
 target_link_libraries(femdem_tests PRIVATE femdem::femdem Catch2::Catch2)
 target_include_directories(femdem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(femdem_tests PRIVATE
@@ -79,6 +82,13 @@ add_test(NAME validation.groove_impact
   COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli>
           /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/groove_impact/check.py ${CMAKE_CURRENT_BINARY_DIR}/groove_impact)
 set_tests_properties(validation.groove_impact PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "groove impact: OK")
+
+# ---- the tensile & shear example: the crack path, slip, the balance, the same conversions on 1 and 2 threads
+add_test(NAME validation.tensile_shear
+  COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli>
+          /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/tensile_shear/check.py ${CMAKE_CURRENT_BINARY_DIR}/tensile_shear
+          --determinism)
+set_tests_properties(validation.tensile_shear PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "tensile & shear: OK")
 
 # ---- the speed-against-accuracy script runs (two coarse meshes × three speeds) and draws its chart
 add_test(NAME slow.ucs_accuracy_quick

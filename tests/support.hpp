@@ -2,6 +2,7 @@
 // Helpers shared by the tests: temporary directories, files, and running the driver.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -87,6 +88,14 @@ inline std::map<std::string, std::vector<double>> read_csv_columns(const std::fi
       columns[names[c]].push_back(std::stod(cell));
   }
   return columns;
+}
+
+/// The number after `"key": ` in a JSON text (the first such key; summary.json's are unique but
+/// for nesting, e.g. "balance_error" lives only in "energy"). NaN when absent.
+inline double json_number(const std::string& json, const std::string& key) {
+  const std::string tag = "\"" + key + "\": ";
+  const auto at = json.find(tag);
+  return at == std::string::npos ? std::nan("") : std::stod(json.substr(at + tag.size()));
 }
 
 /// Copies a file, replacing each `from` with its `to` (a variant of an example's scene).

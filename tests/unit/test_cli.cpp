@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 using namespace femdem;
 using Catch::Matchers::Contains;
 
@@ -134,6 +136,19 @@ TEST_CASE("bad scene input exits 1 with the file, line and fix, computing nothin
     const auto r = test::run_femdem("check '" + dir.write("scene.toml", s).string() + "'");
     CHECK(r.status == 1);
     CHECK_THAT(r.output, Contains("scene.toml:11:") && Contains("young_modulus: must be positive"));
+  }
+  SECTION("a rule that makes particles without a [contact] table") {
+    const auto r = test::run_femdem("check '" + dir.write("scene.toml", plate_scene() + "\n[conversion]\nrule = \"inscribed-particle\"\n").string() + "'");
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Contains("scene.toml") && Contains("makes particles") && Contains("add [contact]"));
+  }
+  SECTION("a [[crack]] that does not follow element edges") {
+    const std::string s = plate_scene() + "\n[[crack]]\nfrom = [0.0, 0.1037]\nto = [0.05, 0.1037]\n";
+    const int line = int(std::count(s.begin(), s.begin() + std::ptrdiff_t(s.find("[[crack]]")), '\n')) + 1;
+    const auto r = test::run_femdem("check '" + dir.write("scene.toml", s).string() + "'");
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Contains(fmt::format("scene.toml:{}", line)) && Contains("cover 0 m of its 0.05 m") &&
+                             Contains("In Surface"));
   }
   SECTION("a mesh file that does not exist") {
     std::string s = plate_scene();

@@ -251,11 +251,24 @@ TEST_CASE("seed uniaxial compression: peak within 3 % of the UCS, slope within 2
   CHECK(c.peak == Approx(ucs).epsilon(0.03));
   CHECK(c.slope == Approx(E_plane).epsilon(0.02));
   CHECK(c.stress.back() < 0.8 * c.peak);  // softened after the peak
-  CHECK_THAT(test::read_text(dir.path() / "out" / "summary.json"), Contains("\"warnings\": \"\""));
+  const std::string summary = test::read_text(dir.path() / "out" / "summary.json");
+  CHECK_THAT(summary, Contains("\"warnings\": \"\""));
+  // the failed elements became particles: the curve stays below its peak through the conversions
+  // (no spike: a particle starts without overlap), and the ledger balances to 1 %
+  const auto peak_at = std::size_t(std::max_element(c.stress.begin(), c.stress.end()) - c.stress.begin());
+  const Real after = *std::max_element(c.stress.begin() + std::ptrdiff_t(peak_at) + 1, c.stress.end());
+  const Real conversions = test::json_number(summary, "n_conversions"), balance = test::json_number(summary, "balance_error");
+  WARN(fmt::format("{} conversions; largest stress after the peak {:.4f} MPa; balance error {:.3g}", conversions,
+                   after / 1e6, balance));
+  CHECK(conversions > 100);
+  CHECK(after < c.peak);
+  CHECK(balance <= 0.01);
 
   // halving the platen speed moves the peak by less than 1 %: the example's speed is quasi-static
+  // (the peak comes before any conversion: the slower run keeps the failed elements, to save time)
   REQUIRE(run_ucs_variant(half, {{"y = -2.5e-3", "y = -1.25e-3"}, {"y = 2.5e-3", "y = 1.25e-3"},
-                                 {"end_time = 0.0322", "end_time = 0.0644"}, {"history_interval = 5e-5", "history_interval = 1e-4"}})
+                                 {"end_time = 0.0322", "end_time = 0.0644"}, {"history_interval = 5e-5", "history_interval = 1e-4"},
+                                 {"rule = \"inscribed-particle\"", "rule = \"none\""}})
               .status == 0);
   const Real slower = ucs_curve(half.path() / "out").peak;
   WARN(fmt::format("peak {:.4f} MPa at 2.5 mm/s, {:.4f} MPa at 1.25 mm/s ({:+.3f} %)", c.peak / 1e6, slower / 1e6,
