@@ -5,7 +5,7 @@ cd "$(dirname "$0")/.."
 ./tools/install-dependencies.sh
 echo "femdem: building (a few minutes the first time)"
 ./tools/build.sh
-example=examples/uniaxial_compression   # the seed's rock uniaxial compression (about a minute)
+example=examples/uniaxial_compression   # the seed's rock uniaxial compression (about two minutes)
 ./build/bin/femdem run "$example/scene.toml"
 /usr/bin/python3 "$example/plot.py" "$example/out"
 echo "femdem: outputs in $example/out (open blocks.pvd in ParaView; the charts are stress_strain.png and failed_elements.png)"

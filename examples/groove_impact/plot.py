@@ -20,13 +20,10 @@ import meshio
 import numpy as np
 from matplotlib.collections import EllipseCollection, PolyCollection
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "common"))
+from outputs import frames, line_chart  # noqa: E402
+
 MAGNIFY = 2.0
-
-
-def frames(out, kind):
-    import xml.etree.ElementTree as ET
-    root = ET.parse(out / f"{kind}.pvd").getroot()
-    return [(float(d.get("timestep")), out / d.get("file")) for d in root.iter("DataSet")]
 
 
 def main(out):
@@ -61,15 +58,8 @@ def main(out):
         w = csv.writer(fh)
         w.writerow(["time", "max_deflection"])
         w.writerows(zip(times, deflection))
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    ax.plot(times, 1e3 * np.array(deflection))
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("largest downward displacement (mm)")
-    ax.set_title("groove deflection under the particles")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out / "deflection.png", dpi=120)
-    plt.close(fig)
+    line_chart(out / "deflection.png", times, 1e3 * np.array(deflection), "time (s)",
+               "largest downward displacement (mm)", "groove deflection under the particles")
 
     rows = list(csv.DictReader(open(out / "history.csv")))
     t = np.array([float(r["time"]) for r in rows])

@@ -18,7 +18,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import meshio
 import numpy as np
-from matplotlib.collections import PolyCollection
+from matplotlib.collections import EllipseCollection, PolyCollection
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "common"))
+from outputs import frames, vtu_point_count  # noqa: E402
 
 W, H = 0.1, 0.2
 E, NU, C0, PHI = 30e9, 0.25, 3e6, math.radians(40)
@@ -58,8 +61,18 @@ def failure_map(out):
     ax.set_xlim(-0.005, W + 0.005)
     ax.set_ylim(-0.005, H + 0.005)
     ax.set_aspect("equal")
+    particles = frames(out, "particles")
+    n_particles = vtu_point_count(particles[-1][1]) if particles else 0
+    if n_particles:  # the converted elements' particles, on the gaps they fill
+        p = meshio.read(particles[-1][1])
+        r = np.ravel(p.point_data["radius"])
+        ax.add_collection(EllipseCollection(2 * r, 2 * r, np.zeros_like(r), units="xy", offsets=p.points[:, :2],
+                                            transOffset=ax.transData, facecolors="white", edgecolors="black",
+                                            linewidths=0.15))
     deleted = json.loads((out / "summary.json").read_text()).get("n_elements_deleted", 0)
-    if deleted:
+    if n_particles:
+        ax.set_title(f"e^ps at the end ({deleted} elements\nconverted to particles)", fontsize=9)
+    elif deleted:
         ax.set_title(f"e^ps at the end ({deleted} elements\nremoved: the gaps)", fontsize=9)
     else:
         ax.set_title(f"e^ps at the end ({int((status > 0).sum())} elements\npast the limit, in black)", fontsize=9)
