@@ -1,6 +1,7 @@
 #include "femdem/mesh/crack.hpp"
 
 #include "femdem/core/error.hpp"
+#include "femdem/geometry/distance.hpp"
 
 #include <fmt/format.h>
 
@@ -11,12 +12,6 @@
 namespace femdem {
 
 namespace {
-
-Real distance_to_segment(const Vec<2>& x, const Vec<2>& a, const Vec<2>& b) {
-  const Vec<2> e = b - a;
-  const Real t = std::clamp<Real>((x - a).dot(e) / e.squaredNorm(), 0, 1);
-  return (x - (a + t * e)).norm();
-}
 
 /// Calls f(element id, node pointer, number of nodes, gmsh type) for every element in id order.
 template <class F>
@@ -68,7 +63,8 @@ Mesh<2> cut_along_cracks(const Mesh<2>& mesh, const std::vector<CrackSegment<2>>
     Real covered = 0;
     for (const auto& [e, els] : owners) {
       const Vec<2> a = mesh.reference_position(NodeId(e.first)), b = mesh.reference_position(NodeId(e.second));
-      if (distance_to_segment(a, c.from, c.to) > tol || distance_to_segment(b, c.from, c.to) > tol) continue;
+      const auto off = [&](const Vec<2>& x) { return geometry::distance_to_segment<2>(x, c.from, c.to) > tol; };
+      if (off(a) || off(b)) continue;
       covered += (b - a).norm();
       if (els.size() == 2) cut[e] = true;  // an edge on the body's boundary is open already
     }

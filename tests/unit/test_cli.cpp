@@ -170,7 +170,7 @@ TEST_CASE("a fixed step above the stable bound stops the run with exit 2 and a f
   CHECK_THAT(summary, Contains("\"status\": \"failed\"") && Contains("exceeds the stable step bound"));
 }
 
-TEST_CASE("femdem run: a particle settles on a [[wall]]; a bad wall is refused with its line", "[unit][cli]") {
+TEST_CASE("femdem run: a particle settles on a [[wall]], and a bad wall is refused with its line", "[unit][cli]") {
   test::TempDir dir("wall");
   dir.write("grain.csv", "x,y,radius\n0.0,0.02,0.01\n");
   const std::string scene = R"([model]

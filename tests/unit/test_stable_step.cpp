@@ -35,7 +35,7 @@ TEST_CASE("the element bound never exceeds the assembled critical step and is ti
   check.operator()<3>(test::jittered_mesh<3>(CellShape::hex, 3, 5), false, 0.75);
 }
 
-TEST_CASE("h/c_p overestimates the critical step of triangles; the bound does not", "[unit][stable_step]") {
+TEST_CASE("h/c_p overestimates the critical step of triangles, the bound does not", "[unit][stable_step]") {
   // An equilateral triangle of side h: h/c_p with the smallest height is still too large.
   const LinearElastic mat(2700, 30e9, 0.25);
   const Real h = 0.01;

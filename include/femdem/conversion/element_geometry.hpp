@@ -6,6 +6,7 @@
 /// (3D), and the insphere of a simplex.
 #include "femdem/contact/narrow_phase/particle_face.hpp"
 #include "femdem/fem/mass.hpp"
+#include "femdem/geometry/distance.hpp"
 
 #include <cmath>
 #include <limits>
@@ -35,10 +36,8 @@ template <ElementShape S, int Dim>
   Real d2 = std::numeric_limits<Real>::infinity();
   for (const auto& f : S::faces) {
     if constexpr (Dim == 2) {
-      const Vec<2> a = xe.col(f[0]), b = xe.col(f[1]);
-      const Real len2 = (b - a).squaredNorm();
-      const Real t = len2 > 0 ? std::clamp<Real>((x - a).dot(b - a) / len2, 0, 1) : 0;
-      d2 = std::min(d2, (x - (a + t * (b - a))).squaredNorm());
+      const Real d = geometry::distance_to_segment<2>(x, xe.col(f[0]), xe.col(f[1]));
+      d2 = std::min(d2, d * d);
     } else if constexpr (S::face_size == 3) {
       d2 = std::min(d2, contact::squared_distance_to_triangle(x, xe.col(f[0]), xe.col(f[1]), xe.col(f[2])));
     } else {
@@ -55,10 +54,7 @@ template <int Dim>
 [[nodiscard]] Real distance_to_facet(const Vec<Dim>& x, const Facet& f, std::span<const Real> positions) {
   auto corner = [&](int a) { return Vec<Dim>(Eigen::Map<const Vec<Dim>>(positions.data() + std::size_t(f.nodes[std::size_t(a)]) * Dim)); };
   if constexpr (Dim == 2) {
-    const Vec<2> a = corner(0), b = corner(1);
-    const Real len2 = (b - a).squaredNorm();
-    const Real t = len2 > 0 ? std::clamp<Real>((x - a).dot(b - a) / len2, 0, 1) : 0;
-    return (x - (a + t * (b - a))).norm();
+    return geometry::distance_to_segment<2>(x, corner(0), corner(1));
   } else if (f.size == 3) {
     return std::sqrt(contact::squared_distance_to_triangle(x, corner(0), corner(1), corner(2)));
   } else {
