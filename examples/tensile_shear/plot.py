@@ -19,7 +19,8 @@ import meshio
 import numpy as np
 from matplotlib.collections import EllipseCollection, PolyCollection
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "common"))
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # examples/outputs.py
 from outputs import frames, history, line_chart, vtu_point_count  # noqa: E402
 
 L = 0.2

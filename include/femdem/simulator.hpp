@@ -30,12 +30,14 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <string>
 #include <tuple>
+#include <string_view>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -93,8 +95,15 @@ struct StepProfile {
   double conversion = 0;         ///< removing elements, making particles, skin and list updates
   double time_step = 0;          ///< stable-step evaluations
   double output = 0;             ///< observers (files, probes, callbacks)
+  /// (name, seconds) of each part, in the order above (the names of summary.json's "profile").
+  [[nodiscard]] std::array<std::pair<std::string_view, double>, 7> parts() const {
+    return {{{"fem", fem}, {"particles", particles}, {"contact_detection", contact_detection},
+             {"contact_forces", contact_forces}, {"conversion", conversion}, {"time_step", time_step}, {"output", output}}};
+  }
   [[nodiscard]] double total() const {
-    return fem + particles + contact_detection + contact_forces + conversion + time_step + output;
+    double t = 0;
+    for (const auto& [name, seconds] : parts()) t += seconds;
+    return t;
   }
 };
 

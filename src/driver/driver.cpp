@@ -373,10 +373,15 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   summary.set("threads", args.threads).set("femdem_version", FEMDEM_VERSION_STRING).set("warnings", warnings);
   const StepProfile& prof = sim.profile();
   io::JsonObject profile;
-  profile.set("fem", prof.fem).set("particles", prof.particles).set("contact_detection", prof.contact_detection);
-  profile.set("contact_forces", prof.contact_forces).set("conversion", prof.conversion).set("time_step", prof.time_step);
-  profile.set("output", prof.output).set("steps_total", prof.total());
+  std::string profile_line;
+  for (const auto& [name, seconds] : prof.parts()) {
+    profile.set(std::string(name), seconds);
+    profile_line += fmt::format("{}{} {:.3f} ({:.1f} %)", profile_line.empty() ? "" : ", ", name, seconds,
+                                wall > 0 ? 100 * seconds / wall : 0.0);
+  }
+  profile.set("steps_total", prof.total());
   summary.set("profile", profile).set("n_conversions", static_cast<long long>(sim.n_converted()));
+  if (args.profile) fmt::print(out, "profile (wall s): {}; steps {:.3f} of {:.3f} s\n", profile_line, prof.total(), wall);
   if constexpr (creates_particles_v<Conversion>) {
     summary.set("n_conversions_limited", static_cast<long long>(sim.n_conversions_limited()));
     if (sim.n_conversions_limited() > 0 && !args.quiet)
@@ -385,17 +390,8 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
                  "particles were made smaller to start without overlap (the blocks' faces do not touch each other: "
                  "faces that slide into each other are not stopped)\n",
                  sim.n_conversions_limited(), sim.n_converted());
+    write_conversions<Dim>(out_dir / "conversions.csv", sim);
   }
-  if constexpr (creates_particles_v<Conversion>) write_conversions<Dim>(out_dir / "conversions.csv", sim);
-  if (args.profile)
-    fmt::print(out,
-               "profile (wall s): fem {:.3f} ({:.1f} %), particles {:.3f} ({:.1f} %), contact detection {:.3f} ({:.1f} %), "
-               "contact forces {:.3f} ({:.1f} %), conversion {:.3f} ({:.1f} %), time step {:.3f} ({:.1f} %), output {:.3f} "
-               "({:.1f} %); steps {:.3f} of {:.3f} s\n",
-               prof.fem, 100 * prof.fem / wall, prof.particles, 100 * prof.particles / wall, prof.contact_detection,
-               100 * prof.contact_detection / wall, prof.contact_forces, 100 * prof.contact_forces / wall, prof.conversion,
-               100 * prof.conversion / wall, prof.time_step, 100 * prof.time_step / wall, prof.output, 100 * prof.output / wall,
-               prof.total(), wall);
   io::write_file_atomically(out_dir / "summary.json", summary.dump() + "\n");
   if (!args.quiet && result.status == 0)
     fmt::print(out, "finished {} steps to t = {:.6g} s in {:.2f} s; energy balance error {:.2e}; outputs in {}\n",
@@ -407,12 +403,13 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
 template <int Dim, class M, class Conversion>
 RunResult run_with_contacts(bool dem, const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> materials,
                             const Arguments& args, const fs::path& out_dir, std::ostream& out, std::ostream& err) {
-  if (dem || creates_particles_v<Conversion>)
-    return run_model<Dim, M, Conversion, contact::LinearSpringMohrCoulomb<Dim>>(sc, std::move(mesh), std::move(materials),
-                                                                                args, out_dir, out, err);
-  if constexpr (!creates_particles_v<Conversion>)
+  using Law = contact::LinearSpringMohrCoulomb<Dim>;
+  if constexpr (creates_particles_v<Conversion>)
+    return run_model<Dim, M, Conversion, Law>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+  else if (dem)
+    return run_model<Dim, M, Conversion, Law>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
+  else
     return run_model<Dim, M, Conversion>(sc, std::move(mesh), std::move(materials), args, out_dir, out, err);
-  return {};
 }
 
 template <int Dim>

@@ -74,7 +74,8 @@ TEST_CASE("femdem --version and usage errors", "[unit][cli]") {
 
 TEST_CASE("femdem check accepts every example scene", "[unit][cli]") {
   int n = 0;
-  for (const auto& dir : std::filesystem::directory_iterator(test::source_dir / "examples"))
+  for (const auto& dir : std::filesystem::directory_iterator(test::source_dir / "examples")) {
+    if (!dir.is_directory()) continue;  // examples/outputs.py, the scripts' shared readers
     for (const auto& f : std::filesystem::directory_iterator(dir.path()))
       if (f.path().extension() == ".toml") {
         const auto r = test::run_femdem("check '" + f.path().string() + "'");
@@ -83,6 +84,7 @@ TEST_CASE("femdem check accepts every example scene", "[unit][cli]") {
         CHECK_THAT(r.output, Contains("stable Δt") && Contains("OK"));
         ++n;
       }
+  }
   CHECK(n >= 1);
 }
 
