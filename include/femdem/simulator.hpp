@@ -980,7 +980,7 @@ class Simulator final : public SimulatorView<Dim> {
     const std::size_t first = made_.size();
     const Real kinetic = conversion::make_particles<ConversionRule, S, Dim>(xe, ve, share, seeds_, made_);
     ConversionEvent<Dim> event{step_, time_, element, dem_.particles.size() + Index(first), Index(made_.size() - first),
-                               xe * share / share.sum(), share.sum(), {}};
+                               conversion::mass_centre<S, Dim>(xe, share), share.sum(), {}};
     for (int k = 0; k < int(MaterialModel::state_field_names.size()); ++k)
       event.state.push_back(element_state_field(element, k));
     const Voigt<Dim> stress = element_stress(element);

@@ -28,39 +28,37 @@ template <ElementShape S, int Dim>
   return xe * m / m.sum();
 }
 
-/// The shortest distance from x to the element's sides (2D: segments) or faces (3D: triangles,
-/// bilinear quadrilaterals) — the seed's particle radius when x is the centroid. For a point
-/// inside a convex element it is the radius of the largest disk/ball about x inside it.
-template <ElementShape S, int Dim>
-[[nodiscard]] Real distance_to_faces(const Corners<S, Dim>& xe, const Vec<Dim>& x) {
-  Real d2 = std::numeric_limits<Real>::infinity();
-  for (const auto& f : S::faces) {
-    if constexpr (Dim == 2) {
-      const Real d = geometry::distance_to_segment<2>(x, xe.col(f[0]), xe.col(f[1]));
-      d2 = std::min(d2, d * d);
-    } else if constexpr (S::face_size == 3) {
-      d2 = std::min(d2, contact::squared_distance_to_triangle(x, xe.col(f[0]), xe.col(f[1]), xe.col(f[2])));
-    } else {
-      const std::array<Vec<3>, 4> c{xe.col(f[0]), xe.col(f[1]), xe.col(f[2]), xe.col(f[3])};
-      d2 = std::min(d2, (x - contact::nearest_on_quad(x, c, {0, 1, 2, 3}).point).squaredNorm());
-    }
-  }
-  return std::sqrt(d2);
-}
-
-/// The distance from x to a boundary facet (an edge in 2D, a triangle or a bilinear quadrilateral
-/// in 3D) whose corners are in `positions` (n_nodes × Dim).
-template <int Dim>
-[[nodiscard]] Real distance_to_facet(const Vec<Dim>& x, const Facet& f, std::span<const Real> positions) {
-  auto corner = [&](int a) { return Vec<Dim>(Eigen::Map<const Vec<Dim>>(positions.data() + std::size_t(f.nodes[std::size_t(a)]) * Dim)); };
+/// The distance from x to a side or face given by its corners: a segment (2 corners, 2D), a
+/// triangle (3) or a bilinear quadrilateral (4, 3D).
+template <int Dim, class Corner>
+[[nodiscard]] Real distance_to_face(const Vec<Dim>& x, int n_corners, Corner&& corner) {
   if constexpr (Dim == 2) {
     return geometry::distance_to_segment<2>(x, corner(0), corner(1));
-  } else if (f.size == 3) {
+  } else if (n_corners == 3) {
     return std::sqrt(contact::squared_distance_to_triangle(x, corner(0), corner(1), corner(2)));
   } else {
     const std::array<Vec<3>, 4> c{corner(0), corner(1), corner(2), corner(3)};
     return (x - contact::nearest_on_quad(x, c, {0, 1, 2, 3}).point).norm();
   }
+}
+
+/// The shortest distance from x to the element's sides (2D: segments) or faces (3D: triangles,
+/// bilinear quadrilaterals) — the seed's particle radius when x is the centroid. For a point
+/// inside a convex element it is the radius of the largest disk/ball about x inside it.
+template <ElementShape S, int Dim>
+[[nodiscard]] Real distance_to_faces(const Corners<S, Dim>& xe, const Vec<Dim>& x) {
+  Real d = std::numeric_limits<Real>::infinity();
+  for (const auto& f : S::faces)
+    d = std::min(d, distance_to_face<Dim>(x, S::face_size, [&](int a) { return Vec<Dim>(xe.col(f[std::size_t(a)])); }));
+  return d;
+}
+
+/// The distance from x to a boundary facet whose corners are in `positions` (n_nodes × Dim).
+template <int Dim>
+[[nodiscard]] Real distance_to_facet(const Vec<Dim>& x, const Facet& f, std::span<const Real> positions) {
+  return distance_to_face<Dim>(x, f.size, [&](int a) {
+    return Vec<Dim>(Eigen::Map<const Vec<Dim>>(positions.data() + std::size_t(f.nodes[std::size_t(a)]) * Dim));
+  });
 }
 
 /// The inscribed circle (2D, a triangle) or sphere (3D, a tetrahedron) of a simplex and its measure.
