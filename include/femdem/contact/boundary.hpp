@@ -5,6 +5,8 @@
 /// Simulator rebuilds it from the mesh then, and the detector sees the new version.
 #include "femdem/mesh/skin.hpp"
 
+#include <algorithm>
+#include <span>
 #include <vector>
 
 namespace femdem::contact {
@@ -19,22 +21,84 @@ class BlockBoundary {
   void rebuild(const Mesh<Dim>& mesh) {
     facets_.clear();
     for (const ElementFace& f : FaceIndex<Dim>(mesh).skin()) facets_.push_back(f.nodes);
-    ++version_;
+    changed();
   }
   /// Sets the facets directly (tests, benchmarks, a rigid wall built in code).
   void set(std::vector<Facet> facets) {
     facets_ = std::move(facets);
-    ++version_;
+    changed();
   }
 
   [[nodiscard]] const std::vector<Facet>& facets() const { return facets_; }
+  /// The facets' nodes, ascending, each once.
+  [[nodiscard]] const std::vector<Index>& nodes() const { return nodes_; }
   [[nodiscard]] Index size() const { return Index(facets_.size()); }
   /// Counts the changes, so that the detector rebuilds its lists after one.
   [[nodiscard]] Index version() const { return version_; }
 
  private:
+  void changed() {
+    nodes_.clear();
+    for (const Facet& f : facets_) nodes_.insert(nodes_.end(), f.nodes.begin(), f.nodes.begin() + f.size);
+    std::sort(nodes_.begin(), nodes_.end());
+    nodes_.erase(std::unique(nodes_.begin(), nodes_.end()), nodes_.end());
+    ++version_;
+  }
+
   std::vector<Facet> facets_;
+  std::vector<Index> nodes_;
   Index version_ = 0;
 };
+
+/// Each facet's axis-aligned box (n_facets × Dim corners) at the given node positions.
+template <int Dim>
+void facet_boxes(const BlockBoundary<Dim>& boundary, std::span<const Real> position, std::vector<Real>& lo,
+                 std::vector<Real>& hi) {
+  lo.assign(std::size_t(boundary.size()) * Dim, 0);
+  hi.assign(std::size_t(boundary.size()) * Dim, 0);
+  for (std::size_t fi = 0; fi < std::size_t(boundary.size()); ++fi) {
+    const Facet& f = boundary.facets()[fi];
+    for (int k = 0; k < Dim; ++k) {
+      Real a = infinity, b = -infinity;
+      for (int q = 0; q < f.size; ++q) {
+        const Real c = position[std::size_t(f.nodes[std::size_t(q)]) * Dim + k];
+        a = std::min(a, c);
+        b = std::max(b, c);
+      }
+      lo[fi * Dim + k] = a;
+      hi[fi * Dim + k] = b;
+    }
+  }
+}
+
+/// Copies the positions of `nodes` (in their order) into `out` and widens [lo, hi] to hold them.
+template <int Dim>
+void gather_positions(std::span<const Index> nodes, std::span<const Real> position, std::vector<Real>& out, Vec<Dim>& lo,
+                      Vec<Dim>& hi) {
+  out.resize(nodes.size() * Dim);
+  for (std::size_t a = 0; a < nodes.size(); ++a)
+    for (int k = 0; k < Dim; ++k) {
+      const Real c = position[std::size_t(nodes[a]) * Dim + k];
+      out[a * Dim + k] = c;
+      lo[k] = std::min(lo[k], c);
+      hi[k] = std::max(hi[k], c);
+    }
+}
+
+/// Whether one of `nodes` moved farther than `distance` from where gather_positions() saw it.
+template <int Dim>
+[[nodiscard]] bool moved_beyond(std::span<const Index> nodes, std::span<const Real> position,
+                                std::span<const Real> at_gather, Real distance) {
+  const Real limit2 = distance * distance;
+  for (std::size_t a = 0; a < nodes.size(); ++a) {
+    Real d2 = 0;
+    for (int k = 0; k < Dim; ++k) {
+      const Real d = position[std::size_t(nodes[a]) * Dim + k] - at_gather[a * Dim + k];
+      d2 += d * d;
+    }
+    if (d2 > limit2) return true;
+  }
+  return false;
+}
 
 }  // namespace femdem::contact

@@ -40,4 +40,12 @@ constexpr bool check_contact_law() {
   return ContactLaw<L, Dim>;
 }
 
+/// The energy in a contact's shear spring of the given area (½ |f_t|² / k_s): what is booked as
+/// slip work when a contact vanishes and its spring relaxes by sliding.
+template <class Law, int Dim>
+[[nodiscard]] Real shear_spring_energy(const Law& law, const ContactHistory<Dim>& h, Real area) {
+  const Real ks = law.stiffness(area).shear;
+  return ks > 0 ? 0.5 * h.shear_force.squaredNorm() / ks : 0;
+}
+
 }  // namespace femdem::contact

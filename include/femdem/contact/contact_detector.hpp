@@ -21,6 +21,8 @@
 #include "femdem/contact/boundary.hpp"
 #include "femdem/contact/broad_phase/cell_grid.hpp"
 #include "femdem/contact/concepts.hpp"
+#include "femdem/contact/face_contact.hpp"
+#include "femdem/contact/node_fields.hpp"
 #include "femdem/contact/narrow_phase/particle_edge.hpp"
 #include "femdem/contact/narrow_phase/particle_face.hpp"
 #include "femdem/contact/narrow_phase/particle_particle.hpp"
@@ -35,23 +37,6 @@
 #include <vector>
 
 namespace femdem::contact {
-
-/// The block's nodes as the detector sees them (n_nodes × Dim, node-major); `force` receives the
-/// contact forces on the nodes (added).
-struct NodeFields {
-  std::span<const Real> position;
-  std::span<const Real> velocity;
-  std::span<const Real> inverse_mass;  ///< per dof, 0 where constrained
-  std::span<Real> force;
-};
-
-/// One step's contact energies.
-struct ContactPassResult {
-  Real stored_energy = 0;  ///< in the springs now
-  Real slip_work = 0;      ///< dissipated by sliding this step
-  Real damping_work = 0;   ///< dissipated by the dashpots this step
-  bool rebuilt = false;    ///< the candidate lists were rebuilt (the stable step may change)
-};
 
 template <int Dim>
 struct Contact {
@@ -117,25 +102,6 @@ template <int Dim>
 inline void add_spin(std::span<Real> moment, Index i, const Spin<Dim>& m) {
   if constexpr (Dim == 2) moment[std::size_t(i)] += m;
   else Eigen::Map<Vec<3>>(moment.data() + std::size_t(i) * 3) += m;
-}
-
-/// The history carried onto this step's tangent plane, its magnitude kept.
-template <int Dim>
-[[gnu::always_inline]] inline void rotate_onto(ContactHistory<Dim>& h, const Vec<Dim>& n) {
-  const Real along = h.shear_force.dot(n);
-  if (along == 0) return;  // on the plane already (or no shear force)
-  h.shear_force -= along * n;
-  const Real after2 = h.shear_force.squaredNorm();
-  if (!(after2 > 0)) {  // the force was along the normal: nothing of it is tangential
-    h.shear_force.setZero();
-    return;
-  }
-  // the magnitude is restored by sqrt(1 + e), e = along² / after2. In a packing at rest
-  // 1 + e/2 rounds to 1: nothing to do (and no division). A step turns the normal little
-  // (e ~ the angle², ≤ 1e-6), where the series' error e³/16 is below rounding.
-  if (along * along < 0x1p-52 * after2) return;
-  const Real e = along * along / after2;
-  h.shear_force *= e < 1e-6 ? 1 + e * (0.5 - 0.125 * e) : std::sqrt(1 + e);
 }
 
 /// The state of the contacts of a candidate list (particle pairs, particle–wall pairs) kept in
@@ -219,7 +185,11 @@ class ContactDetector {
     if (contacts_stale_) assemble_contacts();
     return contacts_;
   }
-  [[nodiscard]] Index size() const { return pair_state_.n_active + wall_state_.n_active + Index(block_contacts_.size()); }
+  /// All contacts of the last pass: particle pairs, particle–wall, particle–block, and the face
+  /// contacts (contacts() lists the particles' ones; face_contact()->contacts() the others).
+  [[nodiscard]] Index size() const {
+    return pair_state_.n_active + wall_state_.n_active + Index(block_contacts_.size()) + (faces_ ? faces_->size() : 0);
+  }
 
   /// Adds a rigid plane wall (its contacts use the same law); returns its index.
   Index add_wall(const PlaneWall<Dim>& wall) {
@@ -242,7 +212,7 @@ class ContactDetector {
   /// next build). A Gershgorin bound: Σ over candidates of k (1/m_i + 1/m_j) and, for the
   /// shear spring with rotation, k_s (1/m_i + r_i²/I_i + 1/m_j + r_j²/I_j).
   [[nodiscard]] Real particle_lambda() const { return particle_lambda_; }
-  [[nodiscard]] const std::vector<Real>& node_lambda() const { return node_lambda_; }
+  [[nodiscard]] const std::vector<Real>& node_lambda() const { return faces_ ? combined_node_lambda_ : node_lambda_; }
 
   /// Rebuilds the candidate lists if the particles, the boundary or the walls changed or moved
   /// beyond half the skin (compute() calls it; call it yourself to see new particles or faces
@@ -255,23 +225,42 @@ class ContactDetector {
       for (Real ri : p.radius()) mean += ri;
       skin_ = 0.25 * mean / Real(p.size());
     }
-    if (!needs_rebuild(p, boundary, nodes)) return result;
     const auto started = std::chrono::steady_clock::now();
-    const auto r = p.radius();
-    if (grid_) old_pairs_ = grid_->pairs();
-    old_wall_pairs_.swap(wall_pairs_);
-    rebuild(p, boundary, nodes);
-    // a contact no longer a candidate (a bonded one that drifted beyond the skin) is released
-    pair_state_.carry(old_pairs_, grid_->pairs(), [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
-      release(h, std::min(r[std::size_t(c.first)], r[std::size_t(c.second)]), result);
-    });
-    wall_state_.carry(old_wall_pairs_, wall_pairs_, [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
-      release(h, r[std::size_t(c.first)], result);
-    });
-    result.rebuilt = true;
+    if (needs_rebuild(p, boundary, nodes)) {
+      const auto r = p.radius();
+      if (grid_) old_pairs_ = grid_->pairs();
+      old_wall_pairs_.swap(wall_pairs_);
+      rebuild(p, boundary, nodes);
+      // a contact no longer a candidate (a bonded one that drifted beyond the skin) is released
+      pair_state_.carry(old_pairs_, grid_->pairs(), [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
+        release(h, std::min(r[std::size_t(c.first)], r[std::size_t(c.second)]), result);
+      });
+      wall_state_.carry(old_wall_pairs_, wall_pairs_, [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
+        release(h, r[std::size_t(c.first)], result);
+      });
+      result.rebuilt = true;
+    }
+    if (faces_ && faces_->update_lists(law_, boundary, nodes)) result.rebuilt = true;
+    if (!result.rebuilt) return result;
+    if (faces_) {  // the stable-step shares of both kinds of contact
+      combined_node_lambda_ = node_lambda_;
+      const auto& faces = faces_->node_lambda();
+      combined_node_lambda_.resize(std::max(combined_node_lambda_.size(), faces.size()), 0);
+      for (std::size_t n = 0; n < faces.size(); ++n) combined_node_lambda_[n] += faces[n];
+    }
     build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     return result;
   }
+
+  /// Contact between the block's own faces (crack faces, the sides of voids; see
+  /// contact/face_contact.hpp), with this detector's law. Off unless enabled: a scene whose body
+  /// cannot touch itself does not pay for it.
+  void enable_face_contact(bool on = true) {
+    if (on && !faces_) faces_.emplace(thickness_);
+    if (!on) faces_.reset();
+  }
+  /// The face contacts, or null when they are off.
+  [[nodiscard]] const FaceContact<Dim>* face_contact() const { return faces_ ? &*faces_ : nullptr; }
   /// Wall-clock seconds spent building candidate lists (the broad phase) so far.
   [[nodiscard]] double build_seconds() const { return build_seconds_; }
 
@@ -313,7 +302,7 @@ class ContactDetector {
       return nullptr;
     };
     auto respond = [&](ContactHistory<Dim>& h, const ContactKinematics<Dim>& k, Vec<Dim>& force) __attribute__((always_inline)) {
-      detail::rotate_onto<Dim>(h, k.normal);
+      rotate_onto<Dim>(h, k.normal);
       const ContactResponse<Dim> resp = law_.force(k, h);
       slip += resp.slip_dissipation;
       damping += resp.damping_dissipation;
@@ -455,6 +444,7 @@ class ContactDetector {
     // block contacts gone without a last call (a particle left a facet's reach): their springs relax
     for (std::size_t o = 0; o < previous_.size(); ++o)
       if (!matched_[o]) release(previous_[o].history, r[std::size_t(previous_[o].particle)], result);
+    if (faces_) faces_->compute(law_, boundary, nodes, dt, with_stored_energy, result);
     result.stored_energy += stored;
     result.slip_work += slip;
     result.damping_work += damping;
@@ -496,15 +486,10 @@ class ContactDetector {
 
   /// Books the energy of a vanished contact's shear spring as slip (it relaxes by sliding).
   void release(const ContactHistory<Dim>& h, Real radius, ContactPassResult& result) const {
-    const Real ks = law_.stiffness(contact_area<Dim>(radius, thickness_)).shear;
-    if (ks > 0) result.slip_work += 0.5 * h.shear_force.squaredNorm() / ks;
+    result.slip_work += shear_spring_energy(law_, h, contact_area<Dim>(radius, thickness_));
   }
 
-  static Real mean_inverse_mass(const NodeFields& nodes, std::size_t n) {
-    Real s = 0;
-    for (int d = 0; d < Dim; ++d) s += nodes.inverse_mass[n * Dim + d];
-    return s / Dim;
-  }
+  static Real mean_inverse_mass(const NodeFields& nodes, std::size_t n) { return nodes.mean_inverse_mass<Dim>(n); }
 
   /// Whether a triangle is clearly (by 1e-6 r, far above rounding) farther than r from x: the
   /// exact classification of nearest_point() is then not needed.
@@ -578,40 +563,16 @@ class ContactDetector {
   bool needs_rebuild(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) const {
     if (!grid_ || walls_changed_ || boundary.version() != boundary_version_ || p.size() != built_particles_) return true;
     if (grid_->needs_rebuild(p.positions())) return true;
-    const Real limit2 = 0.25 * skin_ * skin_;
-    for (std::size_t a = 0; a < boundary_nodes_.size(); ++a) {
-      const std::size_t n = std::size_t(boundary_nodes_[a]);
-      Real d2 = 0;
-      for (int k = 0; k < Dim; ++k) {
-        const Real d = nodes.position[n * Dim + k] - node_x_at_build_[a * Dim + k];
-        d2 += d * d;
-      }
-      if (d2 > limit2) return true;
-    }
-    return false;
+    return moved_beyond<Dim>(boundary.nodes(), nodes.position, node_x_at_build_, 0.5 * skin_);
   }
 
   void rebuild(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) {
     const auto x = p.positions();
     const auto r = p.radius();
-    // the nodes that particles can touch, and the facets' boxes
-    if (boundary.version() != boundary_version_) {
-      boundary_nodes_.clear();
-      for (const Facet& fc : boundary.facets())
-        for (int a = 0; a < fc.size; ++a) boundary_nodes_.push_back(fc.nodes[std::size_t(a)]);
-      std::sort(boundary_nodes_.begin(), boundary_nodes_.end());
-      boundary_nodes_.erase(std::unique(boundary_nodes_.begin(), boundary_nodes_.end()), boundary_nodes_.end());
-      boundary_version_ = boundary.version();
-    }
-    node_x_at_build_.resize(boundary_nodes_.size() * Dim);
+    // the nodes that particles can touch (where they are now), and the facets' boxes
+    boundary_version_ = boundary.version();
     Vec<Dim> lo = Vec<Dim>::Constant(infinity), hi = Vec<Dim>::Constant(-infinity);
-    for (std::size_t a = 0; a < boundary_nodes_.size(); ++a)
-      for (int k = 0; k < Dim; ++k) {
-        const Real c = nodes.position[std::size_t(boundary_nodes_[a]) * Dim + k];
-        node_x_at_build_[a * Dim + k] = c;
-        lo[k] = std::min(lo[k], c);
-        hi[k] = std::max(hi[k], c);
-      }
+    gather_positions<Dim>(boundary.nodes(), nodes.position, node_x_at_build_, lo, hi);
     for (Index i = 0; i < p.size(); ++i)
       for (int k = 0; k < Dim; ++k) {
         lo[k] = std::min(lo[k], x[std::size_t(i) * Dim + k]);
@@ -632,21 +593,7 @@ class ContactDetector {
       grid_skin_ = skin_;
     }
     grid_->build(x, r);
-    box_lo_.assign(std::size_t(boundary.size()) * Dim, 0);
-    box_hi_.assign(std::size_t(boundary.size()) * Dim, 0);
-    for (Index fi = 0; fi < boundary.size(); ++fi) {
-      const Facet& fc = boundary.facets()[std::size_t(fi)];
-      for (int k = 0; k < Dim; ++k) {
-        Real a = infinity, b = -infinity;
-        for (int q = 0; q < fc.size; ++q) {
-          const Real c = nodes.position[std::size_t(fc.nodes[std::size_t(q)]) * Dim + k];
-          a = std::min(a, c);
-          b = std::max(b, c);
-        }
-        box_lo_[std::size_t(fi) * Dim + k] = a;
-        box_hi_[std::size_t(fi) * Dim + k] = b;
-      }
-    }
+    facet_boxes<Dim>(boundary, nodes.position, box_lo_, box_hi_);
     grid_->build_facets(x, r, box_lo_, box_hi_);
     // wall candidates: closer than r + skin (a handful of walls: every particle against each)
     wall_pairs_.clear();
@@ -717,9 +664,9 @@ class ContactDetector {
   mutable bool contacts_stale_ = false;
   std::vector<char> matched_;
   std::vector<BlockPoint<Dim>> hits_, kept_;
-  std::vector<Index> boundary_nodes_;
   std::vector<Real> node_x_at_build_, box_lo_, box_hi_;
-  std::vector<Real> lambda_, node_lambda_;
+  std::vector<Real> lambda_, node_lambda_, combined_node_lambda_;
+  std::optional<FaceContact<Dim>> faces_;
   Real particle_lambda_ = 0;
   double build_seconds_ = 0;
   Index boundary_version_ = -1, built_particles_ = -1;

@@ -10,6 +10,7 @@
 /// minus j's at the contact point; the returned force acts on i (−force acts on j).
 #include "femdem/core/types.hpp"
 
+#include <cmath>
 #include <numbers>
 
 namespace femdem::contact {
@@ -54,5 +55,25 @@ template <int Dim>
   if constexpr (Dim == 2) return 2 * radius * thickness;
   else return std::numbers::pi * radius * radius;
 }
+
+/// The history carried onto this step's tangent plane, its magnitude kept.
+template <int Dim>
+[[gnu::always_inline]] inline void rotate_onto(ContactHistory<Dim>& h, const Vec<Dim>& n) {
+  const Real along = h.shear_force.dot(n);
+  if (along == 0) return;  // on the plane already (or no shear force)
+  h.shear_force -= along * n;
+  const Real after2 = h.shear_force.squaredNorm();
+  if (!(after2 > 0)) {  // the force was along the normal: nothing of it is tangential
+    h.shear_force.setZero();
+    return;
+  }
+  // the magnitude is restored by sqrt(1 + e), e = along² / after2. In a packing at rest
+  // 1 + e/2 rounds to 1: nothing to do (and no division). A step turns the normal little
+  // (e ~ the angle², ≤ 1e-6), where the series' error e³/16 is below rounding.
+  if (along * along < 0x1p-52 * after2) return;
+  const Real e = along * along / after2;
+  h.shear_force *= e < 1e-6 ? 1 + e * (0.5 - 0.125 * e) : std::sqrt(1 + e);
+}
+
 
 }  // namespace femdem::contact

@@ -1,0 +1,458 @@
+#pragma once
+/// \file contact/face_contact.hpp
+/// FaceContact<Dim>: contact between the block's own faces — the two faces of a crack, the
+/// faces of a void left by a converted element, two parts of the body pressed together — so
+/// that closing cracks carry compression and friction instead of passing through each other.
+///
+/// The method: node to facet, both passes. Every boundary node is checked against the boundary
+/// facets near it (not those it belongs to); it touches a facet when its projection falls on the
+/// facet (barycentric or edge coordinates in [0, 1]), it lies behind the facet's plane and the
+/// two face each other (the node's outward normal, the mean of its facets', against the facet's:
+/// a corner's node does not catch the other block's side it slides past). Each
+/// node keeps at most one contact: the facet it penetrates least (the nearest surface). Both
+/// faces' nodes look for the other face, so each carries half of the contact area around it:
+/// A = ½ Σ (|f| / f's nodes) max(0, −n_f · n) over the node's facets f (× thickness in 2D), its
+/// share of the boundary that faces the touched facet (of normal n), projected on it.
+/// Closing a flat interface by δ then presses it with normal_stiffness × δ per unit area, the
+/// meaning normal_stiffness has for particles. The force goes to the node (+F) and to the facet's
+/// nodes in proportion to the weights of the projection (−w_b F): the pair is momentum-neutral.
+/// The springs and friction are the [contact] law's (Coulomb slip, dashpot); faces never bond.
+///
+/// Which pairs may touch. A node near the tip of a sharp corner lies behind the plane of the
+/// corner's other side without any contact (its own body is there). So a (node, facet) pair is
+/// judged once, the first time the node's projection falls on the facet: it is *admissible*
+/// when the node is then in front of the facet or behind it by less than 1 % of the facet's size
+/// (two faces meeting), or when the facet shares a node with the facet the node touched last
+/// (sliding on along the same surface); otherwise it is excluded for as long as the pair stays a
+/// candidate. Crack faces start coincident (gap 0) and are admissible; a wedge sharper than
+/// about 0.6° is treated as a crack. A node more than half a facet's size behind it is not pushed (it came through from
+/// elsewhere, or the mesh is tangled). Documented in docs/concepts/face_contact.md.
+///
+/// The lists: boundary nodes against the facets' boxes (CellGrid, a Verlet skin of a fifth of
+/// the mean facet size), rebuilt when the boundary changes or a boundary node moved skin/2.
+#include "femdem/contact/boundary.hpp"
+#include "femdem/contact/broad_phase/cell_grid.hpp"
+#include "femdem/contact/concepts.hpp"
+#include "femdem/contact/node_fields.hpp"
+
+#include <algorithm>
+#include <array>
+#include <compare>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace femdem::contact {
+
+/// One face contact of the last pass: node `node` pressed into facet `facet` (its nodes).
+template <int Dim>
+struct FaceContactRecord {
+  Index node = -1;
+  Facet facet;
+  std::array<Real, 4> weights{};  ///< of the facet's nodes, at the node's projection
+  Vec<Dim> normal = Vec<Dim>::Zero();  ///< the facet's outward normal
+  Vec<Dim> force = Vec<Dim>::Zero();   ///< on the node (the facet's nodes take −w_b × force)
+  Real overlap = 0;                    ///< how far the node is behind the facet
+  ContactHistory<Dim> history;
+};
+
+namespace detail {
+/// Where a node projects onto a facet.
+template <int Dim>
+struct FaceProjection {
+  bool on_facet = false;  ///< the projection lies on the facet (coordinates in [0, 1])
+  Real gap = 0;           ///< signed distance along the outward normal (negative: behind)
+  Real size = 0;          ///< the facet's length (2D) or √area (3D)
+  Vec<Dim> normal = Vec<Dim>::Zero();
+  std::array<Real, 4> weights{};
+};
+
+/// A coordinate on the facet, with the rounding of a node exactly over a vertex.
+inline bool on_unit(Real t) { return t >= -1e-9 && t <= 1 + 1e-9; }
+
+template <int Dim>
+FaceProjection<Dim> project_on_facet(const Facet& facet, const Vec<Dim>& x, std::span<const Real> position) {
+  auto at = [&](int a) {
+    return Vec<Dim>(Eigen::Map<const Vec<Dim>>(position.data() + std::size_t(facet.nodes[std::size_t(a)]) * Dim));
+  };
+  FaceProjection<Dim> p;
+  if constexpr (Dim == 2) {
+    const Vec<2> a = at(0), e = at(1) - a;
+    const Real l2 = e.squaredNorm();
+    if (!(l2 > 0)) return p;
+    p.size = std::sqrt(l2);
+    p.normal = Vec<2>(e[1], -e[0]) / p.size;  // outward: to the right of a→b, as the skin orders it
+    const Real t = (x - a).dot(e) / l2;
+    p.on_facet = on_unit(t);
+    p.gap = (x - a).dot(p.normal);
+    const Real tc = std::clamp<Real>(t, 0, 1);
+    p.weights = {1 - tc, tc, 0, 0};
+  } else {
+    // a quadrilateral as its two triangles (0 1 2) and (0 2 3); barycentric coordinates
+    const int n_triangles = facet.size == 4 ? 2 : 1;
+    const Vec<3> c0 = at(0);
+    Real area = 0;
+    Vec<3> normal_sum = Vec<3>::Zero();
+    for (int q = 0; q < n_triangles; ++q) {
+      const Vec<3> n = (at(q + 1) - c0).cross(at(q + 2) - c0);
+      normal_sum += n;
+      area += 0.5 * n.norm();
+    }
+    if (!(area > 0)) return p;
+    p.size = std::sqrt(area);
+    p.normal = normal_sum.normalized();
+    for (int q = 0; q < n_triangles && !p.on_facet; ++q) {
+      const Vec<3> b = at(q + 1), c = at(q + 2);
+      const Vec<3> n = (b - c0).cross(c - c0);
+      const Real n2 = n.squaredNorm();
+      if (!(n2 > 0)) continue;
+      // the sub-triangles' areas opposite each corner (the same for x and its projection)
+      const Real la = (b - x).cross(c - x).dot(n) / n2, lb = (c - x).cross(c0 - x).dot(n) / n2;
+      const Real lc = 1 - la - lb;
+      if (!(on_unit(la) && on_unit(lb) && on_unit(lc))) continue;
+      p.on_facet = true;
+      p.gap = (x - c0).dot(n) / std::sqrt(n2);
+      p.normal = n / std::sqrt(n2);
+      auto clamp01 = [](Real v) { return std::clamp<Real>(v, 0, 1); };
+      const Real wa = clamp01(la), wb = clamp01(lb), wc = clamp01(lc), s = wa + wb + wc;
+      p.weights = {};
+      p.weights[0] = wa / s;
+      p.weights[std::size_t(q + 1)] = wb / s;
+      p.weights[std::size_t(q + 2)] = wc / s;
+    }
+  }
+  return p;
+}
+
+inline bool facet_has(const Facet& f, Index n) {
+  for (int a = 0; a < f.size; ++a)
+    if (f.nodes[std::size_t(a)] == n) return true;
+  return false;
+}
+
+inline bool facets_share_node(const Facet& f, const Facet& g) {
+  for (int a = 0; a < f.size; ++a)
+    if (facet_has(g, f.nodes[std::size_t(a)])) return true;
+  return false;
+}
+
+/// A facet's identity across boundary rebuilds (its index changes, its nodes do not).
+inline std::array<Index, 4> facet_key(const Facet& f) {
+  std::array<Index, 4> k = f.nodes;
+  for (int a = 1; a < f.size; ++a)  // insertion sort of at most four
+    for (int b = a; b > 0 && k[std::size_t(b)] < k[std::size_t(b - 1)]; --b) std::swap(k[std::size_t(b)], k[std::size_t(b - 1)]);
+  return k;
+}
+}  // namespace detail
+
+template <int Dim>
+class FaceContact {
+ public:
+  /// A (node, facet) candidate: the node, the facet's key and whether the pair may touch.
+  enum class Admission : std::uint8_t { undecided = 0, admitted = 1, excluded = 2 };
+
+  explicit FaceContact(Real thickness = 1) : thickness_(Dim == 2 ? thickness : 1) {}
+
+  /// The contacts of the last pass, in ascending node order.
+  [[nodiscard]] const std::vector<FaceContactRecord<Dim>>& contacts() const { return contacts_; }
+  [[nodiscard]] Index size() const { return Index(contacts_.size()); }
+  /// The candidate (node, facet index) pairs of the last build, ascending.
+  [[nodiscard]] const std::vector<CandidatePair>& candidates() const { return candidates_; }
+  [[nodiscard]] Index n_builds() const { return n_builds_; }
+  [[nodiscard]] Real skin() const { return skin_; }
+  /// Pairs excluded so far (a node behind a facet of its own corner when first over it).
+  [[nodiscard]] Index n_excluded() const {
+    return Index(std::count(admission_.begin(), admission_.end(), Admission::excluded));
+  }
+  /// Each node's stable-step share (as ContactDetector::node_lambda()), of the last build.
+  [[nodiscard]] const std::vector<Real>& node_lambda() const { return node_lambda_; }
+
+  /// Rebuilds the candidate lists when the boundary changed or a boundary node moved more than
+  /// skin/2 since the last build; returns whether it did.
+  template <class Law>
+  bool update_lists(const Law& law, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) {
+    if (!needs_rebuild(boundary, nodes)) return false;
+    rebuild(boundary, nodes);
+    estimate_stiffness(law, boundary, nodes);
+    return true;
+  }
+
+  /// The face contacts' forces on the nodes (nodes.force, added) and their energies (added to
+  /// `result`). Call update_lists() first.
+  template <class Law>
+  void compute(const Law& law, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, Real dt,
+               bool with_stored_energy, ContactPassResult& result) {
+    contacts_.clear();
+    const auto& facets = boundary.facets();
+    std::size_t q = 0;
+    for (std::size_t s = 0; s < slot_node_.size(); ++s) {
+      const Index n = slot_node_[s];
+      const Vec<Dim> x = Eigen::Map<const Vec<Dim>>(nodes.position.data() + std::size_t(n) * Dim);
+      std::optional<FaceContactRecord<Dim>>& current = current_[s];
+      // the facet it penetrates least, of the admitted pairs
+      Index best = -1;
+      detail::FaceProjection<Dim> best_p;
+      for (; q < candidates_.size() && candidates_[q].first == Index(s); ++q) {
+        const Facet& facet = facets[std::size_t(candidates_[q].second)];
+        const detail::FaceProjection<Dim> p = detail::project_on_facet<Dim>(facet, x, nodes.position);
+        if (!p.on_facet) continue;
+        Admission& admission = admission_[q];
+        if (admission == Admission::undecided)
+          admission = p.gap >= -0.01 * p.size || (last_facet_[s] && detail::facets_share_node(*last_facet_[s], facet))
+                          ? Admission::admitted
+                          : Admission::excluded;
+        if (admission != Admission::admitted || !(p.gap < 0) || p.gap < -0.5 * p.size) continue;
+        if (!(slot_normal_[s].dot(p.normal) < 0)) continue;  // the faces must face each other
+        if (best < 0 || p.gap > best_p.gap) best = candidates_[q].second, best_p = p;
+      }
+      if (best < 0) {
+        if (current) release(law, current->history, contact_area_of(s, current->normal), result);
+        current.reset();
+        continue;
+      }
+      const Facet& facet = facets[std::size_t(best)];
+      const std::array<Real, 4> weights = best_p.weights;
+      // the same surface (the facet or one beside it) keeps its shear spring; a new one starts fresh
+      ContactHistory<Dim> history;
+      if (current && detail::facets_share_node(current->facet, facet)) history = current->history;
+      else if (current) release(law, current->history, contact_area_of(s, current->normal), result);
+      history.bonded = false;
+      Vec<Dim> v_facet = Vec<Dim>::Zero();
+      Real inv_facet = 0;
+      for (int a = 0; a < facet.size; ++a) {
+        const std::size_t b = std::size_t(facet.nodes[std::size_t(a)]);
+        const Real w = weights[std::size_t(a)];
+        v_facet += w * Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + b * Dim);
+        inv_facet += w * w * mean_inverse_mass(nodes, b);
+      }
+      const Real inv = mean_inverse_mass(nodes, std::size_t(n)) + inv_facet;
+      if (!(inv > 0)) {  // both sides held: nothing moves, no force is needed
+        current.reset();
+        continue;
+      }
+      ContactKinematics<Dim> k;
+      k.normal = best_p.normal;
+      k.overlap = -best_p.gap;
+      k.point = x;
+      k.relative_velocity = Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + std::size_t(n) * Dim) - v_facet;
+      k.effective_mass = 1 / inv;
+      k.effective_radius = best_p.size;
+      k.area = contact_area_of(s, best_p.normal);
+      k.dt = dt;
+      k.with_stored_energy = with_stored_energy;
+      rotate_onto<Dim>(history, k.normal);
+      const ContactResponse<Dim> r = law.force(k, history);
+      result.slip_work += r.slip_dissipation;
+      result.damping_work += r.damping_dissipation;
+      if (r.separated) {
+        current.reset();
+        continue;
+      }
+      result.stored_energy += r.stored_energy;
+      const Vec<Dim> force = r.force;
+      for (int d = 0; d < Dim; ++d) nodes.force[std::size_t(n) * Dim + d] += force[d];
+      for (int a = 0; a < facet.size; ++a) {
+        const std::size_t b = std::size_t(facet.nodes[std::size_t(a)]);
+        for (int d = 0; d < Dim; ++d) nodes.force[b * Dim + d] -= weights[std::size_t(a)] * force[d];
+      }
+      FaceContactRecord<Dim> c;
+      c.node = n;
+      c.facet = facet;
+      c.weights = weights;
+      c.normal = k.normal;
+      c.force = force;
+      c.overlap = k.overlap;
+      c.history = history;
+      current = c;
+      last_facet_[s] = facet;
+      contacts_.push_back(c);
+    }
+  }
+
+ private:
+  struct Key {
+    Index node;
+    std::array<Index, 4> facet;
+    auto operator<=>(const Key&) const = default;
+  };
+
+  static Real mean_inverse_mass(const NodeFields& nodes, std::size_t n) { return nodes.mean_inverse_mass<Dim>(n); }
+
+  /// A vanished contact's shear spring relaxes by sliding: its energy is slip work.
+  template <class Law>
+  static void release(const Law& law, const ContactHistory<Dim>& h, Real area, ContactPassResult& result) {
+    result.slip_work += shear_spring_energy(law, h, area);
+  }
+
+  /// The node's contact area against a facet of normal n: half (both faces' nodes take part)
+  /// of its facets' shares projected on the contact plane, of those that face the facet.
+  [[nodiscard]] Real contact_area_of(std::size_t s, const Vec<Dim>& n) const {
+    Real area = 0;
+    for (std::size_t q = share_start_[s]; q < share_start_[s + 1]; ++q) area += std::max<Real>(0, -shares_[q].dot(n));
+    return 0.5 * area;
+  }
+
+  bool needs_rebuild(const BlockBoundary<Dim>& boundary, const NodeFields& nodes) const {
+    if (boundary.version() != boundary_version_ || n_builds_ == 0) return true;
+    return moved_beyond<Dim>(slot_node_, nodes.position, x_at_build_, 0.5 * skin_);
+  }
+
+  void rebuild(const BlockBoundary<Dim>& boundary, const NodeFields& nodes) {
+    const auto& facets = boundary.facets();
+    const std::size_t n_nodes = nodes.position.size() / Dim;
+    if (boundary.version() != boundary_version_) {
+      // the boundary nodes (slots, ascending) and the contacts they keep
+      std::vector<Index> old_nodes = slot_node_;
+      slot_node_ = boundary.nodes();
+      slot_of_.assign(n_nodes, -1);
+      for (std::size_t s = 0; s < slot_node_.size(); ++s) slot_of_[std::size_t(slot_node_[s])] = Index(s);
+      std::vector<std::optional<FaceContactRecord<Dim>>> current(slot_node_.size());
+      std::vector<std::optional<Facet>> last(slot_node_.size());
+      for (std::size_t o = 0; o < old_nodes.size(); ++o)
+        if (const Index s = slot_of_[std::size_t(old_nodes[o])]; s >= 0) {
+          current[std::size_t(s)] = current_[o];
+          last[std::size_t(s)] = last_facet_[o];
+        }
+      current_.swap(current);
+      last_facet_.swap(last);
+      boundary_version_ = boundary.version();
+    }
+    // each node's share of the contact area (half: both faces' nodes take part), its outward
+    // normal (the mean of its facets'), and the facets' sizes and boxes
+    slot_area_.assign(slot_node_.size(), 0);
+    slot_normal_.assign(slot_node_.size(), Vec<Dim>::Zero());
+    share_start_.assign(slot_node_.size() + 1, 0);
+    for (const Facet& f : facets)
+      for (int a = 0; a < f.size; ++a) ++share_start_[std::size_t(slot_of_[std::size_t(f.nodes[std::size_t(a)])]) + 1];
+    for (std::size_t s = 0; s < slot_node_.size(); ++s) share_start_[s + 1] += share_start_[s];
+    shares_.resize(share_start_.back());
+    std::vector<std::size_t> fill(share_start_.begin(), share_start_.end() - 1);
+    Real total_size = 0;
+    for (std::size_t fi = 0; fi < facets.size(); ++fi) {
+      const Facet& f = facets[fi];
+      const Real measure = facet_measure(f, nodes.position);
+      total_size += Dim == 2 ? measure : std::sqrt(measure);
+      const Vec<Dim> normal = facet_normal(f, nodes.position);
+      for (int a = 0; a < f.size; ++a) {
+        const std::size_t s = std::size_t(slot_of_[std::size_t(f.nodes[std::size_t(a)])]);
+        const Real share = measure * thickness_ / f.size;
+        slot_area_[s] += 0.5 * share;
+        slot_normal_[s] += share * normal;
+        shares_[fill[s]++] = share * normal;
+      }
+    }
+    facet_boxes<Dim>(boundary, nodes.position, box_lo_, box_hi_);
+    const Real mean_size = facets.empty() ? 0 : total_size / Real(facets.size());
+    if (skin_ == 0) skin_ = 0.2 * mean_size;
+    // the boundary nodes as points (radius 0) against the facets' boxes grown by the skin
+    Vec<Dim> lo = Vec<Dim>::Constant(infinity), hi = Vec<Dim>::Constant(-infinity);
+    gather_positions<Dim>(slot_node_, nodes.position, x_at_build_, lo, hi);
+    std::vector<Key> old_keys;
+    old_keys.swap(key_at_build_);
+    std::vector<Admission> old_admission;
+    old_admission.swap(admission_);
+    std::vector<std::size_t> order(old_keys.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return old_keys[a] < old_keys[b]; });
+
+    candidates_.clear();
+    if (!slot_node_.empty() && mean_size > 0) {
+      const Real cell = std::max(mean_size, skin_);
+      const Vec<Dim> margin = Vec<Dim>::Constant(cell);
+      CellGrid<Dim> grid(lo - margin, hi + margin, cell, skin_);
+      radius_.assign(slot_node_.size(), 0);
+      grid.build(x_at_build_, radius_);
+      grid.build_facets(x_at_build_, radius_, box_lo_, box_hi_);
+      for (const auto& [s, f] : grid.facet_pairs()) {
+        const Facet& facet = facets[std::size_t(f)];
+        if (detail::facet_has(facet, slot_node_[std::size_t(s)])) continue;  // its own facet
+        candidates_.emplace_back(s, f);
+        key_at_build_.push_back(Key{slot_node_[std::size_t(s)], detail::facet_key(facet)});
+      }
+    }
+    // a pair that stays a candidate keeps its judgement; a new one is judged when first over the facet
+    admission_.assign(candidates_.size(), Admission::undecided);
+    for (std::size_t q = 0; q < candidates_.size(); ++q) {
+      const auto it = std::lower_bound(order.begin(), order.end(), key_at_build_[q],
+                                       [&](std::size_t o, const Key& k) { return old_keys[o] < k; });
+      if (it != order.end() && old_keys[*it] == key_at_build_[q]) admission_[q] = old_admission[*it];
+    }
+    ++n_builds_;
+  }
+
+  static Vec<Dim> facet_normal(const Facet& f, std::span<const Real> position) {
+    auto at = [&](int a) {
+      return Vec<Dim>(Eigen::Map<const Vec<Dim>>(position.data() + std::size_t(f.nodes[std::size_t(a)]) * Dim));
+    };
+    Vec<Dim> n;
+    if constexpr (Dim == 2) {
+      const Vec<2> e = at(1) - at(0);
+      n = Vec<2>(e[1], -e[0]);
+    } else {
+      n = (at(2) - at(0)).cross(at(f.size - 1) - at(1));  // a triangle's, or a quadrilateral's diagonals'
+      if (f.size == 3) n = (at(1) - at(0)).cross(at(2) - at(0));
+    }
+    const Real l = n.norm();
+    return l > 0 ? Vec<Dim>(n / l) : Vec<Dim>::Zero();
+  }
+
+  static Real facet_measure(const Facet& f, std::span<const Real> position) {
+    auto at = [&](int a) {
+      return Vec<Dim>(Eigen::Map<const Vec<Dim>>(position.data() + std::size_t(f.nodes[std::size_t(a)]) * Dim));
+    };
+    if constexpr (Dim == 2) {
+      return (at(1) - at(0)).norm();
+    } else {
+      Real area = 0;
+      for (int q = 0; q + 2 < f.size; ++q) area += 0.5 * (at(q + 1) - at(0)).cross(at(q + 2) - at(0)).norm();
+      return area;
+    }
+  }
+
+  /// A Gershgorin share per node, as if each node touched one of its candidate facets: the node
+  /// gets k (1/m_n + 1/m_b,max), each facet node b it may touch k (1/m_b + 1/m_n).
+  template <class Law>
+  void estimate_stiffness(const Law& law, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) {
+    node_lambda_.assign(nodes.position.size() / Dim, 0);
+    std::vector<Index> touched;
+    std::size_t q = 0;
+    for (std::size_t s = 0; s < slot_node_.size(); ++s) {
+      touched.clear();
+      for (; q < candidates_.size() && candidates_[q].first == Index(s); ++q) {
+        const Facet& f = boundary.facets()[std::size_t(candidates_[q].second)];
+        touched.insert(touched.end(), f.nodes.begin(), f.nodes.begin() + f.size);
+      }
+      if (touched.empty()) continue;
+      std::sort(touched.begin(), touched.end());
+      touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+      const SpringStiffness st = law.stiffness(slot_area_[s]);
+      const Real k = std::max(st.normal, st.shear);
+      const std::size_t n = std::size_t(slot_node_[s]);
+      const Real inv_n = mean_inverse_mass(nodes, n);
+      Real inv_max = 0;
+      for (Index b : touched) {
+        const Real inv_b = mean_inverse_mass(nodes, std::size_t(b));
+        inv_max = std::max(inv_max, inv_b);
+        if (inv_b > 0) node_lambda_[std::size_t(b)] += k * (inv_b + inv_n);
+      }
+      if (inv_n > 0) node_lambda_[n] += k * (inv_n + inv_max);
+    }
+  }
+
+  Real thickness_ = 1, skin_ = 0;
+  std::vector<Index> slot_node_, slot_of_;  ///< boundary nodes (ascending) and each node's slot
+  std::vector<Real> slot_area_, x_at_build_, box_lo_, box_hi_, radius_;
+  std::vector<Vec<Dim>> slot_normal_;       ///< each boundary node's outward normal (unnormalised)
+  std::vector<std::size_t> share_start_;    ///< per slot: its facets' shares in shares_
+  std::vector<Vec<Dim>> shares_;            ///< a facet's share of the node (area / its nodes) × its normal
+  std::vector<CandidatePair> candidates_;   ///< (slot, facet), ascending
+  std::vector<Key> key_at_build_;           ///< aligned with candidates_
+  std::vector<Admission> admission_;        ///< aligned with candidates_
+  std::vector<std::optional<FaceContactRecord<Dim>>> current_;  ///< per slot: its contact
+  std::vector<std::optional<Facet>> last_facet_;  ///< per slot: the facet it touched last (its surface)
+  std::vector<FaceContactRecord<Dim>> contacts_;
+  std::vector<Real> node_lambda_;
+  Index boundary_version_ = -1, n_builds_ = 0;
+};
+
+}  // namespace femdem::contact
