@@ -69,6 +69,7 @@ struct DemSlot<Dim, Law, true> {
   std::optional<contact::ContactDetector<Dim, Law>> detector;
   contact::BlockBoundary<Dim> boundary;
   std::vector<contact::PlaneWall<Dim>> walls;  ///< handed to the detector when it is made
+  bool face_contact = false;                   ///< handed to the detector when it is made
   std::vector<Real> node_force;
 };
 }  // namespace detail
@@ -192,6 +193,15 @@ class Simulator final : public SimulatorView<Dim> {
     require_not_started("set_contact_law");
     dem_.detector.emplace(law, options_.thickness, skin);
     for (const auto& w : dem_.walls) dem_.detector->add_wall(w);
+    dem_.detector->enable_face_contact(dem_.face_contact);
+  }
+  /// Contact between the block's own faces — the two faces of a [[crack]], the sides of the
+  /// voids that conversion leaves — with the contact law (contact/face_contact.hpp). Off by
+  /// default: a body that cannot touch itself need not look.
+  void set_face_contact(bool on) requires has_contact {
+    require_not_started("set_face_contact");
+    dem_.face_contact = on;
+    if (dem_.detector) dem_.detector->enable_face_contact(on);
   }
   /// Adds a rigid, fixed plane wall (any point of it, its normal towards the particles); its
   /// contacts use the contact law. Returns its index (contact_detector().wall_force(index)).

@@ -42,6 +42,13 @@ struct Arguments {
   bool profile = false;
 };
 
+/// Whether the block's faces touch each other: [contact] face_contact, by default on when the
+/// body can meet itself (a [[crack]], or a conversion rule that opens voids).
+bool face_contact_wanted(const io::Scene& sc) {
+  if (!sc.contact || !sc.mesh_file) return false;
+  return sc.contact->face_contact.value_or(!sc.cracks.empty() || sc.conversion_rule != "none");
+}
+
 /// Above this lower-quartile unbalanced-force ratio a quasi-static run is loaded too fast (the
 /// seed's compression test gives 2e-3 at its speed, 1e-3 at half of it, 7e-2 at twenty times it).
 constexpr Real quasi_static_ratio_limit = 1e-2;
@@ -175,6 +182,7 @@ void add_scene_particles(const io::Scene& sc, Sim& sim) {
     prm.damping_ratio = c.damping_ratio;
     prm.dashpot_may_pull = c.dashpot_may_pull;
     sim.set_contact_law(contact::LinearSpringMohrCoulomb<Dim>(prm), c.skin);
+    sim.set_face_contact(face_contact_wanted(sc));
   });
   for (const auto& w : sc.walls)
     in_scene(sc, w.line, "[[wall]]", [&] { sim.add_wall(vec_of<Dim>(w.point), vec_of<Dim>(w.normal)); });
@@ -276,6 +284,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     if (sim.n_particles() > 0) fmt::print(out, "  particles  {}\n", sim.n_particles());
     fmt::print(out, "  groups     {}\n", groups);
     fmt::print(out, "  materials  {}\n", sc.materials.size());
+    if (face_contact_wanted(sc)) fmt::print(out, "  contact    the block's faces touch each other (face contact)\n");
     if (stable.element >= 0)
       fmt::print(out, "  stable Δt  {:.6g} s (set by {})\n", stable.dt, m.describe(ElementId(stable.element)));
     else if (std::isfinite(stable.dt))
@@ -334,6 +343,14 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   const double wall = elapsed();
   sim.finish();
   std::string warnings;
+  auto warn = [&](const std::string& w) {
+    warnings += (warnings.empty() ? "" : "; ") + w;
+    fmt::print(err, "femdem: warning: {}\n", w);
+  };
+  if (!sc.cracks.empty() && !(sc.contact && sc.contact->face_contact.value_or(true)))
+    warn("the faces of the [[crack]]s do not touch each other (no face contact): they pass through each other "
+         "where they close; add [contact] (its normal_stiffness, shear_stiffness and friction_angle act between "
+         "the faces)");
   Real ratio_lower_quartile = 0;
   if (ratios.size() >= 10) {
     std::vector<Real> r = ratios;
@@ -341,12 +358,11 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     const Real quartile = r[r.size() / 4];
     ratio_lower_quartile = quartile;
     if (quartile > quasi_static_ratio_limit) {
-      warnings = fmt::format(
+      warn(fmt::format(
           "the unbalanced-force ratio stays above {:.3g} for three quarters of the run (limit {:.0e}): the loading is "
           "too fast for a quasi-static result and the apparent strength is raised; lower the boundary velocities "
           "(halve them and compare the peaks)",
-          quartile, quasi_static_ratio_limit);
-      fmt::print(err, "femdem: warning: {}\n", warnings);
+          quartile, quasi_static_ratio_limit));
     }
   }
 
@@ -382,14 +398,18 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   profile.set("steps_total", prof.total());
   summary.set("profile", profile).set("n_conversions", static_cast<long long>(sim.n_converted()));
   if (args.profile) fmt::print(out, "profile (wall s): {}; steps {:.3f} of {:.3f} s\n", profile_line, prof.total(), wall);
+  const contact::FaceContact<Dim>* faces = nullptr;
+  if constexpr (requires { sim.contact_detector(); }) faces = sim.contact_detector().face_contact();
+  summary.set("face_contact", faces != nullptr);
+  if (faces) summary.set("n_face_contacts", static_cast<long long>(faces->size()));
   if constexpr (creates_particles_v<Conversion>) {
     summary.set("n_conversions_limited", static_cast<long long>(sim.n_conversions_limited()));
     if (sim.n_conversions_limited() > 0 && !args.quiet)
       fmt::print(err,
                  "femdem: note: {} of {} converted elements had a face or a particle reaching into their void; their "
-                 "particles were made smaller to start without overlap (the blocks' faces do not touch each other: "
-                 "faces that slide into each other are not stopped)\n",
-                 sim.n_conversions_limited(), sim.n_converted());
+                 "particles were made smaller to start without overlap{}\n",
+                 sim.n_conversions_limited(), sim.n_converted(),
+                 faces ? "" : " (face contact is off: faces that slide into each other are not stopped)");
     write_conversions<Dim>(out_dir / "conversions.csv", sim);
   }
   io::write_file_atomically(out_dir / "summary.json", summary.dump() + "\n");
@@ -399,7 +419,8 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   return result;
 }
 
-/// The contact slot: the shipped law when the scene has particles or makes them, none otherwise.
+/// The contact slot: the shipped law when the scene has particles or makes them, or its faces
+/// touch each other; none otherwise.
 template <int Dim, class M, class Conversion>
 RunResult run_with_contacts(bool dem, const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> materials,
                             const Arguments& args, const fs::path& out_dir, std::ostream& out, std::ostream& err) {
@@ -417,12 +438,12 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
                     std::ostream& err) {
   for (const auto& p : sc.particles)  // a bad particle file is reported before anything else
     if (!p.generated) (void)io::read_particles_csv<Dim>(p.file);
-  const bool dem = !sc.particles.empty();
-  if (dem && !sc.contact)
+  const bool dem = !sc.particles.empty() || face_contact_wanted(sc);
+  if (!sc.particles.empty() && !sc.contact)
     throw InputError(fmt::format("{}:{}", sc.file.string(), sc.particles.front().line),
                      "[[particles]] need a [contact] table (their contact law)",
                      "add [contact] with normal_stiffness, shear_stiffness and friction_angle");
-  if (!sc.walls.empty() && !dem)
+  if (!sc.walls.empty() && sc.particles.empty())
     throw InputError(fmt::format("{}:{}", sc.file.string(), sc.walls.front().line),
                      "[[wall]] needs [[particles]] (walls touch particles only)", "add particles, or remove the wall");
   if (!sc.cracks.empty() && !sc.mesh_file)

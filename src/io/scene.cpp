@@ -432,7 +432,7 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
   if (const toml::table* t = top.table("contact")) {
     Section s(*t, "[contact]", file,
               {"normal_stiffness", "shear_stiffness", "friction_angle", "cohesion", "tensile_strength", "damping_ratio",
-               "skin", "dashpot_may_pull"});
+               "skin", "dashpot_may_pull", "face_contact"});
     SceneContact c;
     c.line = s.line();
     c.normal_stiffness = s.positive("normal_stiffness", "give the normal stiffness per unit area in Pa/m");
@@ -443,6 +443,7 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
     c.damping_ratio = s.non_negative("damping_ratio", 0, "give the fraction of critical damping (0 to 1)");
     c.skin = s.non_negative("skin", 0, "give the broad phase's Verlet margin in m (0: a quarter of the mean radius)");
     c.dashpot_may_pull = s.boolean("dashpot_may_pull").value_or(false);
+    c.face_contact = s.boolean("face_contact");
     if (c.friction_angle >= 90) s.fail(s.node("friction_angle"), "friction_angle", "must be below 90 degrees", "give degrees");
     if (c.damping_ratio >= 1) s.fail(s.node("damping_ratio"), "damping_ratio", "must lie in [0, 1)", "give a fraction of critical");
     sc.contact = c;

@@ -57,6 +57,9 @@ struct SceneContact {
        damping_ratio = 0;
   Real skin = 0;                  ///< Verlet margin of the broad phase, m (0: a quarter of the mean radius)
   bool dashpot_may_pull = false;  ///< let the normal dashpot pull (the total force is clipped at 0 otherwise)
+  /// the block's faces touch each other (crack faces, voids' sides); unset: on when the scene has
+  /// [[crack]]s or a [conversion] rule that removes elements
+  std::optional<bool> face_contact;
   int line = 0;
 };
 
