@@ -16,6 +16,7 @@ add_executable(femdem_tests
   unit/test_conversion.cpp
   unit/test_conversion_particles.cpp
   unit/test_crack.cpp
+  unit/test_face_contact.cpp
   unit/test_broad_phase.cpp
   unit/test_contact.cpp
   unit/test_kernel.cpp

@@ -215,3 +215,43 @@ history_interval = 0.01
     CHECK_THAT(r.output, Contains("scene.toml:12") && Contains("normal") && Contains("non-zero"));
   }
 }
+
+TEST_CASE("femdem run: a [[crack]] across the plate carries the load through face contact", "[unit][cli][face_contact]") {
+  // the plate cut at mid-height from side to side: two blocks. With [contact] their faces touch
+  // (face contact, on by default with cracks) and the bottom block carries the top's load as the
+  // uncut plate does; without it the top block moves down freely and a warning says why
+  test::TempDir dir("crack_contact");
+  dir.write("plate.geo", R"(
+Point(1) = {0, 0, 0, 0.025}; Point(2) = {0.1, 0, 0, 0.025}; Point(3) = {0.1, 0.2, 0, 0.025}; Point(4) = {0, 0.2, 0, 0.025};
+Point(5) = {0, 0.1, 0, 0.025}; Point(6) = {0.1, 0.1, 0, 0.025};
+Line(1) = {1, 2}; Line(2) = {2, 6}; Line(3) = {6, 3}; Line(4) = {3, 4}; Line(5) = {4, 5}; Line(6) = {5, 1};
+Line(7) = {5, 6};
+Curve Loop(1) = {1, 2, 3, 4, 5, 6}; Plane Surface(1) = {1}; Line{7} In Surface{1};
+Physical Surface("rock") = {1}; Physical Curve("bottom") = {1}; Physical Curve("top") = {4};
+)");
+  const std::string crack = "\n[[crack]]\nfrom = [0.0, 0.1]\nto = [0.1, 0.1]\n";
+  const std::string contact = "\n[contact]\nnormal_stiffness = 1e13\nshear_stiffness = 4e12\nfriction_angle = 30.0\n";
+  auto run = [&](const std::string& name, const std::string& extra) {
+    const auto scene = dir.write(name + ".toml", plate_scene("", "end_time = 3e-4") + extra);
+    const auto r = test::run_femdem("run '" + scene.string() + "' --out '" + (dir.path() / name).string() + "' --quiet");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    return std::pair{test::read_text(dir.path() / name / "summary.json"), r.output};
+  };
+  const auto [whole, whole_err] = run("whole", "");
+  const auto [closed, closed_err] = run("closed", crack + contact);
+  const auto [open, open_err] = run("open", crack);
+  const double f_whole = test::json_number(whole, "top_force_y"), f_closed = test::json_number(closed, "top_force_y");
+  CHECK(f_whole < -1e4);
+  CHECK(f_closed == Approx(f_whole).epsilon(0.05));
+  CHECK_THAT(closed, Contains("\"face_contact\": true"));
+  CHECK(test::json_number(closed, "n_face_contacts") > 4);
+  // without contact the top force only drives the free upper block (a quarter of the load by then)
+  CHECK(std::abs(test::json_number(open, "top_force_y")) < 0.5 * std::abs(f_whole));
+  CHECK_THAT(open, Contains("\"face_contact\": false") && Contains("do not touch each other"));
+  CHECK_THAT(open_err, Contains("warning") && Contains("add [contact]"));
+  CHECK(test::json_number(closed, "balance_error") < 1e-2);
+  const auto check = test::run_femdem("check '" + (dir.path() / "closed.toml").string() + "'");
+  CHECK(check.status == 0);
+  CHECK_THAT(check.output, Contains("faces touch each other (face contact)"));
+}
