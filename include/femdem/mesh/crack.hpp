@@ -3,9 +3,8 @@
 /// Pre-existing cracks ([[crack]] in a scene): the mesh is cut along the element edges that lie
 /// on a segment. Each node on the cut is duplicated once per side, so that the elements on the
 /// two sides no longer share it and the crack can open; a node at a crack tip inside the body
-/// stays whole (the crack ends there). The faces of the cut join the block's skin (particles
-/// touch them); the two faces of one crack do not touch each other (there is no block–block
-/// contact), which suits cracks that open or are crossed by particles.
+/// stays whole (the crack ends there). The faces of the cut join the block's skin: particles
+/// touch them, and with face contact (contact/face_contact.hpp) they touch each other.
 #include "femdem/mesh/mesh.hpp"
 
 #include <array>
