@@ -8,8 +8,8 @@
 /// facets near it (not those it belongs to); it touches a facet when its projection falls on the
 /// facet (barycentric or edge coordinates in [0, 1]), it lies behind the facet's plane and the
 /// two face each other (the node's outward normal, the mean of its facets', against the facet's:
-/// a corner's node does not catch the other block's side it slides past). Each
-/// node keeps at most one contact: the facet it penetrates least (the nearest surface). Both
+/// a corner's node does not catch the other block's side it slides past). Each node keeps at
+/// most one contact: the facet it penetrates least (the nearest surface). Both
 /// faces' nodes look for the other face, so each carries half of the contact area around it:
 /// A = ½ Σ (|f| / f's nodes) max(0, −n_f · n) over the node's facets f (× thickness in 2D), its
 /// share of the boundary that faces the touched facet (of normal n), projected on it.
@@ -25,8 +25,9 @@
 /// (two faces meeting), or when the facet shares a node with the facet the node touched last
 /// (sliding on along the same surface); otherwise it is excluded for as long as the pair stays a
 /// candidate. Crack faces start coincident (gap 0) and are admissible; a wedge sharper than
-/// about 0.6° is treated as a crack. A node more than half a facet's size behind it is not pushed (it came through from
-/// elsewhere, or the mesh is tangled). Documented in docs/concepts/face_contact.md.
+/// about 0.6° is treated as a crack. A node more than half a facet's size behind a facet is not
+/// pushed (it came through from elsewhere, or the mesh is tangled). See
+/// docs/concepts/face_contact.md.
 ///
 /// The lists: boundary nodes against the facets' boxes (CellGrid, a Verlet skin of a fifth of
 /// the mean facet size), rebuilt when the boundary changes or a boundary node moved skin/2.
@@ -148,7 +149,7 @@ inline std::array<Index, 4> facet_key(const Facet& f) {
 template <int Dim>
 class FaceContact {
  public:
-  /// A (node, facet) candidate: the node, the facet's key and whether the pair may touch.
+  /// The judgement of a (node, facet) candidate: not yet made, may touch, may not.
   enum class Admission : std::uint8_t { undecided = 0, admitted = 1, excluded = 2 };
 
   explicit FaceContact(Real thickness = 1) : thickness_(Dim == 2 ? thickness : 1) {}
@@ -388,9 +389,10 @@ class FaceContact {
     if constexpr (Dim == 2) {
       const Vec<2> e = at(1) - at(0);
       n = Vec<2>(e[1], -e[0]);
+    } else if (f.size == 3) {
+      n = (at(1) - at(0)).cross(at(2) - at(0));
     } else {
-      n = (at(2) - at(0)).cross(at(f.size - 1) - at(1));  // a triangle's, or a quadrilateral's diagonals'
-      if (f.size == 3) n = (at(1) - at(0)).cross(at(2) - at(0));
+      n = (at(2) - at(0)).cross(at(3) - at(1));  // a quadrilateral's: its diagonals'
     }
     const Real l = n.norm();
     return l > 0 ? Vec<Dim>(n / l) : Vec<Dim>::Zero();
