@@ -18,6 +18,10 @@
 /// the same vertex reached from several facets is one contact. A contact whose feature changes
 /// (rolling from an edge over a vertex onto the next edge) takes over the history of the contact
 /// it replaces when the two share a node, so that friction is not reset at every mesh node.
+///
+/// Face contacts. When enabled (enable_face_contact()), the block's own faces touch each other
+/// with the same law (FaceContact, contact/face_contact.hpp): their lists are updated with the
+/// particles' and their forces follow the particles' in the same pass.
 #include "femdem/contact/boundary.hpp"
 #include "femdem/contact/broad_phase/cell_grid.hpp"
 #include "femdem/contact/concepts.hpp"
