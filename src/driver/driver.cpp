@@ -348,9 +348,10 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     fmt::print(err, "femdem: warning: {}\n", w);
   };
   if (!sc.cracks.empty() && !(sc.contact && sc.contact->face_contact.value_or(true)))
-    warn("the faces of the [[crack]]s do not touch each other (no face contact): they pass through each other "
-         "where they close; add [contact] (its normal_stiffness, shear_stiffness and friction_angle act between "
-         "the faces)");
+    warn(std::string("the faces of the [[crack]]s do not touch each other (no face contact): they pass through each "
+                     "other where they close; ") +
+         (sc.contact ? "set [contact] face_contact = true"
+                     : "add [contact] (its normal_stiffness, shear_stiffness and friction_angle act between the faces)"));
   Real ratio_lower_quartile = 0;
   if (ratios.size() >= 10) {
     std::vector<Real> r = ratios;
