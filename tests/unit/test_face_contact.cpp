@@ -139,7 +139,7 @@ TEST_CASE("face contact: a crack pressed shut carries the pressure with overlap 
     }
     CHECK(interior == Approx(1).epsilon(0.04));
     CHECK(worst < 0.06);
-    CHECK(worst_end < 0.5);
+    CHECK(worst_end < 0.45);
     // the upper block is held up by the crack alone: the bottom takes the whole load
     Real reaction = 0;
     for (NodeId n : sim.mesh().group("bottom").nodes) reaction += sim.reaction(n).y();

@@ -293,6 +293,13 @@ class FaceContact {
     return 0.5 * area;
   }
 
+  /// The most contact_area_of() can give: a facet facing all of the node's boundary share.
+  [[nodiscard]] Real largest_contact_area(std::size_t s) const {
+    Real area = 0;
+    for (std::size_t q = share_start_[s]; q < share_start_[s + 1]; ++q) area += shares_[q].norm();
+    return 0.5 * area;
+  }
+
   bool needs_rebuild(const BlockBoundary<Dim>& boundary, const NodeFields& nodes) const {
     if (boundary.version() != boundary_version_ || n_builds_ == 0) return true;
     return moved_beyond<Dim>(slot_node_, nodes.position, x_at_build_, 0.5 * skin_);
@@ -318,9 +325,8 @@ class FaceContact {
       last_facet_.swap(last);
       boundary_version_ = boundary.version();
     }
-    // each node's share of the contact area (half: both faces' nodes take part), its outward
-    // normal (the mean of its facets'), and the facets' sizes and boxes
-    slot_area_.assign(slot_node_.size(), 0);
+    // each node's facet shares (for its contact area), its outward normal (their sum, kept for
+    // the contact loop), and the facets' sizes and boxes
     slot_normal_.assign(slot_node_.size(), Vec<Dim>::Zero());
     share_start_.assign(slot_node_.size() + 1, 0);
     for (const Facet& f : facets)
@@ -337,7 +343,6 @@ class FaceContact {
       for (int a = 0; a < f.size; ++a) {
         const std::size_t s = std::size_t(slot_of_[std::size_t(f.nodes[std::size_t(a)])]);
         const Real share = measure * thickness_ / f.size;
-        slot_area_[s] += 0.5 * share;
         slot_normal_[s] += share * normal;
         shares_[fill[s]++] = share * normal;
       }
@@ -427,7 +432,7 @@ class FaceContact {
       if (touched.empty()) continue;
       std::sort(touched.begin(), touched.end());
       touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-      const SpringStiffness st = law.stiffness(slot_area_[s]);
+      const SpringStiffness st = law.stiffness(largest_contact_area(s));
       const Real k = std::max(st.normal, st.shear);
       const std::size_t n = std::size_t(slot_node_[s]);
       const Real inv_n = mean_inverse_mass(nodes, n);
@@ -443,7 +448,7 @@ class FaceContact {
 
   Real thickness_ = 1, skin_ = 0;
   std::vector<Index> slot_node_, slot_of_;  ///< boundary nodes (ascending) and each node's slot
-  std::vector<Real> slot_area_, x_at_build_, box_lo_, box_hi_, radius_;
+  std::vector<Real> x_at_build_, box_lo_, box_hi_, radius_;
   std::vector<Vec<Dim>> slot_normal_;       ///< each boundary node's outward normal (unnormalised)
   std::vector<std::size_t> share_start_;    ///< per slot: its facets' shares in shares_
   std::vector<Vec<Dim>> shares_;            ///< a facet's share of the node (area / its nodes) × its normal
