@@ -363,6 +363,7 @@ class Simulator final : public SimulatorView<Dim> {
     const Real strain_before = ledger_due ? strain_energy_now() : 0;
     const Real dt_v = 0.5 * (dt_prev_ + dt_);
     if (bcs_.has_loads()) refresh_external_forces(time_);
+    const Real release_power_before = release_power();  // with v^{n-½}: before the supports set theirs
     const auto cw = bcs_.apply_constraints(time_ + 0.5 * dt_, dt_v, mass_.data(), mesh_.reference_positions().data(),
                                            f_ext_.data(), f_int_.data(), v_.data());
     time::NodeArrays na{mass_.data(), inv_mass_.data(), f_ext_.data(), f_int_.data(), v_.data(), x_.data(), u_.data()};
@@ -372,6 +373,9 @@ class Simulator final : public SimulatorView<Dim> {
                         damping_);
     else
       sums = time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, damping_, options_.threads);
+    // the released forces act on the nodes like a vanishing element: their work Δt F·v^n leaves
+    // through the conversion term, as the element's strain energy did
+    if (!releases_.empty()) ledger_.conversion += dt_v * 0.5 * (release_power_before + release_power());
     dem::ParticleStepSums ps;
     if constexpr (has_contact) {
       lap(profile_.fem);
@@ -407,6 +411,7 @@ class Simulator final : public SimulatorView<Dim> {
       ledger_.strain = 0.5 * (strain_before + pass.strain_energy) - 0.5 * pass.shadow;
       ledger_step_ = step_ + 1;
     }
+    if (!releases_.empty()) apply_releases(time_ + dt_);
     time_ += dt_;
     ++step_;
     dt_prev_ = dt_;
@@ -453,6 +458,22 @@ class Simulator final : public SimulatorView<Dim> {
     }
     if (!ids.empty()) remove_elements(ids);
   }
+  /// Hands a converted element's stress over gradually: its last nodal forces keep acting on
+  /// its nodes and fall linearly to zero over `seconds`, so that the neighbours unload
+  /// quasi-statically instead of being hit by the stress wave of an instantaneous release. The
+  /// work these forces do on the nodes is booked in the ledger's conversion term. 0 (the
+  /// default, the seed's model): the element's forces vanish with it.
+  void set_release_time(Real seconds) requires ConversionRule::removes_elements {
+    require_not_started("set_release_time");
+    if (!(seconds >= 0) || !std::isfinite(seconds))
+      throw InputError("set_release_time", fmt::format("the release time must be 0 or positive (got {})", seconds),
+                       "give seconds, e.g. a few hundred stable steps; 0 releases at once");
+    release_time_ = seconds;
+  }
+  [[nodiscard]] Real release_time() const { return release_time_; }
+  /// Converted elements whose forces are still being released.
+  [[nodiscard]] Index n_releasing() const { return Index(releases_.size()); }
+
   /// Asks the next step to evaluate the energy ledger.
   void request_energy() { force_ledger_ = true; }
 
@@ -927,15 +948,23 @@ class Simulator final : public SimulatorView<Dim> {
         removed_strain += element_strain_energy<S>(bs, local, xe) - 0.5 * dt_prev_ * f_dot_v;
         if constexpr (creates_particles_v<ConversionRule>)
           added_kinetic += create_particles<S>(ElementId(id), bs.material[std::size_t(local)], xe, gather<S>(v_, n), share);
+        StressRelease release{time_, {}, {}, {}};
         for (int a = 0; a < S::n_nodes; ++a) {
           const std::size_t i = std::size_t(n[a]);
           for (int k = 0; k < Dim; ++k) {
             removed_kinetic += 0.5 * share[a] * v_[i * Dim + k] * v_[i * Dim + k];
-            f_int_[i * Dim + k] -= f(k, a);
+            if (release_time_ > 0) {  // the force stays in this step's f_int and then falls
+              release.force.push_back(f(k, a));
+              release.applied.push_back(f(k, a));
+            } else {
+              f_int_[i * Dim + k] -= f(k, a);
+            }
           }
+          if (release_time_ > 0) release.nodes.push_back(n[a]);
           mass_[i] -= share[a];
           touched.push_back(n[a]);
         }
+        if (release_time_ > 0) releases_.push_back(std::move(release));
       });
       mesh_.remove_element(ElementId(id));
     }
@@ -950,7 +979,7 @@ class Simulator final : public SimulatorView<Dim> {
     for (Index i : touched) {
       Real& m = mass_[std::size_t(i)];
       if (m <= tiny) {  // no element left: the node stops (its momentum went with the elements)
-        m = 0;
+        m = 0;  // (a release acting there does no work: the node stays at rest)
         for (int k = 0; k < Dim; ++k) {
           v_[std::size_t(i) * Dim + k] = 0;
           f_int_[std::size_t(i) * Dim + k] = 0;
@@ -1037,6 +1066,33 @@ class Simulator final : public SimulatorView<Dim> {
         p.radius = std::max(r, 1e-3 * p.radius);
       }
       dem_.particles.add(p);
+    }
+  }
+
+  /// Σ F·v of the released forces now acting (the nodes' current velocities).
+  Real release_power() const {
+    Real p = 0;
+    for (const auto& r : releases_)
+      for (std::size_t a = 0; a < r.nodes.size(); ++a)
+        for (int k = 0; k < Dim; ++k)
+          p += r.applied[a * Dim + std::size_t(k)] * v_[std::size_t(r.nodes[a]) * Dim + std::size_t(k)];
+    return p;
+  }
+
+  /// Adds the released forces at time t to f_int (1 − (t − start) / release time of each
+  /// element's last forces); drops those that reached zero. Serial, in conversion order.
+  void apply_releases(Real t) {
+    std::erase_if(releases_, [&](const StressRelease& r) { return t - r.start >= release_time_; });
+    for (auto& r : releases_) {
+      const Real scale = 1 - (t - r.start) / release_time_;
+      for (std::size_t a = 0; a < r.nodes.size(); ++a) {
+        const std::size_t i = std::size_t(r.nodes[a]);
+        for (int k = 0; k < Dim; ++k) {
+          const std::size_t d = a * Dim + std::size_t(k);
+          r.applied[d] = mass_[i] > 0 ? scale * r.force[d] : 0;
+          f_int_[i * Dim + std::size_t(k)] += r.applied[d];
+        }
+      }
     }
   }
 
@@ -1246,6 +1302,15 @@ class Simulator final : public SimulatorView<Dim> {
   std::vector<Real> element_lambda_, node_mass_, node_demand_;  // scratch of update_stable_step()
   Index n_reached_limit_ = 0, n_removed_ = 0, n_limited_ = 0;
   std::vector<ConversionEvent<Dim>> conversions_;
+  /// A converted element's last nodal forces, being released (set_release_time()).
+  struct StressRelease {
+    Real start = 0;              ///< the conversion's time
+    std::vector<Index> nodes;    ///< the element's nodes
+    std::vector<Real> force;     ///< node × Dim: its internal force when it converted
+    std::vector<Real> applied;   ///< node × Dim: the part now in f_int (0 on nodes that stopped)
+  };
+  std::vector<StressRelease> releases_;
+  Real release_time_ = 0;
   std::vector<ParticleSeed<Dim>> seeds_;  // scratch of create_particles()
   std::vector<InheritedParticle<Dim>> made_;
   StepProfile profile_;

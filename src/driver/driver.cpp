@@ -241,6 +241,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   if (sc.damping == "local") sim.set_damping(LocalDamping{sc.damping_alpha});
   else if (sc.damping == "viscous")
     sim.set_damping(ViscousDamping{2 * sc.damping_ratio * 2 * std::numbers::pi * sc.damping_frequency});
+  if constexpr (Conversion::removes_elements) sim.set_release_time(sc.release_time);
   if (sc.dt) sim.set_time_step(*sc.dt);
   else sim.use_automatic_time_step(sc.safety);
   NumericalChecks checks;
@@ -290,6 +291,11 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     else if (std::isfinite(stable.dt))
       fmt::print(out, "  stable Δt  {:.6g} s (set by the contacts)\n", stable.dt);
     fmt::print(out, "  Δt         {:.6g} s ({})\n", dt, sc.dt ? "fixed" : fmt::format("auto, safety {}", sc.safety));
+    if constexpr (Conversion::removes_elements)
+      fmt::print(out, "  conversion {}{}\n", sc.conversion_rule,
+                 sim.release_time() > 0 ? fmt::format(", a converted element's forces fall to zero over {:.6g} s (~{:.0f} steps)",
+                                                      sim.release_time(), sim.release_time() / dt)
+                                        : std::string(", a converted element's forces vanish at once"));
     fmt::print(out, "  run        {:.0f} steps{}\n", n_steps, sc.end_time ? fmt::format(" to t = {:.6g} s", *sc.end_time) : "");
     fmt::print(out, "OK\n");
     return {0, ""};

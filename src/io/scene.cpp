@@ -451,8 +451,10 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
 
   // [conversion]
   if (const toml::table* t = top.table("conversion")) {
-    Section s(*t, "[conversion]", file, {"rule"});
+    Section s(*t, "[conversion]", file, {"rule", "release_time"});
     sc.conversion_rule = s.choice("rule", "none", {"none", "delete", "inscribed-particle", "particle-cluster"});
+    // (kept with rule = "none", where nothing converts: switching the rule is a one-line change)
+    sc.release_time = s.non_negative("release_time", 0, "give seconds (0: a converted element's forces vanish at once)");
   }
 
   // [damping]

@@ -161,6 +161,21 @@ TEST_CASE("bad scene input exits 1 with the file, line and fix, computing nothin
   }
 }
 
+TEST_CASE("femdem check: [conversion] release_time reaches the model", "[unit][cli]") {
+  test::TempDir dir("release");
+  dir.write("plate.geo", plate_geo);
+  const std::string rock = "model = \"mohr-coulomb-softening\"\ncohesion = 3e6\ntensile_strength = 1e6\nfriction_angle = 40.0\n"
+                           "dilation_angle = 10.0\nshear_strain_limit = 0.01\ntensile_strain_limit = 0.001\n";
+  const auto released = test::run_femdem(
+      "check '" + dir.write("released.toml", plate_scene(rock) + "\n[conversion]\nrule = \"delete\"\nrelease_time = 1e-4\n").string() + "'");
+  CHECK(released.status == 0);
+  CHECK_THAT(released.output, Contains("conversion delete, a converted element's forces fall to zero over 0.0001 s"));
+  const auto at_once =
+      test::run_femdem("check '" + dir.write("at_once.toml", plate_scene(rock) + "\n[conversion]\nrule = \"delete\"\n").string() + "'");
+  CHECK(at_once.status == 0);
+  CHECK_THAT(at_once.output, Contains("conversion delete, a converted element's forces vanish at once"));
+}
+
 TEST_CASE("a fixed step above the stable bound stops the run with exit 2 and a failed summary", "[unit][cli]") {
   test::TempDir dir("unstable");
   dir.write("plate.geo", plate_geo);

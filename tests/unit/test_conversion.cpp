@@ -5,7 +5,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstring>
+#include <numbers>
 
 using namespace femdem;
 
@@ -129,4 +131,110 @@ TEST_CASE("delete: many removals give the same bits for 1 and 2 threads", "[unit
   CHECK(std::memcmp(x1.data(), x2.data(), x1.size() * sizeof(Real)) == 0);
   CHECK(e1.conversion == e2.conversion);
   CHECK(e1.balance_error() < 0.01);
+}
+
+namespace {
+/// 10 × 10 × 2 triangles of 1 cm, every boundary node held, under a uniform initial stress (in
+/// equilibrium, at rest): removing the middle element is the only thing that happens.
+template <class Rule = DeleteElement>
+struct PrestressedBlock {
+  static constexpr Real size = 0.1;
+  Simulator<2, MohrCoulombSoftening, NoContact, Rule> sim;
+  ElementId middle{-1};
+  explicit PrestressedBlock(Real release_time)
+      : sim(structured_rectangle(Vec<2>(size, size), 10, 10, CellShape::triangle)) {
+    sim.set_material("body", MohrCoulombSoftening::elastic(2700, 30e9, 0.25));
+    sim.fix("boundary", {Axis::x, Axis::y});
+    Voigt<2> s = Voigt<2>::Zero();
+    s << -10e6, -20e6, -7.5e6, 3e6;
+    sim.set_initial_stress("body", s);
+    sim.set_release_time(release_time);
+    Real best = infinity;
+    for (Index e = 0; e < sim.mesh().n_elements(); ++e) {
+      Vec<2> c = Vec<2>::Zero();
+      for (NodeId n : sim.mesh().element_nodes(ElementId(e))) c += sim.mesh().reference_position(n) / 3;
+      if ((c - Vec<2>(0.05, 0.05)).norm() < best) best = (c - Vec<2>(0.05, 0.05)).norm(), middle = ElementId(e);
+    }
+  }
+};
+}  // namespace
+
+TEST_CASE("release_time: a converted element's forces fall linearly to zero on its nodes", "[unit][conversion]") {
+  // Every node held: nothing moves, the reactions are the internal forces, so they show the
+  // released forces exactly: R(t) = R_after + (1 − t / T)(R_before − R_after) until T.
+  const Real T = 1e-4, dt = 1e-6;
+  PrestressedBlock held(T), at_once(0);
+  for (auto* b : {&held, &at_once}) {
+    b->sim.fix("body", {Axis::x, Axis::y});
+    b->sim.set_time_step(dt);
+    b->sim.prepare();
+  }
+  const std::vector<NodeId> nodes = held.sim.mesh().element_nodes(held.middle);
+  std::vector<Vec<2>> before;
+  for (NodeId n : nodes) before.push_back(held.sim.reaction(n));
+  held.sim.convert_elements({held.middle});
+  at_once.sim.convert_elements({at_once.middle});
+  at_once.sim.step();
+  held.sim.step();  // this step's reactions are those of t = 0: the forces still whole
+  for (std::size_t a = 0; a < nodes.size(); ++a) CHECK((held.sim.reaction(nodes[a]) - before[a]).norm() < 1e-9 * before[a].norm() + 1e-6);
+  CHECK(held.sim.n_releasing() == 1);
+  // an interior node: the element's share was its only unbalanced force, so R_before − R_after
+  // is that share (≈ σ h, several kN), and R_after that of the instantaneous removal
+  Real largest_change = 0;
+  for (int k = 1; k <= 150; ++k) {
+    at_once.sim.step();
+    held.sim.step();
+    const Real t = k * dt;  // the time these reactions belong to
+    const Real scale = std::max<Real>(0, 1 - t / T);
+    for (std::size_t a = 0; a < nodes.size(); ++a) {
+      const Vec<2> after = at_once.sim.reaction(nodes[a]);
+      const Vec<2> expected = after + scale * (before[a] - after);
+      largest_change = std::max(largest_change, (before[a] - after).norm());
+      CHECK((held.sim.reaction(nodes[a]) - expected).norm() < 1e-9 * (before[a] - after).norm());
+    }
+  }
+  CHECK(largest_change > 1e3);  // the element's forces are of the order σ h: a change to see
+  CHECK(held.sim.n_releasing() == 0);  // done after T
+  held.sim.request_energy();
+  held.sim.step();
+  CHECK(held.sim.energy().conversion > 0);  // the element's strain energy left with it
+  CHECK(held.sim.energy().balance_error() < 1e-12);
+}
+
+TEST_CASE("release_time: a slow release leaves the neighbours quasi-static, the ledger balanced", "[unit][conversion]") {
+  // Undamped, the boundary held, the middle element removed. At once, the release is a step
+  // load: the block rings with the vibration energy E = 2 <KE> (time average, linear and
+  // undamped). Released linearly over T, each mode of frequency ω is excited by the factor
+  // |2 sin(ωT/2) / (ωT)| ≤ 2 / (ωT) of the step, so KE ≤ (2 / (ω₁ T))² E at all times after, with
+  // ω₁ the lowest mode: above the fixed square membrane's π √2 c_s / L (the elastic energy
+  // μ|∇u|² + (λ + μ)(div u)² of a held body is at least the membrane's); 0.9 of it for the mesh.
+  const Real cs = std::sqrt(30e9 / 2.5 / 2700), omega1 = 0.9 * std::numbers::pi * std::sqrt(2.0) * cs / 0.1;
+  const Real period = 2 * std::numbers::pi / omega1, T = 20 * period;
+  auto ring = [&](Real release_time, Real& mean_kinetic) {
+    PrestressedBlock b(release_time);
+    b.sim.use_automatic_time_step(0.9);
+    b.sim.convert_elements({b.middle});
+    Real largest = 0, sum = 0;
+    Index n = 0;
+    while (b.sim.time() < 2 * T) {
+      b.sim.step();
+      largest = std::max(largest, b.sim.energy().kinetic);
+      if (b.sim.time() > T) sum += b.sim.energy().kinetic, ++n;
+    }
+    mean_kinetic = sum / Real(n);
+    b.sim.request_energy();
+    b.sim.step();
+    // (at once, the ledger's sampled strain energy misses a little of the ringing: 7.7e-4)
+    CHECK(b.sim.energy().balance_error() < (release_time > 0 ? 1e-5 : 2e-3));
+    CHECK(b.sim.energy().conversion > 0);
+    return largest;
+  };
+  Real mean_at_once = 0, mean_released = 0;
+  const Real at_once = ring(0, mean_at_once);
+  const Real released = ring(T, mean_released);
+  const Real bound = std::pow(2 / (omega1 * T), 2) * 2 * mean_at_once;
+  WARN("largest kinetic energy: " << at_once << " J at once, " << released << " J released over " << T
+                                  << " s; bound " << bound << " J");
+  CHECK(at_once > 0.5 * 2 * mean_at_once);  // (a step load's ringing reaches its energy)
+  CHECK(released < bound);
 }

@@ -131,6 +131,16 @@ TEST_CASE("a scene value of the wrong type is reported with its line", "[unit][s
                       Contains("scene.toml:1:") && Contains("not valid TOML"));
 }
 
+TEST_CASE("[conversion] release_time: seconds, 0 by default, not negative", "[unit][scene][errors]") {
+  CHECK(io::parse_scene(good, "scene.toml").release_time == 0);
+  const std::string released = replace(good, "rule = \"inscribed-particle\"", "rule = \"inscribed-particle\"\nrelease_time = 2e-4");
+  CHECK(io::parse_scene(released, "scene.toml").release_time == 2e-4);
+  REQUIRE_THROWS_WITH(io::parse_scene(replace(released, "release_time = 2e-4", "release_time = -1.0"), "scene.toml"),
+                      Contains("scene.toml:44:") && Contains("release_time: must not be negative"));
+  // kept (and unused) when the rule converts nothing, so that switching the rule is one line
+  CHECK(io::parse_scene(replace(released, "rule = \"inscribed-particle\"", "rule = \"none\""), "scene.toml").release_time == 2e-4);
+}
+
 TEST_CASE("negative density or modulus and Poisson's ratio of 0.5 or more are rejected", "[unit][scene][errors]") {
   REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "density = 2700.0", "density = -2700.0"), "scene.toml"),
                       Contains("scene.toml:13:") && Contains("density: must be positive (got -2700)"));

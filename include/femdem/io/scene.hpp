@@ -97,6 +97,7 @@ struct Scene {
   std::optional<SceneContact> contact;
   std::vector<SceneWall> walls;
   std::string conversion_rule = "none";
+  Real release_time = 0;  ///< [conversion] release_time: s over which a converted element's forces fall
   // [damping]
   std::string damping = "none";
   Real damping_alpha = 0.8;
