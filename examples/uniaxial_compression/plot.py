@@ -44,6 +44,26 @@ def summary(strain, stress):
     return stress[i], strain[i], slope
 
 
+def band_spread(out):
+    """The converted elements' band: its direction (a line fitted, in a few rounds, to the 70 %
+    of conversions nearest to it) and the share of conversions farther than 10 mm (4 elements)
+    from it (the thin cracks outside the band). None without conversions.csv."""
+    path = out / "conversions.csv"
+    if not path.exists():
+        return None
+    p = np.array([[float(r["x"]), float(r["y"])] for r in csv.DictReader(open(path))])
+    if len(p) < 3:
+        return None
+    inner = np.ones(len(p), bool)
+    for _ in range(5):
+        centre = p[inner].mean(0)
+        direction, normal = np.linalg.svd(p[inner] - centre)[2]
+        distance = np.abs((p - centre) @ normal)
+        inner = distance <= np.quantile(distance, 0.7)
+    angle = math.degrees(math.atan2(abs(direction[1]), abs(direction[0])))
+    return len(p), angle, float((distance > 0.01).mean())
+
+
 def failure_map(out):
     pvd = (out / "blocks.pvd").read_text()
     last = pvd.strip().splitlines()[-3].split('file="')[1].split('"')[0]
@@ -94,6 +114,10 @@ def main():
         print(f"{out}: peak {peak / 1e6:.4f} MPa at strain {at:.4e} ({100 * (peak - UCS) / UCS:+.2f} % against {UCS / 1e6:.3f}), "
               f"pre-peak modulus {slope / 1e9:.3f} GPa ({100 * (slope - MODULUS) / MODULUS:+.2f} % against {MODULUS / 1e9:.1f})")
         failure_map(out)
+        band = band_spread(out)
+        if band:
+            print(f"{out}: {band[0]} conversions, their band at {band[1]:.1f} deg from the horizontal, "
+                  f"{100 * band[2]:.1f} % of them farther than 10 mm from it")
     ax.axhline(UCS / 1e6, color="k", ls="--", lw=1, label=f"analytic UCS {UCS / 1e6:.3f} MPa")
     e = np.linspace(0, UCS / MODULUS, 2)
     ax.plot(1e3 * e, MODULUS * e / 1e6, color="gray", ls=":", label="E / (1 - nu^2) = 32 GPa")
