@@ -4,7 +4,8 @@
 Usage: /usr/bin/python3 plot.py OUT_DIR [OUT_DIR ...]
 Writes OUT_DIR/stress_strain.png (all runs given on one chart: the first one's directory) and
 OUT_DIR/failed_elements.png for each run: the elements coloured by their equivalent shear plastic
-strain e^ps at the end, those past the limit in black (the Y-type shear band of the seed's Fig. 4).
+strain e^ps at the end, those past the limit in black, the particles of converted elements in
+white (the shear band of the seed's Fig. 4); OUT_DIR/band_evolution.png: e^ps at each saved frame.
 """
 import csv
 import json
@@ -103,6 +104,35 @@ def failure_map(out):
     plt.close(fig)
 
 
+def band_evolution(out):
+    """OUT/band_evolution.png: e^ps at each saved frame after the first, particles in white: how
+    the band forms (with gripping platens the conjugate pair at the peak, then one of them)."""
+    blocks = frames(out, "blocks")[1:]
+    if not blocks:
+        return
+    particles = dict(frames(out, "particles"))
+    fig, axes = plt.subplots(1, len(blocks), figsize=(1.5 * len(blocks) + 0.4, 3.6), squeeze=False)
+    for ax, (t, path) in zip(axes[0], blocks):
+        m = meshio.read(path)
+        eps = np.minimum(np.ravel(m.cell_data_dict["plastic_shear_strain"]["triangle"]), 0.01)
+        top = max(float(eps.max()), 1e-6)  # each frame on its own scale: the early pattern is faint
+        ax.add_collection(PolyCollection(m.points[:, :2][m.cells_dict["triangle"]], array=eps, cmap="viridis",
+                                         clim=(0, top), edgecolors="none"))
+        if t in particles and vtu_point_count(particles[t]):
+            p = meshio.read(particles[t])
+            ax.scatter(p.points[:, 0], p.points[:, 1], s=0.3, c="white", linewidths=0)
+        ax.set_xlim(0, W)
+        ax.set_ylim(0, H)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(f"{1e3 * t:.1f} ms\nmax {100 * top:.2g} %", fontsize=7)
+    fig.suptitle("e^ps as the band forms (each frame from 0 to its largest value, capped at the 1 % limit)", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "band_evolution.png", dpi=110)
+    plt.close(fig)
+
+
 def main():
     outs = [Path(a) for a in sys.argv[1:]] or [Path(__file__).parent / "out"]
     fig, ax = plt.subplots(figsize=(7, 4.6))
@@ -114,6 +144,7 @@ def main():
         print(f"{out}: peak {peak / 1e6:.4f} MPa at strain {at:.4e} ({100 * (peak - UCS) / UCS:+.2f} % against {UCS / 1e6:.3f}), "
               f"pre-peak modulus {slope / 1e9:.3f} GPa ({100 * (slope - MODULUS) / MODULUS:+.2f} % against {MODULUS / 1e9:.1f})")
         failure_map(out)
+        band_evolution(out)
         band = band_spread(out)
         if band:
             print(f"{out}: {band[0]} conversions, their band at {band[1]:.1f} deg from the horizontal, "
