@@ -134,43 +134,53 @@ TEST_CASE("delete: many removals give the same bits for 1 and 2 threads", "[unit
 }
 
 namespace {
-/// 10 × 10 × 2 triangles of 1 cm, every boundary node held, under a uniform initial stress (in
-/// equilibrium, at rest): removing the middle element is the only thing that happens.
-template <class Rule = DeleteElement>
+/// A 10 cm block, every boundary node held, under a uniform initial stress (in equilibrium, at
+/// rest): removing its middle element is the only thing that happens. 2D: 10 × 10 × 2 Tri3;
+/// 3D: 3 × 3 × 3 Hex8.
+template <int Dim, class Rule = DeleteElement>
 struct PrestressedBlock {
   static constexpr Real size = 0.1;
-  Simulator<2, MohrCoulombSoftening, NoContact, Rule> sim;
+  Simulator<Dim, MohrCoulombSoftening, NoContact, Rule> sim;
   ElementId middle{-1};
-  explicit PrestressedBlock(Real release_time)
-      : sim(structured_rectangle(Vec<2>(size, size), 10, 10, CellShape::triangle)) {
+  static Mesh<Dim> grid() {
+    if constexpr (Dim == 2) return structured_rectangle(Vec<2>(size, size), 10, 10, CellShape::triangle);
+    else return structured_box(Vec<3>(size, size, size), 3, 3, 3);
+  }
+  explicit PrestressedBlock(Real release_time) : sim(grid()) {
     sim.set_material("body", MohrCoulombSoftening::elastic(2700, 30e9, 0.25));
-    sim.fix("boundary", {Axis::x, Axis::y});
-    Voigt<2> s = Voigt<2>::Zero();
-    s << -10e6, -20e6, -7.5e6, 3e6;
+    hold("boundary");
+    Voigt<Dim> s = Voigt<Dim>::Zero();
+    if constexpr (Dim == 2) s << -10e6, -20e6, -7.5e6, 3e6;
+    else s << -10e6, -20e6, -15e6, 3e6, -2e6, 1e6;
     sim.set_initial_stress("body", s);
     sim.set_release_time(release_time);
+    const Vec<Dim> centre = Vec<Dim>::Constant(size / 2);
     Real best = infinity;
     for (Index e = 0; e < sim.mesh().n_elements(); ++e) {
-      Vec<2> c = Vec<2>::Zero();
-      for (NodeId n : sim.mesh().element_nodes(ElementId(e))) c += sim.mesh().reference_position(n) / 3;
-      if ((c - Vec<2>(0.05, 0.05)).norm() < best) best = (c - Vec<2>(0.05, 0.05)).norm(), middle = ElementId(e);
+      Vec<Dim> c = Vec<Dim>::Zero();
+      const auto nodes = sim.mesh().element_nodes(ElementId(e));
+      for (NodeId n : nodes) c += sim.mesh().reference_position(n) / Real(nodes.size());
+      if ((c - centre).norm() < best) best = (c - centre).norm(), middle = ElementId(e);
     }
   }
+  void hold(std::string_view group) {
+    for (int k = 0; k < Dim; ++k) sim.fix(group, Axis(k));
+  }
 };
-}  // namespace
 
-TEST_CASE("release_time: a converted element's forces fall linearly to zero on its nodes", "[unit][conversion]") {
-  // Every node held: nothing moves, the reactions are the internal forces, so they show the
-  // released forces exactly: R(t) = R_after + (1 − t / T)(R_before − R_after) until T.
+/// Every node held: nothing moves, the reactions are the internal forces, so they show the
+/// released forces exactly: R(t) = R_after + (1 − t / T)(R_before − R_after) until T.
+template <int Dim>
+void check_linear_release() {
   const Real T = 1e-4, dt = 1e-6;
-  PrestressedBlock held(T), at_once(0);
+  PrestressedBlock<Dim> held(T), at_once(0);
   for (auto* b : {&held, &at_once}) {
-    b->sim.fix("body", {Axis::x, Axis::y});
+    b->hold("body");
     b->sim.set_time_step(dt);
     b->sim.prepare();
   }
   const std::vector<NodeId> nodes = held.sim.mesh().element_nodes(held.middle);
-  std::vector<Vec<2>> before;
+  std::vector<Vec<Dim>> before;
   for (NodeId n : nodes) before.push_back(held.sim.reaction(n));
   held.sim.convert_elements({held.middle});
   at_once.sim.convert_elements({at_once.middle});
@@ -179,7 +189,7 @@ TEST_CASE("release_time: a converted element's forces fall linearly to zero on i
   for (std::size_t a = 0; a < nodes.size(); ++a) CHECK((held.sim.reaction(nodes[a]) - before[a]).norm() < 1e-9 * before[a].norm() + 1e-6);
   CHECK(held.sim.n_releasing() == 1);
   // an interior node: the element's share was its only unbalanced force, so R_before − R_after
-  // is that share (≈ σ h, several kN), and R_after that of the instantaneous removal
+  // is that share (≈ σ h^(Dim−1), kN), and R_after that of the instantaneous removal
   Real largest_change = 0;
   for (int k = 1; k <= 150; ++k) {
     at_once.sim.step();
@@ -187,18 +197,24 @@ TEST_CASE("release_time: a converted element's forces fall linearly to zero on i
     const Real t = k * dt;  // the time these reactions belong to
     const Real scale = std::max<Real>(0, 1 - t / T);
     for (std::size_t a = 0; a < nodes.size(); ++a) {
-      const Vec<2> after = at_once.sim.reaction(nodes[a]);
-      const Vec<2> expected = after + scale * (before[a] - after);
+      const Vec<Dim> after = at_once.sim.reaction(nodes[a]);
+      const Vec<Dim> expected = after + scale * (before[a] - after);
       largest_change = std::max(largest_change, (before[a] - after).norm());
       CHECK((held.sim.reaction(nodes[a]) - expected).norm() < 1e-9 * (before[a] - after).norm());
     }
   }
-  CHECK(largest_change > 1e3);  // the element's forces are of the order σ h: a change to see
+  CHECK(largest_change > 1e3);  // the element's forces are of the order σ h^(Dim−1): a change to see
   CHECK(held.sim.n_releasing() == 0);  // done after T
   held.sim.request_energy();
   held.sim.step();
   CHECK(held.sim.energy().conversion > 0);  // the element's strain energy left with it
   CHECK(held.sim.energy().balance_error() < 1e-12);
+}
+}  // namespace
+
+TEST_CASE("release_time: a converted element's forces fall linearly to zero on its nodes", "[unit][conversion]") {
+  SECTION("2D, Tri3") { check_linear_release<2>(); }
+  SECTION("3D, Hex8") { check_linear_release<3>(); }
 }
 
 TEST_CASE("release_time: a slow release leaves the neighbours quasi-static, the ledger balanced", "[unit][conversion]") {
@@ -211,7 +227,7 @@ TEST_CASE("release_time: a slow release leaves the neighbours quasi-static, the 
   const Real cs = std::sqrt(30e9 / 2.5 / 2700), omega1 = 0.9 * std::numbers::pi * std::sqrt(2.0) * cs / 0.1;
   const Real period = 2 * std::numbers::pi / omega1, T = 20 * period;
   auto ring = [&](Real release_time, Real& mean_kinetic) {
-    PrestressedBlock b(release_time);
+    PrestressedBlock<2> b(release_time);
     b.sim.use_automatic_time_step(0.9);
     b.sim.convert_elements({b.middle});
     Real largest = 0, sum = 0;
