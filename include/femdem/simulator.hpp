@@ -948,17 +948,13 @@ class Simulator final : public SimulatorView<Dim> {
         removed_strain += element_strain_energy<S>(bs, local, xe) - 0.5 * dt_prev_ * f_dot_v;
         if constexpr (creates_particles_v<ConversionRule>)
           added_kinetic += create_particles<S>(ElementId(id), bs.material[std::size_t(local)], xe, gather<S>(v_, n), share);
-        StressRelease release{time_, {}, {}, {}};
+        StressRelease release{time_, 1, {}, {}};
         for (int a = 0; a < S::n_nodes; ++a) {
           const std::size_t i = std::size_t(n[a]);
           for (int k = 0; k < Dim; ++k) {
             removed_kinetic += 0.5 * share[a] * v_[i * Dim + k] * v_[i * Dim + k];
-            if (release_time_ > 0) {  // the force stays in this step's f_int and then falls
-              release.force.push_back(f(k, a));
-              release.applied.push_back(f(k, a));
-            } else {
-              f_int_[i * Dim + k] -= f(k, a);
-            }
+            if (release_time_ > 0) release.force.push_back(f(k, a));  // stays in this step's f_int, then falls
+            else f_int_[i * Dim + k] -= f(k, a);
           }
           if (release_time_ > 0) release.nodes.push_back(n[a]);
           mass_[i] -= share[a];
@@ -1069,13 +1065,14 @@ class Simulator final : public SimulatorView<Dim> {
     }
   }
 
-  /// Σ F·v of the released forces now acting (the nodes' current velocities).
+  /// Σ F·v of the released forces now acting (the nodes' current velocities; a node without
+  /// mass takes no force, and it is at rest).
   Real release_power() const {
     Real p = 0;
     for (const auto& r : releases_)
       for (std::size_t a = 0; a < r.nodes.size(); ++a)
         for (int k = 0; k < Dim; ++k)
-          p += r.applied[a * Dim + std::size_t(k)] * v_[std::size_t(r.nodes[a]) * Dim + std::size_t(k)];
+          p += r.scale * r.force[a * Dim + std::size_t(k)] * v_[std::size_t(r.nodes[a]) * Dim + std::size_t(k)];
     return p;
   }
 
@@ -1084,14 +1081,11 @@ class Simulator final : public SimulatorView<Dim> {
   void apply_releases(Real t) {
     std::erase_if(releases_, [&](const StressRelease& r) { return t - r.start >= release_time_; });
     for (auto& r : releases_) {
-      const Real scale = 1 - (t - r.start) / release_time_;
+      r.scale = 1 - (t - r.start) / release_time_;
       for (std::size_t a = 0; a < r.nodes.size(); ++a) {
         const std::size_t i = std::size_t(r.nodes[a]);
-        for (int k = 0; k < Dim; ++k) {
-          const std::size_t d = a * Dim + std::size_t(k);
-          r.applied[d] = mass_[i] > 0 ? scale * r.force[d] : 0;
-          f_int_[i * Dim + std::size_t(k)] += r.applied[d];
-        }
+        if (mass_[i] > 0)
+          for (int k = 0; k < Dim; ++k) f_int_[i * Dim + std::size_t(k)] += r.scale * r.force[a * Dim + std::size_t(k)];
       }
     }
   }
@@ -1304,10 +1298,10 @@ class Simulator final : public SimulatorView<Dim> {
   std::vector<ConversionEvent<Dim>> conversions_;
   /// A converted element's last nodal forces, being released (set_release_time()).
   struct StressRelease {
-    Real start = 0;              ///< the conversion's time
-    std::vector<Index> nodes;    ///< the element's nodes
-    std::vector<Real> force;     ///< node × Dim: its internal force when it converted
-    std::vector<Real> applied;   ///< node × Dim: the part now in f_int (0 on nodes that stopped)
+    Real start = 0;            ///< the conversion's time
+    Real scale = 1;            ///< the share of `force` now in f_int (on the nodes that have mass)
+    std::vector<Index> nodes;  ///< the element's nodes
+    std::vector<Real> force;   ///< node × Dim: its internal force when it converted
   };
   std::vector<StressRelease> releases_;
   Real release_time_ = 0;
