@@ -61,6 +61,7 @@ add_library(femdem
   src/mesh/generators.cpp
   src/fem/boundary_conditions.cpp
   src/io/atomic_file.cpp
+  src/io/input_file.cpp
   src/io/gmsh.cpp
   src/io/vtk.cpp
   src/io/history.cpp

@@ -25,6 +25,7 @@ add_executable(femdem_tests
   unit/test_determinism.cpp
   unit/test_output.cpp
   unit/test_cli.cpp
+  unit/test_hostile.cpp
   validation/test_patch.cpp
   validation/test_rotation.cpp
   validation/test_dynamics.cpp
@@ -32,6 +33,7 @@ add_executable(femdem_tests
   validation/test_stability.cpp
   validation/test_softening.cpp
   validation/test_dem.cpp
+  validation/test_collisions.cpp
   validation/test_conversion.cpp)
 target_link_libraries(femdem_tests PRIVATE femdem::femdem Catch2::Catch2)
 target_include_directories(femdem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -83,6 +85,12 @@ add_test(NAME validation.groove_impact
   COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli>
           /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/groove_impact/check.py ${CMAKE_CURRENT_BINARY_DIR}/groove_impact)
 set_tests_properties(validation.groove_impact PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "groove impact: OK")
+
+# ---- the groove's deformation reference: three meshes, extrapolated (check.py holds the value)
+add_test(NAME slow.groove_static_reference
+  COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli>
+          /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/groove_impact/static_reference.py ${CMAKE_CURRENT_BINARY_DIR}/groove_static)
+set_tests_properties(slow.groove_static_reference PROPERTIES LABELS slow PASS_REGULAR_EXPRESSION "reference floor deflection: 4.40 mm")
 
 # ---- the tensile & shear example: the crack path, slip, the balance, the same conversions on 1 and 2 threads
 add_test(NAME validation.tensile_shear

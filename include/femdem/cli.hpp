@@ -1,8 +1,10 @@
 #pragma once
 /// \file cli.hpp
 /// The `femdem` command: `femdem run SCENE [--out DIR] [--threads N] [--quiet]`,
-/// `femdem check SCENE`, `femdem --version`. The exit status is 0 (finished), 1 (bad input,
-/// nothing computed) or 2 (a numerical check stopped the run; the outputs so far are valid).
+/// `femdem check SCENE`, `femdem --version`. The exit status is 0 (finished, or nothing left to
+/// simulate), 1 (bad input, nothing computed), 2 (a numerical check stopped the run; the outputs
+/// so far are valid), 3 (an output could not be written after the run started), 128 + the
+/// signal (SIGINT, SIGTERM: interrupted; summary.json says so).
 #include <iosfwd>
 #include <string>
 #include <vector>

@@ -35,6 +35,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <string_view>
@@ -70,6 +71,7 @@ struct DemSlot<Dim, Law, true> {
   contact::BlockBoundary<Dim> boundary;
   std::vector<contact::PlaneWall<Dim>> walls;  ///< handed to the detector when it is made
   bool face_contact = false;                   ///< handed to the detector when it is made
+  Real steps_per_collision = -1;               ///< handed to the detector (negative: its default)
   std::vector<Real> node_force;
 };
 }  // namespace detail
@@ -85,6 +87,23 @@ struct ConversionEvent {
   Vec<Dim> centre = Vec<Dim>::Zero();  ///< mass centre of the element (and of its particles)
   Real mass = 0;
   std::vector<Real> state;   ///< the element's material-state fields (Gauss-point mean), as state_field_names()
+};
+
+/// The deepest overlap of the particles' contacts at the start (Simulator::initial_overlap()):
+/// springs that start compressed push the bodies apart with their stored energy at the first step.
+struct InitialOverlap {
+  enum class With { none, particle, wall, block };
+  With with = With::none;
+  Index particle = -1;                       ///< the particle
+  Index other = -1;                          ///< the other particle, or the wall (-1 for a block face)
+  std::array<Index, 4> nodes{-1, -1, -1, -1};  ///< the block face's feature (its nodes)
+  Real overlap = 0;                          ///< m
+  Real radius = 0;                           ///< the smaller radius (the particle's against a wall or face)
+  Real energy = 0;                           ///< stored in its normal spring, J
+  Index n_overlaps = 0;                      ///< contacts that start overlapping
+  Real total_energy = 0;                     ///< stored in all of them, J
+  /// overlap / radius
+  [[nodiscard]] Real relative() const { return radius > 0 ? overlap / radius : 0; }
 };
 
 /// Wall-clock seconds of each part of the steps so far (Simulator::profile()).
@@ -179,6 +198,7 @@ class Simulator final : public SimulatorView<Dim> {
     if (!options_.gravity.allFinite())
       throw InputError("Simulator options", "gravity is not finite", "give gravity in m/s^2");
     element_material_.assign(std::size_t(mesh_.n_elements()), unassigned);
+    for (auto a : mesh_.alive_flags()) n_alive_ += a;
     if constexpr (has_contact) dem_.particles = ParticleSet<Dim>(options_.thickness);
   }
 
@@ -194,6 +214,17 @@ class Simulator final : public SimulatorView<Dim> {
     dem_.detector.emplace(law, options_.thickness, skin);
     for (const auto& w : dem_.walls) dem_.detector->add_wall(w);
     dem_.detector->enable_face_contact(dem_.face_contact);
+    dem_.detector->set_steps_per_collision(dem_.steps_per_collision);
+  }
+  /// Steps per contact duration that the automatic step gives the fastest collision (see
+  /// ContactDetector::steps_per_collision(); negative: the law's default, 0: stability only —
+  /// a quasi-static run whose particles' restitution does not matter).
+  void set_steps_per_collision(Real n) requires has_contact {
+    require_not_started("set_steps_per_collision");
+    if (!std::isfinite(n))
+      throw InputError("set_steps_per_collision", "the number of steps is not finite", "give e.g. 20, 0 or -1 (the default)");
+    dem_.steps_per_collision = n;
+    if (dem_.detector) dem_.detector->set_steps_per_collision(n);
   }
   /// Contact between the block's own faces — the two faces of a [[crack]], the sides of the
   /// voids that conversion leaves — with the contact law (contact/face_contact.hpp). Off by
@@ -238,6 +269,18 @@ class Simulator final : public SimulatorView<Dim> {
                        "a material goes on a physical surface (2D) or volume (3D) group");
     materials_.push_back(material);
     for (ElementId e : g.elements) element_material_[std::size_t(e.value)] = std::uint16_t(materials_.size() - 1);
+  }
+
+  /// Gravity does not act on the elements of this group (a support that carries the load but
+  /// whose own weight the model leaves out, as the seed's groove). Their mass and inertia stay.
+  void set_weightless(std::string_view group) {
+    require_not_started("set_weightless");
+    const Group& g = mesh_.group(group);
+    if (g.elements.empty())
+      throw InputError(mesh_.source(), fmt::format("group '{}' has no elements to make weightless", group),
+                       "name a physical surface (2D) or volume (3D) group");
+    weightless_.resize(std::size_t(mesh_.n_elements()), 0);
+    for (ElementId e : g.elements) weightless_[std::size_t(e.value)] = 1;
   }
 
   void fix(std::string_view group, Axis axis) { bcs_.fix(std::string(group), axis); }
@@ -323,21 +366,25 @@ class Simulator final : public SimulatorView<Dim> {
     compute_masses();
     apply_initial_conditions();
     refresh_external_forces(0);
+    const Real initial_strain = strain_energy_now();
     internal_forces_at_rest();
     ledger_.kinetic = kinetic_energy_now();
     ledger_.strain = strain_energy_now();
+    // an initial stress beyond the strength yields at once (zero strain): what it releases is dissipated
+    ledger_.plastic = initial_strain - ledger_.strain;
     if constexpr (has_contact) {
       if (!dem_.detector)
         throw InputError("Simulator", "the contact slot has no law",
                          "call set_contact_law(...) before the first step ([contact] in a scene)");
       if (mesh_.n_elements() > 0) dem_.boundary.rebuild(mesh_);
       dem_.node_force.assign(x_.size(), 0);
-      ledger_.contact = contact_pass(0).stored_energy;
+      ledger_.contact = contact_pass(0, 0).stored_energy;
       ledger_.kinetic += particle_kinetic_energy();
+      measure_initial_overlap();
     }
-    ledger_.initial = ledger_.kinetic + ledger_.strain + ledger_.contact;
+    ledger_.initial = ledger_.kinetic + initial_strain + ledger_.contact;
     update_stable_step();
-    dt_ = automatic_dt_ ? safety_ * stable_.dt : fixed_dt_;
+    dt_ = automatic_dt_ ? std::min(safety_ * stable_.dt, collision_dt_) : fixed_dt_;
     prepared_ = true;
     for (auto& o : observers_) {
       o.next_time = 0;
@@ -351,6 +398,10 @@ class Simulator final : public SimulatorView<Dim> {
   /// observers. Throws NumericalError when a check fails (the state stays as it was found).
   void step() {
     prepare();
+    if (nothing_left())
+      throw Error(fmt::format("step {} (t = {:.6g} s)", step_, time_),
+                  "nothing is left to simulate: every element has been removed and there are no particles",
+                  "stop stepping when nothing_left() is true");
     auto mark = Clock::now();
     auto lap = [&mark](double& into) {
       const auto now = Clock::now();
@@ -366,6 +417,9 @@ class Simulator final : public SimulatorView<Dim> {
     const Real release_power_before = release_power();  // with v^{n-½}: before the supports set theirs
     const auto cw = bcs_.apply_constraints(time_ + 0.5 * dt_, dt_v, mass_.data(), mesh_.reference_positions().data(),
                                            f_ext_.data(), f_int_.data(), v_.data());
+    // the first step starts the velocities with half a step: record what it needs (below)
+    std::optional<StartUp> start_up;
+    if (step_ == 0) start_up = record_start_up();
     time::NodeArrays na{mass_.data(), inv_mass_.data(), f_ext_.data(), f_int_.data(), v_.data(), x_.data(), u_.data()};
     time::NodeStepSums sums;
     if constexpr (is_shipped_damping<Damp>)
@@ -388,7 +442,8 @@ class Simulator final : public SimulatorView<Dim> {
         ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, damping_);
       lap(profile_.particles);
     }
-    const auto pass = ledger_due ? element_pass_all<true>(dt_) : element_pass_all<false>(dt_);
+    if (start_up) ledger_.initial -= start_up_offset(*start_up);
+    auto pass = ledger_due ? element_pass_all<true>(dt_) : element_pass_all<false>(dt_);
     ledger_.external_work += sums.external_work + cw.reaction_work + cw.external_correction + ps.gravity_work;
     ledger_.damping += sums.damping_work + ps.damping_work;
     ledger_.internal_work += sums.internal_work;
@@ -398,7 +453,7 @@ class Simulator final : public SimulatorView<Dim> {
     lap(profile_.fem);
     if constexpr (has_contact) {
       const double built_before = dem_.detector->build_seconds();
-      const auto cp = contact_pass(dt_, ledger_due);
+      const auto cp = contact_pass(dt_, dt_v, ledger_due);
       const double built = dem_.detector->build_seconds() - built_before;
       profile_.contact_detection += built;
       lap(profile_.contact_forces);
@@ -415,9 +470,22 @@ class Simulator final : public SimulatorView<Dim> {
     time_ += dt_;
     ++step_;
     dt_prev_ = dt_;
-    run_checks(pass, ledger_due);
+    try {
+      run_checks(pass, ledger_due);
+    } catch (...) {
+      failed_ = true;  // the state may hold NaN now: energy() reports the last checked ledger
+      throw;
+    }
+    checked_ledger_ = ledger_;
+    checked_ledger_step_ = ledger_step_;
     lap(profile_.fem);
     if constexpr (!MaterialModel::is_elastic) {
+      if (!reached_at_rest_.empty()) {  // (ascending, disjoint from this step's: they had reached it before)
+        auto& ids = pass.reached_limit;
+        ids.insert(ids.begin(), reached_at_rest_.begin(), reached_at_rest_.end());
+        std::inplace_merge(ids.begin(), ids.begin() + std::ptrdiff_t(reached_at_rest_.size()), ids.end());
+        reached_at_rest_.clear();
+      }
       n_reached_limit_ += Index(pass.reached_limit.size());
       if constexpr (ConversionRule::removes_elements)
         if (!pass.reached_limit.empty()) remove_elements(pass.reached_limit);  // times itself
@@ -425,12 +493,10 @@ class Simulator final : public SimulatorView<Dim> {
     }
     if (checks_.time_step_interval > 0 && step_ % checks_.time_step_interval == 0) {
       update_stable_step();
-      if (automatic_dt_) dt_ = safety_ * stable_.dt;
-      check_time_step();
+      follow_stable_step();
     } else if (contacts_rebuilt) {  // new candidates: the contact part of the bound changes
       combine_contact_bound();
-      if (automatic_dt_) dt_ = safety_ * stable_.dt;
-      check_time_step();
+      follow_stable_step();
     }
     lap(profile_.time_step);
     observe_due(false);
@@ -544,8 +610,13 @@ class Simulator final : public SimulatorView<Dim> {
 
   /// The energy ledger as of the last step that evaluated it (see NumericalChecks and
   /// request_energy()); works and kinetic energy are always current.
-  EnergyLedger energy() const override { return ledger_; }
-  [[nodiscard]] Index energy_step() const { return ledger_step_; }
+  EnergyLedger energy() const override { return failed_ ? checked_ledger_ : ledger_; }
+  /// Whether the last step failed a numerical check (its state may hold NaN).
+  bool failed() const override { return failed_; }
+  /// Whether nothing is left to simulate: no element is alive and there are no particles (every
+  /// element converted by a rule that makes none, or an empty model). step() refuses then.
+  [[nodiscard]] bool nothing_left() const { return n_elements_alive() == 0 && n_particles() == 0; }
+  [[nodiscard]] Index energy_step() const { return failed_ ? checked_ledger_step_ : ledger_step_; }
 
   Real unbalanced_force_ratio() const override {
     Real max_unbalanced = 0, sum_force = 0;
@@ -563,11 +634,7 @@ class Simulator final : public SimulatorView<Dim> {
     return mean > 0 ? max_unbalanced / mean : 0;
   }
 
-  Index n_elements_alive() const override {
-    Index n = 0;
-    for (auto a : mesh_.alive_flags()) n += a;
-    return n;
-  }
+  Index n_elements_alive() const override { return n_alive_; }
   Index n_converted() const override { return ConversionRule::removes_elements ? n_removed_ : 0; }
   /// Elements whose material reached its limit so far (removed or not, per the conversion rule).
   [[nodiscard]] Index n_reached_limit() const { return n_reached_limit_; }
@@ -596,10 +663,32 @@ class Simulator final : public SimulatorView<Dim> {
   [[nodiscard]] Index n_conversions_limited() const { return n_limited_; }
   /// The conversions so far, in order (rules that create particles).
   [[nodiscard]] const std::vector<ConversionEvent<Dim>>& conversions() const { return conversions_; }
+  /// The deepest initial overlap of the particles (after prepare()); n_overlaps = 0 when none.
+  [[nodiscard]] const InitialOverlap& initial_overlap() const requires has_contact { return initial_overlap_; }
   /// Where the wall-clock time of the steps went.
   [[nodiscard]] const StepProfile& profile() const { return profile_; }
+  /// The largest step that resolves the fastest particle collision (see
+  /// ContactDetector::collision_step()); the automatic step is min(safety × stable bound, this).
+  [[nodiscard]] Real collision_time_step() const { return collision_dt_; }
   /// Whether the stable step is set by the contacts (not by an element).
   [[nodiscard]] bool stable_step_set_by_contacts() const { return stable_by_contacts_; }
+  /// What sets the stable step, for messages: "element 40 (Tri3, tag 40)", "the contacts of
+  /// particle 12 (radius 0.001 m at (0.05, 0.1))" or "the contacts at node 7 (tag 8)".
+  [[nodiscard]] std::string stable_step_cause() const {
+    if (!stable_by_contacts_)
+      return stable_.element >= 0 ? mesh_.describe(ElementId(stable_.element)) : std::string("nothing (no element, no contact)");
+    if constexpr (has_contact) {
+      if (stable_particle_ >= 0 && stable_particle_ < dem_.particles.size()) {
+        const Vec<Dim> x = dem_.particles.position(ParticleId(stable_particle_));
+        return fmt::format("the contacts of particle {} (radius {:.4g} m, mass {:.4g} kg, at ({:.4g}{}))", stable_particle_,
+                           dem_.particles.radius()[std::size_t(stable_particle_)],
+                           dem_.particles.mass()[std::size_t(stable_particle_)], x[0],
+                           Dim == 2 ? fmt::format(", {:.4g}", x[1]) : fmt::format(", {:.4g}, {:.4g}", x[1], x[Dim - 1]));
+      }
+      if (stable_node_ >= 0) return "the contacts at " + mesh_.describe(NodeId(stable_node_));
+    }
+    return "the contacts";
+  }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -658,6 +747,10 @@ class Simulator final : public SimulatorView<Dim> {
     (f(mesh_.template block<std::tuple_element_t<I, Shapes>>(), std::get<I>(blocks_)), ...);
   }
 
+  [[nodiscard]] bool weightless_element(ElementId e) const {
+    return !weightless_.empty() && weightless_[std::size_t(e.value)] != 0;
+  }
+
   /// The material state of point p of a block (a shared empty one when MaterialModel stores none).
   template <class BS>
   static const typename MaterialModel::State& point_state(const BS& bs, std::size_t p) {
@@ -683,6 +776,8 @@ class Simulator final : public SimulatorView<Dim> {
     f_ext_.assign(nd, 0);
     f_gravity_.assign(nd, 0);
     mass_.assign(std::size_t(mesh_.n_nodes()), 0);
+    weight_mass_.assign(std::size_t(mesh_.n_nodes()), 0);
+    node_elements_.assign(std::size_t(mesh_.n_nodes()), 0);
     inv_mass_.assign(nd, 0);
     std::size_t buffer = 0;
     with_blocks_mut([&](const auto& b, auto& bs) {
@@ -739,14 +834,19 @@ class Simulator final : public SimulatorView<Dim> {
         const Index* n = b.nodes(e);
         const auto me = fem::lumped_mass<S, Dim>(gather<S>(x_, n), materials_[bs.material[std::size_t(e)]].density(),
                                                  options_.thickness);
-        for (int a = 0; a < S::n_nodes; ++a) mass_[std::size_t(n[a])] += me[a];
+        const bool weighs = !weightless_element(ElementId(b.first + e));
+        for (int a = 0; a < S::n_nodes; ++a) {
+          mass_[std::size_t(n[a])] += me[a];
+          if (weighs) weight_mass_[std::size_t(n[a])] += me[a];
+          ++node_elements_[std::size_t(n[a])];
+        }
       }
     });
     for (Index i = 0; i < mesh_.n_nodes(); ++i)
       for (int k = 0; k < Dim; ++k) {
         const Real m = mass_[std::size_t(i)];
         inv_mass_[std::size_t(i) * Dim + k] = m > 0 ? 1 / m : 0;  // a node of no element stays put
-        f_gravity_[std::size_t(i) * Dim + k] = m * options_.gravity[k];
+        f_gravity_[std::size_t(i) * Dim + k] = weight_mass_[std::size_t(i)] * options_.gravity[k];
       }
     bcs_.constrain_inverse_mass(inv_mass_.data());
   }
@@ -783,12 +883,15 @@ class Simulator final : public SimulatorView<Dim> {
   }
 
   /// f_int of the initial state (initial stress), without advancing anything.
+  /// (The material sees its initial stress with no strain: a stress beyond its strength returns
+  /// to the surface, and an element that reaches its limit so converts at the end of the first step.)
   void internal_forces_at_rest() {
     std::fill(f_int_.begin(), f_int_.end(), 0);
-    const auto r = element_pass_all<false>(0);
+    auto r = element_pass_all<false>(0);
     if (r.inverted >= 0)
       throw InputError(mesh_.describe(ElementId(r.inverted)), "is inverted in the initial configuration",
                        "check the node order of the element");
+    reached_at_rest_ = std::move(r.reached_limit);
   }
 
   template <bool Energy>
@@ -839,12 +942,70 @@ class Simulator final : public SimulatorView<Dim> {
 
   /// The contact forces at the current positions: on the particles, and on the nodes as a part
   /// of the internal force (so that reactions, the node update and the ledger see them).
-  contact::ContactPassResult contact_pass(Real dt, bool with_stored_energy = true) requires has_contact {
+  contact::ContactPassResult contact_pass(Real dt, Real dt_velocity, bool with_stored_energy = true) requires has_contact {
     std::fill(dem_.node_force.begin(), dem_.node_force.end(), 0);
     const contact::NodeFields nodes{x_, v_, inv_mass_, dem_.node_force};
-    const auto r = dem_.detector->compute(dem_.particles, dem_.boundary, nodes, dt, with_stored_energy);
+    const auto r = dem_.detector->compute(dem_.particles, dem_.boundary, nodes, dt, with_stored_energy, dt_velocity);
     for (std::size_t d = 0; d < dem_.node_force.size(); ++d) f_int_[d] -= dem_.node_force[d];
     return r;
+  }
+
+  /// The internal forces (element stresses and contact springs) and velocities before the first
+  /// update, which starts the velocities with half a step.
+  struct StartUp {
+    std::vector<Real> internal_force, velocity, particle_force, particle_velocity, moment, angular_velocity;
+  };
+  StartUp record_start_up() const {
+    StartUp s{f_int_, v_, {}, {}, {}, {}};
+    if constexpr (has_contact) {
+      const auto& p = dem_.particles;
+      s.particle_force.assign(p.forces().begin(), p.forces().end());
+      s.particle_velocity.assign(p.velocities().begin(), p.velocities().end());
+      s.moment.assign(p.moments().begin(), p.moments().end());
+      s.angular_velocity.assign(p.angular_velocities().begin(), p.angular_velocities().end());
+    }
+    return s;
+  }
+  /// What the start-up half step takes from the energy that central differences conserve from
+  /// then on (the strain and springs' half-step measure with the kinetic energy at half steps):
+  /// ¼ Δt F_int · (v^{½} − v^0) over every dof — for a spring of frequency ω released from rest,
+  /// ⅛ (ω Δt)² of its energy. Without it, a model that starts stressed (initial stress, initial
+  /// overlaps) would show that much as a balance error for the rest of the run.
+  Real start_up_offset(const StartUp& s) const {
+    Real sum = 0;
+    for (std::size_t d = 0; d < v_.size(); ++d) sum -= s.internal_force[d] * (v_[d] - s.velocity[d]);
+    if constexpr (has_contact) {
+      const auto& p = dem_.particles;
+      const auto v = p.velocities(), w = p.angular_velocities();
+      for (std::size_t d = 0; d < s.particle_force.size(); ++d) sum += s.particle_force[d] * (v[d] - s.particle_velocity[d]);
+      for (std::size_t d = 0; d < s.moment.size(); ++d) sum += s.moment[d] * (w[d] - s.angular_velocity[d]);
+    }
+    return 0.25 * dt_ * sum;
+  }
+
+  /// initial_overlap_ from the contacts of the first pass (particle pairs, walls, block faces).
+  void measure_initial_overlap() requires has_contact {
+    InitialOverlap& o = initial_overlap_;
+    o = {};
+    const auto r = dem_.particles.radius();
+    for (const auto& c : dem_.detector->contacts()) {
+      if (!(c.overlap > 0)) continue;
+      const Real ri = r[std::size_t(c.particle)];
+      const Real radius = c.with_particle() ? std::min(ri, r[std::size_t(c.partner)]) : ri;
+      const Real k = dem_.detector->law().stiffness(contact::contact_area<Dim>(radius, options_.thickness)).normal;
+      const Real energy = 0.5 * k * c.overlap * c.overlap;
+      ++o.n_overlaps;
+      o.total_energy += energy;
+      if (c.overlap / radius <= o.relative()) continue;
+      o.with = c.with_particle() ? InitialOverlap::With::particle
+                                 : (c.with_wall() ? InitialOverlap::With::wall : InitialOverlap::With::block);
+      o.particle = c.particle;
+      o.other = c.with_particle() ? c.partner : (c.with_wall() ? c.wall : -1);
+      o.nodes = c.block.nodes;
+      o.overlap = c.overlap;
+      o.radius = radius;
+      o.energy = energy;
+    }
   }
 
   /// stable_ = min(the elements' bound, the contacts' bound). The contacts' bound adds, at each
@@ -855,6 +1016,7 @@ class Simulator final : public SimulatorView<Dim> {
     if constexpr (has_contact) {
       if (!dem_.detector) return;
       Real lambda = dem_.detector->particle_lambda();
+      Index particle = dem_.detector->stiffest_particle(), node = -1;
       const auto& node_lambda = dem_.detector->node_lambda();
       if (!node_lambda.empty()) {
         std::vector<Real> node_element(std::size_t(mesh_.n_nodes()), 0);
@@ -867,13 +1029,17 @@ class Simulator final : public SimulatorView<Dim> {
             }
         });
         for (std::size_t n = 0; n < node_lambda.size(); ++n)
-          if (node_lambda[n] > 0) lambda = std::max(lambda, node_element[n] + node_lambda[n]);
+          if (node_lambda[n] > 0 && node_element[n] + node_lambda[n] > lambda)
+            lambda = node_element[n] + node_lambda[n], node = Index(n), particle = -1;
       }
+      collision_dt_ = dem_.detector->collision_step();
       if (lambda > 0) {
-        const Real dt = 2 / std::sqrt(lambda) * damping_time_step_factor();
+        const Real dt = 2 / std::sqrt(lambda) * damping_time_step_factor() * dem_.detector->dashpot_factor();
         if (dt < stable_.dt) {
           stable_ = {dt, -1};
           stable_by_contacts_ = true;
+          stable_particle_ = particle;
+          stable_node_ = node;
         }
       }
     }
@@ -958,6 +1124,8 @@ class Simulator final : public SimulatorView<Dim> {
           }
           if (release_time_ > 0) release.nodes.push_back(n[a]);
           mass_[i] -= share[a];
+          if (!weightless_element(ElementId(id))) weight_mass_[i] -= share[a];
+          --node_elements_[i];
           touched.push_back(n[a]);
         }
         if (release_time_ > 0) releases_.push_back(std::move(release));
@@ -965,17 +1133,20 @@ class Simulator final : public SimulatorView<Dim> {
       mesh_.remove_element(ElementId(id));
     }
     ledger_.conversion += removed_strain + removed_kinetic - added_kinetic;
-    ledger_.kinetic += added_kinetic - removed_kinetic;
     // a ledger evaluated in this step counted the element's strain energy: it has left with it
     if (ledger_step_ == step_) ledger_.strain -= removed_strain;
     n_removed_ += Index(ids.size());
+    n_alive_ -= Index(ids.size());
     std::sort(touched.begin(), touched.end());
     touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-    const Real tiny = 1e-12 * total_mass();
     for (Index i : touched) {
       Real& m = mass_[std::size_t(i)];
-      if (m <= tiny) {  // no element left: the node stops (its momentum went with the elements)
+      // no element left: the node stops (its momentum went with the elements). Judged by the
+      // count, not by the mass: the shares' round-off leaves ~1e-17 of a node's mass, which as a
+      // mass would turn the node's last contact force into an enormous acceleration.
+      if (node_elements_[std::size_t(i)] == 0) {
         m = 0;  // (a release acting there does no work: the node stays at rest)
+        weight_mass_[std::size_t(i)] = 0;
         for (int k = 0; k < Dim; ++k) {
           v_[std::size_t(i) * Dim + k] = 0;
           f_int_[std::size_t(i) * Dim + k] = 0;
@@ -984,7 +1155,7 @@ class Simulator final : public SimulatorView<Dim> {
       for (int k = 0; k < Dim; ++k) {
         const std::size_t d = std::size_t(i) * Dim + k;
         inv_mass_[d] = m > 0 && !bcs_.constrained(NodeId(i), k) ? 1 / m : 0;
-        f_gravity_[d] = m * options_.gravity[k];
+        f_gravity_[d] = weight_mass_[std::size_t(i)] * options_.gravity[k];
         if (!bcs_.has_loads()) f_ext_[d] = f_gravity_[d];
       }
     }
@@ -996,11 +1167,13 @@ class Simulator final : public SimulatorView<Dim> {
       const contact::NodeFields nodes{x_, v_, inv_mass_, dem_.node_force};
       ledger_.friction += dem_.detector->update_lists(dem_.particles, dem_.boundary, nodes).slip_work;
     }
+    // the kinetic energy afresh (the nodes and particles it now holds), not by the difference:
+    // a model whose last elements left holds exactly its particles' then
+    ledger_.kinetic = kinetic_energy_now() + particle_kinetic_energy();
     profile_.conversion += seconds_since(started);
     const auto bound = Clock::now();
     update_stable_step();
-    if (automatic_dt_) dt_ = safety_ * stable_.dt;
-    check_time_step();
+    follow_stable_step();
     profile_.time_step += seconds_since(bound);
   }
 
@@ -1090,12 +1263,6 @@ class Simulator final : public SimulatorView<Dim> {
     }
   }
 
-  Real total_mass() const {
-    Real m = 0;
-    for (Real x : mass_) m += x;
-    return m;
-  }
-
   /// The element eigenvalue bound with each node's mass split among its elements in proportion
   /// to their stiffness demand (see time/stable_time_step.hpp): pass 1 finds every element's
   /// λ with its own mass share, pass 2 with the redistributed masses. Masses are those of the
@@ -1173,12 +1340,20 @@ class Simulator final : public SimulatorView<Dim> {
       return static_cast<Real>(damping_.time_step_factor());
   }
 
+  /// The automatic step follows the bound (an unbounded one — nothing left to move — keeps the
+  /// last step, so that no output shows an infinite step); then the fixed step is checked.
+  void follow_stable_step() {
+    if (automatic_dt_ && std::isfinite(stable_.dt)) dt_ = std::min(safety_ * stable_.dt, collision_dt_);
+    check_time_step();
+  }
+
   void check_time_step() const {
     if (stable_by_contacts_) {
       if (!automatic_dt_ && checks_.enforce_stable_step && fixed_dt_ > stable_.dt)
         throw NumericalError(
             fmt::format("step {}", step_),
-            fmt::format("the time step {:.6g} s exceeds the stable step bound {:.6g} s of the contacts", fixed_dt_, stable_.dt),
+            fmt::format("the time step {:.6g} s exceeds the stable step bound {:.6g} s set by {}", fixed_dt_, stable_.dt,
+                        stable_step_cause()),
             fmt::format("use dt = \"auto\" (safety × the bound), or a step below {:.6g} s; the bound is "
                         "2/√(Σ k/m) over each particle's candidate contacts: stiffer contacts or lighter "
                         "particles lower it",
@@ -1229,7 +1404,7 @@ class Simulator final : public SimulatorView<Dim> {
                         ledger_.balance_error(), ledger_.work_in(), ledger_.stored_and_dissipated(),
                         checks_.energy_tolerance),
             fmt::format("reduce the time step: Δt = {:.6g} s, stable bound {:.6g} s set by {}", dt_, stable_.dt,
-                        stable_.element >= 0 ? mesh_.describe(ElementId(stable_.element)) : std::string("-")));
+                        stable_step_cause()));
     }
   }
 
@@ -1280,6 +1455,9 @@ class Simulator final : public SimulatorView<Dim> {
   std::vector<std::uint16_t> element_material_;
   typename StatesOf<typename Mesh<Dim>::Shapes>::type blocks_;
   std::vector<Real> x_, u_, v_, f_int_, f_ext_, f_gravity_, mass_, inv_mass_;
+  std::vector<std::int32_t> node_elements_;  ///< alive elements at each node
+  std::vector<Real> weight_mass_;            ///< the part of mass_ that gravity pulls (set_weightless())
+  std::vector<std::uint8_t> weightless_;     ///< per element: gravity does not act on it
   std::vector<Real> element_forces_;
   fem::ForceGather gather_;
   BoundaryConditions<Dim> bcs_;
@@ -1291,11 +1469,14 @@ class Simulator final : public SimulatorView<Dim> {
   NumericalChecks checks_;
   time::StableStep stable_, element_stable_;
   bool stable_by_contacts_ = false;
+  Index stable_particle_ = -1, stable_node_ = -1;  ///< whose contacts set the bound (stable_by_contacts_)
+  Real collision_dt_ = infinity;  ///< the step that resolves the fastest collision (contact_detector().collision_step())
   bool damp_particles_ = true;
   [[no_unique_address]] detail::DemSlot<Dim, Law, has_contact> dem_;
   std::vector<Real> element_lambda_, node_mass_, node_demand_;  // scratch of update_stable_step()
-  Index n_reached_limit_ = 0, n_removed_ = 0, n_limited_ = 0;
+  Index n_reached_limit_ = 0, n_removed_ = 0, n_limited_ = 0, n_alive_ = 0;
   std::vector<ConversionEvent<Dim>> conversions_;
+  std::vector<Index> reached_at_rest_;  ///< elements whose initial stress took them to their limit
   /// A converted element's last nodal forces, being released (set_release_time()).
   struct StressRelease {
     Real start = 0;            ///< the conversion's time
@@ -1308,8 +1489,10 @@ class Simulator final : public SimulatorView<Dim> {
   std::vector<ParticleSeed<Dim>> seeds_;  // scratch of create_particles()
   std::vector<InheritedParticle<Dim>> made_;
   StepProfile profile_;
-  EnergyLedger ledger_;
-  Index ledger_step_ = 0;
+  InitialOverlap initial_overlap_;
+  EnergyLedger ledger_, checked_ledger_;  ///< checked: as of the last step that passed the checks
+  bool failed_ = false;
+  Index ledger_step_ = 0, checked_ledger_step_ = 0;
   bool force_ledger_ = false;
   bool prepared_ = false;
   Real time_ = 0, dt_ = 0, dt_prev_ = 0;

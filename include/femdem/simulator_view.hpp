@@ -47,6 +47,9 @@ class SimulatorView {
   [[nodiscard]] virtual Index n_contacts() const = 0;
   /// The particles of a model with a contact slot; nullptr for a pure FEM model.
   [[nodiscard]] virtual const ParticleSet<Dim>* particle_set() const { return nullptr; }
+  /// Whether the last step failed a numerical check: the fields may hold NaN then, and
+  /// observers that write the final state skip it (energy() is the last checked ledger).
+  [[nodiscard]] virtual bool failed() const { return false; }
 };
 
 }  // namespace femdem

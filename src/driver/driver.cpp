@@ -16,8 +16,10 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -34,6 +36,77 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+/// The signal (SIGINT, SIGTERM) that asked a run to stop, 0 while none did: the step loop ends
+/// after the step in progress and the outputs record the run as interrupted.
+std::atomic<int> stop_signal{0};
+extern "C" void request_stop(int signal) { stop_signal.store(signal); }
+
+/// Installs request_stop() for SIGINT and SIGTERM while a run lasts (the defaults again after).
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    stop_signal.store(0);
+    previous_int_ = std::signal(SIGINT, request_stop);
+    previous_term_ = std::signal(SIGTERM, request_stop);
+  }
+  ~StopOnSignals() {
+    std::signal(SIGINT, previous_int_);
+    std::signal(SIGTERM, previous_term_);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+
+ private:
+  void (*previous_int_)(int) = SIG_DFL;
+  void (*previous_term_)(int) = SIG_DFL;
+};
+
+/// Contacts may start overlapping by this share of the smaller radius without
+/// [contact] allow_initial_overlap: a generated packing's round-off, not a misplaced particle.
+constexpr Real initial_overlap_limit = 0.05;
+
+/// The files a run writes into its output directory (the contract's and femdem's additions).
+bool is_run_output(const fs::path& file) {
+  const std::string name = file.filename().string();
+  if (name == "summary.json" || name == "history.csv" || name == "conversions.csv" || name == "blocks.pvd" ||
+      name == "particles.pvd")
+    return true;
+  // a temporary of an atomic write that a killed run left behind: NAME.tmpPID
+  const auto tmp = name.rfind(".tmp");
+  return tmp != std::string::npos && tmp + 4 < name.size() &&
+         std::all_of(name.begin() + std::ptrdiff_t(tmp + 4), name.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+/// Makes the output directory ready for a new run: creates it (a bad path is bad input, exit
+/// 1), and removes what an earlier run left there — its summary, history, collection files, VTU
+/// series and stray temporaries — so that no old file stands beside the new ones.
+void prepare_output_directory(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw InputError(dir.string(), "cannot create the output directory" + (ec ? ": " + ec.message() : std::string()),
+                     "choose a writable directory with --out or [output] directory");
+  const fs::path probe = dir / fmt::format(".femdem-probe.tmp{}", ::getpid());
+  {
+    std::ofstream out(probe);
+    if (!out)
+      throw InputError(dir.string(), "the output directory is not writable", "choose another with --out or [output] directory");
+  }
+  fs::remove(probe, ec);
+  auto clean = [&](const fs::path& d, auto&& is_old) {
+    if (!fs::is_directory(d, ec)) return;
+    std::vector<fs::path> old;
+    for (const auto& entry : fs::directory_iterator(d, ec))
+      if (entry.is_regular_file(ec) && is_old(entry.path())) old.push_back(entry.path());
+    for (const auto& f : old) fs::remove(f, ec);
+  };
+  clean(dir, is_run_output);
+  clean(dir / "vtk", [](const fs::path& f) {
+    const std::string name = f.filename().string();
+    return is_run_output(f) || ((name.starts_with("blocks_") || name.starts_with("particles_")) && f.extension() == ".vtu");
+  });
+}
+
 struct Arguments {
   std::string command;
   fs::path scene;
@@ -48,6 +121,14 @@ struct Arguments {
 bool face_contact_wanted(const io::Scene& sc) {
   if (!sc.contact || !sc.mesh_file) return false;
   return sc.contact->face_contact.value_or(!sc.cracks.empty() || sc.conversion_rule != "none");
+}
+
+/// [contact] steps_per_collision, or its default: a quasi-static scene whose particles local
+/// damping slows (restitution is not what it measures) bounds the step for stability only; any
+/// other resolves each collision with the law's default steps (a negative value).
+Real steps_per_collision(const io::Scene& sc) {
+  if (sc.contact->steps_per_collision >= 0) return sc.contact->steps_per_collision;
+  return sc.damping == "local" && sc.damp_particles ? 0 : -1;
 }
 
 /// Above this lower-quartile unbalanced-force ratio a quasi-static run is loaded too fast (the
@@ -72,7 +153,10 @@ Arguments parse_arguments(const std::vector<std::string>& args) {
       if (i + 1 >= args.size()) throw InputError("femdem", fmt::format("{} needs a value", s), what);
       return args[++i];
     };
-    if (s == "--out") a.out = value("give the output directory: --out DIR");
+    if (s == "--out") {
+      a.out = value("give the output directory: --out DIR");
+      if (a.out->empty()) throw InputError("femdem", "--out \"\" names no directory", "give the output directory: --out DIR");
+    }
     else if (s == "--threads") {
       const std::string v = value("give the number of threads: --threads 4");
       try {
@@ -183,6 +267,7 @@ void add_scene_particles(const io::Scene& sc, Sim& sim) {
     prm.damping_ratio = c.damping_ratio;
     prm.dashpot_may_pull = c.dashpot_may_pull;
     sim.set_contact_law(contact::LinearSpringMohrCoulomb<Dim>(prm), c.skin);
+    sim.set_steps_per_collision(steps_per_collision(sc));
     sim.set_face_contact(face_contact_wanted(sc));
   });
   for (const auto& w : sc.walls)
@@ -223,7 +308,10 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     sim.damp_particles(sc.damp_particles);
   }
   for (std::size_t i = 0; i < sc.materials.size(); ++i)
-    in_scene(sc, sc.materials[i].line, "[[material]]", [&] { sim.set_material(sc.materials[i].group, materials[i]); });
+    in_scene(sc, sc.materials[i].line, "[[material]]", [&] {
+      sim.set_material(sc.materials[i].group, materials[i]);
+      if (!sc.materials[i].gravity) sim.set_weightless(sc.materials[i].group);
+    });
   for (const auto& b : sc.boundaries)
     in_scene(sc, b.line, "[[boundary]]", [&] {
       (void)sim.mesh().group(b.group);
@@ -263,6 +351,33 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
       return {1, e.what()};
     }
     unstable_start = e.what();
+  }
+  if (sim.nothing_left())
+    throw InputError(sc.file.string(), "the model has nothing to simulate: no elements and no particles",
+                     "give a [mesh] with element groups, or [[particles]]");
+  std::string overlap_note;  // the deepest initial overlap, when particles start overlapping
+  if constexpr (!std::is_same_v<ContactLaw, NoContact>) {
+    const InitialOverlap& o = sim.initial_overlap();
+    if (o.n_overlaps > 0) {
+      const auto at = [&](Index i) {
+        const Vec<Dim> x = sim.particles().position(ParticleId(i));
+        return Dim == 2 ? fmt::format("({:.4g}, {:.4g})", x[0], x[1]) : fmt::format("({:.4g}, {:.4g}, {:.4g})", x[0], x[1], x[Dim - 1]);
+      };
+      std::string pair = fmt::format("particle {} at {}", o.particle, at(o.particle));
+      if (o.with == InitialOverlap::With::particle) pair = fmt::format("particles {} at {} and {} at {}", o.particle, at(o.particle), o.other, at(o.other));
+      else if (o.with == InitialOverlap::With::wall) pair += fmt::format(" and wall {}", o.other);
+      else pair += " and a face of the block";
+      overlap_note = fmt::format("{} start{} overlapping, storing {:.4g} J; the deepest: {} by {:.4g} m ({:.3g} % of the {} radius)",
+                                 o.n_overlaps == 1 ? std::string("1 contact") : fmt::format("{} contacts", o.n_overlaps),
+                                 o.n_overlaps == 1 ? "s" : "", o.total_energy, pair, o.overlap, 100 * o.relative(),
+                                 o.with == InitialOverlap::With::particle ? "smaller" : "particle's");
+      if (o.relative() > initial_overlap_limit && !sc.contact->allow_initial_overlap)
+        throw InputError(fmt::format("{}:{}", sc.file.string(), sc.contact->line),
+                         fmt::format("{}, beyond {:.0f} % of the radius: their springs would throw them apart at the first step",
+                                     overlap_note, 100 * initial_overlap_limit),
+                         "place the particles apart (or give smaller radii), or set [contact] allow_initial_overlap = true "
+                         "to let the stored energy act");
+    }
   }
 
   const auto stable = sim.stable_time_step();
@@ -306,10 +421,8 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
       }
     }
     if (face_contact_wanted(sc)) fmt::print(out, "  contact    the block's faces touch each other (face contact)\n");
-    if (stable.element >= 0)
-      fmt::print(out, "  stable Δt  {:.6g} s (set by {})\n", stable.dt, m.describe(ElementId(stable.element)));
-    else if (std::isfinite(stable.dt))
-      fmt::print(out, "  stable Δt  {:.6g} s (set by the contacts)\n", stable.dt);
+    if (!overlap_note.empty()) fmt::print(out, "  overlap    {}\n", overlap_note);
+    if (std::isfinite(stable.dt)) fmt::print(out, "  stable Δt  {:.6g} s (set by {})\n", stable.dt, sim.stable_step_cause());
     fmt::print(out, "  Δt         {:.6g} s ({})\n", dt, sc.dt ? "fixed" : fmt::format("auto, safety {}", sc.safety));
     if constexpr (Conversion::removes_elements)
       fmt::print(out, "  conversion {}{}\n", sc.conversion_rule,
@@ -325,6 +438,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   const Real history_interval = sc.history_interval.value_or(sc.end_time ? end_time / 200 : 0);
   const Schedule history_schedule =
       sc.end_time || sc.history_interval ? every_seconds(history_interval) : every_steps(std::max<Index>(1, Index(*sc.steps / 200)));
+  prepare_output_directory(out_dir);  // validated: now the earlier run's outputs may go
   io::VtkSeries<Dim> vtk(out_dir, sc.vtk_interval > 0 ? every_seconds(sc.vtk_interval) : at_end());
   io::HistoryRecorder<Dim> history(out_dir / "history.csv", history_schedule, probes);
   sim.add_observer(vtk);
@@ -334,40 +448,63 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   // run measures the loading phase (failure itself is dynamic and raises the ratio for a while):
   // far above the ~1e-3 of a well-resolved loading, it says the loading is too fast.
   std::vector<Real> ratios;
-  if (sc.damping == "local")
-    sim.add_observer(history_schedule, [&](const SimulatorView<Dim>& s) {
-      if (s.step_count() > 0) ratios.push_back(s.unbalanced_force_ratio());
-    });
+  Real last_ratio = 0;  // the unbalanced-force ratio of the last observed (consistent) state
+  sim.add_observer(history_schedule, [&](const SimulatorView<Dim>& s) {
+    last_ratio = s.unbalanced_force_ratio();
+    if (sc.damping == "local" && s.step_count() > 0) ratios.push_back(last_ratio);
+  });
 
   RunResult result;
+  std::string status = "finished";
   Progress progress(err, args.quiet);
+  const StopOnSignals stop_on_signals;
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  long n_taken = 0;
+  auto fraction = [&] { return sc.end_time ? sim.time() / end_time : double(n_taken) / double(*sc.steps); };
+  auto report_failure = [&](int code, const Error& e) {
+    progress.update(sim.step_count(), sim.time(), fraction(), elapsed(), sim.n_converted(), sim.n_contacts(), true);
+    result = {code, e.what()};
+    status = "failed";
+    fmt::print(err, "femdem: {}{}\n", code == 3 ? "output failure: " : "", e.what());
+  };
   try {
     if (unstable_start) throw NumericalError("", *unstable_start);
-    if (sc.end_time) {
-      while (sim.time() < end_time * (1 - 1e-12)) {
-        if (sim.time() + sim.time_step() >= end_time * (1 - 1e-12)) sim.request_energy();
-        sim.step();
-        progress.update(sim.step_count(), sim.time(), sim.time() / end_time, elapsed(), sim.n_converted(), sim.n_contacts());
+    const Real t_last = end_time * (1 - 1e-12);
+    while (sc.end_time ? sim.time() < t_last : n_taken < *sc.steps) {
+      if (const int sig = stop_signal.load()) {
+        status = "interrupted";
+        result = {128 + sig, fmt::format("stopped by signal {} ({}) after step {} (t = {:.6g} s)", sig,
+                                         sig == SIGINT ? "SIGINT" : (sig == SIGTERM ? "SIGTERM" : "?"), sim.step_count(),
+                                         sim.time())};
+        break;
       }
-    } else {
-      for (long n = 0; n < *sc.steps; ++n) {
-        if (n + 1 == *sc.steps) sim.request_energy();
-        sim.step();
-        progress.update(sim.step_count(), sim.time(), double(n + 1) / double(*sc.steps), elapsed(), sim.n_converted(),
-                        sim.n_contacts());
+      if (sim.nothing_left()) {
+        status = "nothing_left";
+        result = {0, fmt::format("nothing is left to simulate after step {} (t = {:.6g} s): every element has been "
+                                 "removed and there are no particles",
+                                 sim.step_count(), sim.time())};
+        break;
       }
+      if (sc.end_time ? sim.time() + sim.time_step() >= t_last : n_taken + 1 == *sc.steps) sim.request_energy();
+      sim.step();
+      ++n_taken;
+      progress.update(sim.step_count(), sim.time(), fraction(), elapsed(), sim.n_converted(), sim.n_contacts());
     }
-    progress.update(sim.step_count(), sim.time(), 1.0, elapsed(), sim.n_converted(), sim.n_contacts(), true);
-  } catch (const NumericalError& e) {
-    progress.update(sim.step_count(), sim.time(), sc.end_time ? sim.time() / end_time : 0, elapsed(), sim.n_converted(),
+    progress.update(sim.step_count(), sim.time(), status == "finished" ? 1.0 : fraction(), elapsed(), sim.n_converted(),
                     sim.n_contacts(), true);
-    result = {2, e.what()};
-    fmt::print(err, "femdem: {}\n", e.what());
+    if (status != "finished") fmt::print(err, "femdem: {}\n", result.message);
+  } catch (const NumericalError& e) {
+    report_failure(2, e);
+  } catch (const OutputError& e) {
+    report_failure(3, e);
   }
   const double wall = elapsed();
-  sim.finish();
+  try {
+    sim.finish();
+  } catch (const OutputError& e) {
+    if (result.status != 3) report_failure(3, e);
+  }
   std::string warnings;
   auto warn = [&](const std::string& w) {
     warnings += (warnings.empty() ? "" : "; ") + w;
@@ -401,17 +538,24 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   io::JsonObject probe_values;
   for (const auto& [name, value] : history.last_probe_values()) probe_values.set(name, value);
   io::JsonObject summary;
-  summary.set("status", result.status == 0 ? "finished" : "failed").set("message", result.message);
+  summary.set("status", status).set("message", result.message);
   summary.set("steps", static_cast<long long>(sim.step_count())).set("time", sim.time()).set("wall_seconds", wall);
   summary.set("dt", sim.time_step()).set("n_nodes", static_cast<long long>(sim.mesh().n_nodes()));
   summary.set("n_elements", static_cast<long long>(sim.mesh().n_elements()));
   summary.set("n_elements_deleted", static_cast<long long>(sim.mesh().n_elements() - sim.n_elements_alive()));
   summary.set("n_particles", static_cast<long long>(sim.n_particles()));
+  if constexpr (!std::is_same_v<ContactLaw, NoContact>) {
+    Real mass = 0;
+    for (Real m : sim.particles().mass()) mass += m;
+    summary.set("particle_mass", mass);  // their weight, with [model] gravity, is what supports carry at rest
+  }
   summary.set("n_contacts", static_cast<long long>(sim.n_contacts()));
   summary.set("element_steps_per_second", wall > 0 ? double(sim.mesh().n_elements()) * double(sim.step_count()) / wall : 0.0);
   summary.set("particle_steps_per_second", wall > 0 ? double(sim.n_particles()) * double(sim.step_count()) / wall : 0.0);
   summary.set("energy", energy).set("probes", probe_values);
-  summary.set("stable_dt", stable.dt).set("unbalanced_force_ratio", sim.unbalanced_force_ratio());
+  if (std::isfinite(sim.stable_time_step().dt)) summary.set("stable_dt", sim.stable_time_step().dt);
+  summary.set("unbalanced_force_ratio", sim.failed() ? last_ratio : sim.unbalanced_force_ratio());
+  summary.set("energy_step", static_cast<long long>(sim.energy_step()));
   summary.set("unbalanced_force_ratio_lower_quartile", ratio_lower_quartile);
   summary.set("threads", args.threads).set("femdem_version", FEMDEM_VERSION_STRING).set("warnings", warnings);
   const StepProfile& prof = sim.profile();
@@ -439,8 +583,13 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
                  faces ? "" : " (face contact is off: faces that slide into each other are not stopped)");
     write_conversions<Dim>(out_dir / "conversions.csv", sim);
   }
-  io::write_file_atomically(out_dir / "summary.json", summary.dump() + "\n");
-  if (!args.quiet && result.status == 0)
+  try {
+    io::write_file_atomically(out_dir / "summary.json", summary.dump() + "\n");
+  } catch (const OutputError& e) {
+    fmt::print(err, "femdem: output failure: {}\n", e.what());
+    return {3, e.what()};
+  }
+  if (!args.quiet && status == "finished")
     fmt::print(out, "finished {} steps to t = {:.6g} s in {:.2f} s; energy balance error {:.2e}; outputs in {}\n",
                sim.step_count(), sim.time(), wall, e.balance_error(), out_dir.string());
   return result;
@@ -583,6 +732,9 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   } catch (const NumericalError& e) {
     fmt::print(err, "femdem: numerical failure: {}\n", e.what());
     return 2;
+  } catch (const OutputError& e) {
+    fmt::print(err, "femdem: output failure: {}\n", e.what());
+    return 3;
   } catch (const Error& e) {
     fmt::print(err, "femdem: error: {}\n", e.what());
     return 1;

@@ -18,26 +18,26 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
   std::error_code ec;
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
   if (ec)
-    throw Error(path.parent_path().string(), "cannot create the output directory: " + ec.message(),
+    throw OutputError(path.parent_path().string(), "cannot create the output directory: " + ec.message(),
                 "check the path and its permissions, or choose another with --out");
   const std::filesystem::path tmp = path.string() + fmt::format(".tmp{}", ::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out)
-      throw Error(tmp.string(), fmt::format("cannot open for writing: {}", std::strerror(errno)),
+      throw OutputError(tmp.string(), fmt::format("cannot open for writing: {}", std::strerror(errno)),
                   "check the directory's permissions and free space");
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     out.flush();
     if (!out) {
       std::filesystem::remove(tmp, ec);
-      throw Error(tmp.string(), "writing failed (disk full?)", "free some space and run again");
+      throw OutputError(tmp.string(), "writing failed (disk full?)", "free some space and run again");
     }
   }
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     const std::string why = ec.message();
     std::filesystem::remove(tmp, ec);
-    throw Error(path.string(), "cannot replace the file: " + why, "check the directory's permissions");
+    throw OutputError(path.string(), "cannot replace the file: " + why, "check the directory's permissions");
   }
 }
 

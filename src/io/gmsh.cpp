@@ -1,5 +1,7 @@
 #include "femdem/io/gmsh.hpp"
 
+#include "femdem/io/input_file.hpp"
+
 #include <fmt/format.h>
 
 #include <charconv>
@@ -403,18 +405,11 @@ Mesh<Dim> parse_gmsh(std::string_view text, const std::string& source, bool spat
 
 template <int Dim>
 Mesh<Dim> read_gmsh(const std::filesystem::path& file, bool spatial_order) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    throw InputError(file.string(), "cannot open the mesh file",
-                     "check the path (relative paths are relative to the scene file)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_gmsh<Dim>(ss.str(), file.string(), spatial_order);
+  return parse_gmsh<Dim>(read_input_file(file, mesh_file), file.string(), spatial_order);
 }
 
 void mesh_geo(const std::filesystem::path& geo, const std::filesystem::path& msh, int dim) {
-  if (!std::filesystem::exists(geo))
-    throw InputError(geo.string(), "the .geo file does not exist", "check the path in [mesh] file");
+  check_input_file(geo, mesh_file);
   std::error_code ec;
   if (msh.has_parent_path()) std::filesystem::create_directories(msh.parent_path(), ec);
   const std::string log_path = msh.string() + ".log";

@@ -57,7 +57,7 @@ Observer<Dim> HistoryRecorder<Dim>::observer() const {
   auto s = state_;
   return Observer<Dim>{schedule_, [s](const SimulatorView<Dim>& sim) { s->record(sim); },
                        [s](const SimulatorView<Dim>& sim) {
-                         s->record(sim);
+                         if (!sim.failed()) s->record(sim);  // a failed step's state may hold NaN
                          s->write();
                        }};
 }

@@ -1,6 +1,7 @@
 #include "femdem/io/particles_csv.hpp"
 
 #include "femdem/core/error.hpp"
+#include "femdem/io/input_file.hpp"
 
 #include <fmt/format.h>
 
@@ -93,18 +94,15 @@ std::vector<ParticleRecord<Dim>> parse_particles_csv(std::string_view text, cons
   }
   if (!have_header)
     throw InputError(source, "the particle file is empty", fmt::format("give a header row ({}) and one row per particle", expected));
+  if (out.empty())
+    throw InputError(source, "the particle file has a header row but no particles",
+                     "give one row per particle after the header, or remove the [[particles]] table");
   return out;
 }
 
 template <int Dim>
 std::vector<ParticleRecord<Dim>> read_particles_csv(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in)
-    throw InputError(file.string(), "cannot open the particle file",
-                     "check the path (relative paths are relative to the scene file)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_particles_csv<Dim>(ss.str(), file.string());
+  return parse_particles_csv<Dim>(read_input_file(file, particle_file), file.string());
 }
 
 template std::vector<ParticleRecord<2>> read_particles_csv<2>(const std::filesystem::path&);

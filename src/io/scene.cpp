@@ -1,6 +1,7 @@
 #include "femdem/io/scene.hpp"
 
 #include "femdem/core/error.hpp"
+#include "femdem/io/input_file.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -14,6 +15,13 @@
 namespace femdem::io {
 
 namespace {
+
+// The ranges of the physical parameters a scene may give (SI). Wide enough for every solid and
+// for mass scaling (density × 1e8), narrow enough that no arithmetic of the model overflows.
+constexpr Real min_density = 1e-1, max_density = 1e12;              // kg/m^3
+constexpr Real min_modulus = 1, max_modulus = 1e14;                 // Pa
+constexpr Real min_wave_speed = 1e-3, max_wave_speed = 1e5;         // m/s
+constexpr Real min_contact_stiffness = 1, max_contact_stiffness = 1e19;  // Pa/m
 
 /// The keys of model = "mohr-coulomb-softening" (refused for other models).
 constexpr const char* mohr_coulomb_keys[] = {
@@ -88,6 +96,14 @@ class Section {
   Real positive(std::string_view key, const std::string& fix) {
     const Real v = required_number(key, fix);
     if (!(v > 0)) fail(node(key), key, fmt::format("must be positive (got {})", v), fix);
+    return v;
+  }
+  /// A required positive number within [lo, hi]: the range of real materials (SI), outside which
+  /// the model's arithmetic under- or overflows long before it means anything.
+  Real within(std::string_view key, Real lo, Real hi, const std::string& what, const std::string& fix) {
+    const Real v = positive(key, fix);
+    if (v < lo || v > hi)
+      fail(node(key), key, fmt::format("= {:g} lies outside {} ({:g} to {:g})", v, what, lo, hi), fix);
     return v;
   }
   Real non_negative(std::string_view key, Real fallback, const std::string& fix) {
@@ -286,19 +302,38 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
 
   // [[material]]
   for (const toml::table* t : tables_of(root, "material", fname)) {
-    std::vector<std::string> keys{"group", "model", "density", "young_modulus", "poisson_ratio"};
+    std::vector<std::string> keys{"group", "model", "density", "young_modulus", "poisson_ratio", "gravity"};
     keys.insert(keys.end(), std::begin(mohr_coulomb_keys), std::end(mohr_coulomb_keys));
     Section s(*t, "[[material]]", file, keys);
     SceneMaterial m;
     m.line = s.line_of("group");
     m.group = s.required_string("group", "name the physical group of elements this material fills");
     m.model = s.choice("model", "linear-elastic", {"linear-elastic", "mohr-coulomb-softening"});
-    m.density = s.positive("density", "give the mass density in kg/m^3 (e.g. 2700)");
-    m.young_modulus = s.positive("young_modulus", "give Young's modulus in Pa (e.g. 30e9)");
+    m.gravity = s.boolean("gravity").value_or(true);
+    m.density = s.within("density", min_density, max_density, "the densities of solids, mass scaling included",
+                         "give the mass density in kg/m^3 (e.g. 2700)");
+    m.young_modulus = s.within("young_modulus", min_modulus, max_modulus, "the moduli of solids (diamond: 1.2e12 Pa)",
+                               "give Young's modulus in Pa (e.g. 30e9)");
     m.poisson_ratio = s.required_number("poisson_ratio", "give Poisson's ratio (e.g. 0.25)");
     if (!(m.poisson_ratio > -1 && m.poisson_ratio < 0.5))
       s.fail(s.node("poisson_ratio"), "poisson_ratio", fmt::format("must lie in (-1, 0.5) (got {})", m.poisson_ratio),
              "0.5 is incompressible, which explicit elements cannot represent: use at most 0.49");
+    {  // the P-wave speed sets the stable step: outside this range the step is absurd (1e149 s, or 1e-20 s)
+      const Real nu = m.poisson_ratio;
+      const Real cp = std::sqrt(m.young_modulus * (1 - nu) / ((1 + nu) * (1 - 2 * nu)) / m.density);
+      if (!(cp >= min_wave_speed && cp <= max_wave_speed))
+        s.fail(s.node("young_modulus"), "young_modulus",
+               fmt::format("and density = {:g} give a P-wave speed of {:.3g} m/s, outside {:g} to {:g} m/s (rock: 2000 to "
+                           "6000 m/s)",
+                           m.density, cp, min_wave_speed, max_wave_speed),
+               "check the units of young_modulus (Pa) and density (kg/m^3)");
+    }
+    for (const auto& other : sc.materials)
+      if (other.group == m.group)
+        throw InputError(fmt::format("{}:{}", fname, m.line),
+                         fmt::format("[[material]] group '{}' is given a material a second time (the first at line {})",
+                                     m.group, other.line),
+                         "give each group one [[material]]: remove or merge one of the two tables");
     if (m.model == "mohr-coulomb-softening") {
       m.cohesion = s.non_negative("cohesion", 0, "give the cohesion in Pa");
       m.tensile_strength = s.non_negative("tensile_strength", 0, "give the tensile strength in Pa");
@@ -397,7 +432,8 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
     Section s(*t, "[[particles]]", file, {"file", "generate", "density"});
     SceneParticles p;
     p.line = s.line();
-    p.density = s.positive("density", "give the particles' density in kg/m^3");
+    p.density = s.within("density", min_density, max_density, "the densities of solids, mass scaling included",
+                         "give the particles' density in kg/m^3");
     const auto f = s.string("file");
     const toml::table* g = s.table("generate");
     if (f.has_value() == (g != nullptr))
@@ -445,11 +481,20 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
   if (const toml::table* t = top.table("contact")) {
     Section s(*t, "[contact]", file,
               {"normal_stiffness", "shear_stiffness", "friction_angle", "cohesion", "tensile_strength", "damping_ratio",
-               "skin", "dashpot_may_pull", "face_contact"});
+               "skin", "dashpot_may_pull", "face_contact", "allow_initial_overlap", "steps_per_collision"});
     SceneContact c;
     c.line = s.line();
-    c.normal_stiffness = s.positive("normal_stiffness", "give the normal stiffness per unit area in Pa/m");
+    c.normal_stiffness = s.within("normal_stiffness", min_contact_stiffness, max_contact_stiffness,
+                                  "the stiffnesses per area of contacts (about E / h: 1e13 Pa/m for rock and 3 mm)",
+                                  "give the normal stiffness per unit area in Pa/m");
     c.shear_stiffness = s.non_negative("shear_stiffness", 0, "give the shear stiffness per unit area in Pa/m");
+    if (c.shear_stiffness > max_contact_stiffness)
+      s.fail(s.node("shear_stiffness"), "shear_stiffness", fmt::format("= {:g} exceeds {:g} Pa/m", c.shear_stiffness, max_contact_stiffness),
+             "give the shear stiffness per unit area in Pa/m, of the order of the normal one");
+    c.allow_initial_overlap = s.boolean("allow_initial_overlap").value_or(false);
+    if (s.has("steps_per_collision"))
+      c.steps_per_collision = s.non_negative("steps_per_collision", -1,
+                                             "give the steps per contact duration (0: the stable step only)");
     c.friction_angle = s.non_negative("friction_angle", 0, "give the friction angle in degrees");
     c.cohesion = s.non_negative("cohesion", 0, "give the cohesion in Pa");
     c.tensile_strength = s.non_negative("tensile_strength", 0, "give the tensile strength in Pa");
@@ -558,11 +603,7 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
 }
 
 Scene read_scene(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string(), "cannot open the scene file", "check the path");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scene(ss.str(), file);
+  return parse_scene(read_input_file(file, scene_file), file);
 }
 
 }  // namespace femdem::io

@@ -261,7 +261,9 @@ template <int Dim>
 Observer<Dim> VtkSeries<Dim>::observer() const {
   auto s = state_;
   return Observer<Dim>{schedule_, [s](const SimulatorView<Dim>& sim) { s->write(sim); },
-                       [s](const SimulatorView<Dim>& sim) { s->write(sim); }};
+                       [s](const SimulatorView<Dim>& sim) {
+                         if (!sim.failed()) s->write(sim);  // a failed step's state may hold NaN
+                       }};
 }
 
 template void write_particles_vtu<2>(const ParticleSet<2>&, double, const std::filesystem::path&);

@@ -153,21 +153,66 @@ TEST_CASE("linear spring Mohr-Coulomb law: springs, slip limit, bonds, dashpot",
     r = bonded.force(k, h);
     CHECK(r.force.norm() == 0);
   }
-  SECTION("dashpot: c = 2 ζ √(k m); the total force is clipped at zero unless it may pull") {
+  SECTION("dashpot: c = 2 ζ √(k m) at the mid-step velocity; the total force is clipped at zero unless it may pull") {
     prm.damping_ratio = 0.3;
     const LinearSpringMohrCoulomb<2> damped(prm);
-    k.relative_velocity = Vec<2>(0, 2.0);  // separating fast
+    k.relative_velocity = Vec<2>(0, 2.0);  // separating fast: 5 steps of overlap left, the whole window
+    k.dt_velocity = 1e-5;
     const auto r = damped.force(k, h);
     CHECK(r.force[1] == 0);
     prm.dashpot_may_pull = true;
     const LinearSpringMohrCoulomb<2> pulling(prm);
     h = {};
+    const Real c = 2 * 0.3 * std::sqrt(2e6 * 0.1), half = 0.5 * 1e-5 / 0.1;
+    const Real fd = -c * (2.0 + half * 200) / (1 + c * half);  // v_n + ½Δt f_s / m, implicit in the pair
     const auto q = pulling.force(k, h);
-    CHECK(q.force[1] == Approx(200 - 2 * 0.3 * std::sqrt(2e6 * 0.1) * 2.0));
-    // the dashpot's work over a step: the trapezoid of the last and this step's forces
-    CHECK(q.damping_dissipation == Approx(0.5 * 2 * 0.3 * std::sqrt(2e6 * 0.1) * 4.0 * 1e-5));
+    CHECK(q.force[1] == Approx(200 + fd));
+    CHECK(q.damping_dissipation == 0);  // no force of a last pass yet
+    // the force's work over the next step: Δt_v f_d · ½(v then + v now), exactly
     const auto q2 = pulling.force(k, h);
-    CHECK(q2.damping_dissipation == Approx(2 * 0.3 * std::sqrt(2e6 * 0.1) * 4.0 * 1e-5));
+    CHECK(q2.damping_dissipation == Approx(-1e-5 * fd * 2.0));
+    // v_n did not change although the contact pushed: other forces held it, and the dashpot
+    // sees the mid-step velocity they give (a = Δv_n / Δt − f_n / m)
+    const Real other = -(200 + fd) / 0.1;
+    const Real fd2 = -c * (2.0 + 0.5e-5 * (200 / 0.1 + other)) / (1 + c * half);
+    CHECK(q2.force[1] == Approx(200 + fd2));
+    // apart: the last step's work, and the contact is forgotten, with what the normal spring
+    // still holds, ½ k δ_last δ (it began already overlapping: δ + Δt v_n > 0, nothing to subtract)
+    k.overlap = -1e-6;
+    const auto q3 = pulling.force(k, h);
+    CHECK(q3.separated);
+    CHECK(q3.damping_dissipation == Approx(-1e-5 * fd2 * 2.0 + 0.5 * 2e6 * 1e-4 * -1e-6));
+    CHECK(h.dashpot_force.norm() == 0);
+    CHECK_FALSE(h.touching);
+  }
+  SECTION("a new contact's dashpot acts over the part of the step it touches") {
+    prm.damping_ratio = 0.2;
+    const LinearSpringMohrCoulomb<2> damped(prm);
+    const Real c = 2 * 0.2 * std::sqrt(2e6 * 0.1), half = 0.5 * 1e-5 / 0.1;
+    k.relative_velocity = Vec<2>(0, -20.0);  // approaching: touched for s = δ / (|v| Δt) = 0.5 step
+    const auto r = damped.force(k, h);
+    const Real phi = 0.5 + 0.5;
+    CHECK(r.force[1] == Approx(200 - c * phi * (-20.0 + half * 200) / (1 + c * phi * half)));
+    k.relative_velocity = Vec<2>(0, -40.0);  // a quarter step: φ = ¾
+    h = {};
+    const auto q = damped.force(k, h);
+    CHECK(q.force[1] == Approx(200 - c * 0.75 * (-40.0 + half * 200) / (1 + c * 0.75 * half)));
+  }
+  SECTION("the springs' energy at the half step: ½ k δ δ_last, from zero when a contact begins") {
+    k.relative_velocity = Vec<2>(0, -1.0);  // approaching: the gap a step before was δ − |v| Δt < 0
+    k.overlap = 5e-6;
+    k.dt_velocity = 1e-5;
+    auto r = law.force(k, h);
+    CHECK(r.stored_energy == Approx(0).margin(1e-18));
+    k.overlap += 1e-5;  // one step on
+    r = law.force(k, h);
+    const Real kn = 2e6;
+    CHECK(r.stored_energy == Approx(0.5 * kn * 5e-6 * 1.5e-5 - 0.5 * kn * -5e-6 * 5e-6));
+    // one found already overlapping (the gap a step before would be positive) holds ½ k δ δ_before
+    h = {};
+    k.overlap = 1e-4;
+    r = law.force(k, h);
+    CHECK(r.stored_energy == Approx(0.5 * kn * (1e-4 - 1e-5) * 1e-4));
   }
   SECTION("bad parameters are rejected with the key's name") {
     prm.friction_angle = 95;

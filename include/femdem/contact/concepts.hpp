@@ -20,6 +20,7 @@ namespace femdem::contact {
 struct SpringStiffness {
   Real normal = 0;
   Real shear = 0;
+  Real damping_ratio = 0;  ///< of a normal dashpot (it lowers the stable step: (√(1 + ζ²) − ζ))
 };
 
 template <class L, int Dim>

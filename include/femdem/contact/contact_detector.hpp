@@ -36,6 +36,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <numbers>
 #include <optional>
 #include <span>
 #include <vector>
@@ -123,20 +124,13 @@ struct AlignedContacts {
   Index n_active = 0;
 
   /// Whether candidate q takes part in this pass: a new contact once it touches (bonded when
-  /// bond_new), an active one until it is apart and unbonded — then its history is handed to
-  /// released(history) and emptied.
-  template <class Released>
-  bool engage(std::size_t q, bool touching, bool bond_new, Released&& released) {
-    if (!active[q]) {
-      if (!touching) return false;
-      history[q].bonded = bond_new;  // an inactive candidate's history is empty
-      return true;
-    }
-    if (touching || history[q].bonded) return true;
-    released(history[q]);
-    history[q] = {};
-    active[q] = 0;
-    return false;
+  /// bond_new), an active one until the law separates it — the pass where it is apart still
+  /// goes to the law, which books the last step of its dashpot and shear spring.
+  bool engage(std::size_t q, bool touching, bool bond_new) {
+    if (active[q]) return true;
+    if (!touching) return false;
+    history[q].bonded = bond_new;  // an inactive candidate's history is empty
+    return true;
   }
 
   /// Moves the state from the candidates `before` to `after` (both ascending); an active
@@ -216,7 +210,31 @@ class ContactDetector {
   /// next build). A Gershgorin bound: Σ over candidates of k (1/m_i + 1/m_j) and, for the
   /// shear spring with rotation, k_s (1/m_i + r_i²/I_i + 1/m_j + r_j²/I_j).
   [[nodiscard]] Real particle_lambda() const { return particle_lambda_; }
+  /// The particle whose candidate contacts give particle_lambda() (-1 without particles).
+  [[nodiscard]] Index stiffest_particle() const { return stiffest_particle_; }
   [[nodiscard]] const std::vector<Real>& node_lambda() const { return faces_ ? combined_node_lambda_ : node_lambda_; }
+  /// The factor (√(1 + ζ²) − ζ) by which the law's normal dashpot (ratio ζ) lowers the stable
+  /// step of central differences, 2/ω → (2/ω)(√(1 + ζ²) − ζ).
+  [[nodiscard]] Real dashpot_factor() const {
+    const Real zeta = law_.stiffness(1).damping_ratio;
+    return std::sqrt(1 + zeta * zeta) - zeta;
+  }
+  /// Steps per contact duration π/ω that resolve a collision: a binary collision's restitution
+  /// then lies within 1 % of the law's closed form (docs/validation.md). With the second-order
+  /// dashpot of LinearSpringMohrCoulomb the error grows with ζ: 12 (1 + 5ζ) steps.
+  [[nodiscard]] Real steps_per_collision() const {
+    return steps_per_collision_ >= 0 ? steps_per_collision_ : 12 * (1 + 5 * law_.stiffness(1).damping_ratio);
+  }
+  /// Sets steps_per_collision() (0: collisions need not be resolved, the step is bounded for
+  /// stability only; negative: the default above).
+  void set_steps_per_collision(Real n) { steps_per_collision_ = n; }
+  /// The largest step that resolves the fastest candidate contact of the last build
+  /// (π/ω / steps_per_collision(), ω² = k/m* of the normal or the shear spring); +∞ without
+  /// candidates or when steps_per_collision() is 0.
+  [[nodiscard]] Real collision_step() const {
+    const Real n = steps_per_collision();
+    return contact_omega2_ > 0 && n > 0 ? std::numbers::pi / std::sqrt(contact_omega2_) / n : infinity;
+  }
 
   /// Rebuilds the candidate lists if the particles, the boundary or the walls changed or moved
   /// beyond half the skin (compute() calls it; call it yourself to see new particles or faces
@@ -272,8 +290,12 @@ class ContactDetector {
   /// nodes (nodes.force, added), from positions at the end of the step and the velocities over it.
   /// The energy stored in the springs is summed only when `with_stored_energy` (the ledger's
   /// sampling steps); the dissipated work is summed at every step.
+  ///
+  /// dt: the position step just taken; dt_velocity: the velocity step of that update, which
+  /// applied the last pass's forces (½(Δt_prev + Δt); the same as dt when negative).
   ContactPassResult compute(ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, Real dt,
-                            bool with_stored_energy = true) {
+                            bool with_stored_energy = true, Real dt_velocity = -1) {
+    if (dt_velocity < 0) dt_velocity = dt;
     ContactPassResult result;
     Real stored = 0, slip = 0, damping = 0;  // locals: the force spans cannot alias them
     result = update_lists(p, boundary, nodes);
@@ -310,7 +332,11 @@ class ContactDetector {
       const ContactResponse<Dim> resp = law_.force(k, h);
       slip += resp.slip_dissipation;
       damping += resp.damping_dissipation;
-      if (resp.separated) return false;
+      // apart: the law is done with it (a law that does not say so is taken at its zero force)
+      if (resp.separated || (k.overlap <= 0 && !h.bonded && resp.force.squaredNorm() == 0)) {
+        h = {};
+        return false;
+      }
       stored += resp.stored_energy;
       force = resp.force;
       return true;
@@ -332,9 +358,7 @@ class ContactDetector {
         std::uint8_t& active = pair_state_.active[pair];
         if (!active && clearly_apart(xi, ri, xj, rj)) continue;  // and was: no square root
         const auto g = particle_pair_geometry<Dim>(xi, ri, xj, rj);
-        if (!pair_state_.engage(pair, g.overlap > 0, bond_new,
-                                [&](const ContactHistory<Dim>& old) { release(old, std::min(ri, rj), result); }))
-          continue;
+        if (!pair_state_.engage(pair, g.overlap > 0, bond_new)) continue;
         ContactHistory<Dim>& h = pair_state_.history[pair];
         const Real li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;
         ContactKinematics<Dim> k;
@@ -348,6 +372,7 @@ class ContactDetector {
         k.effective_radius = std::min(ri, rj);
         k.area = contact_area<Dim>(k.effective_radius, thickness_);
         k.dt = dt;
+        k.dt_velocity = dt_velocity;
         k.with_stored_energy = with_stored_energy;
         Vec<Dim> force;
         active = respond(h, k, force);
@@ -366,9 +391,7 @@ class ContactDetector {
         const Index wall_id = wall_pairs_[wall_pair].second;
         const PlaneWall<Dim>& wall = walls_[std::size_t(wall_id)];
         const Real d = wall.distance(xi);
-        if (!wall_state_.engage(wall_pair, d < ri, bond_new,
-                                [&](const ContactHistory<Dim>& old) { release(old, ri, result); }))
-          continue;
+        if (!wall_state_.engage(wall_pair, d < ri, bond_new)) continue;
         ContactHistory<Dim>& h = wall_state_.history[wall_pair];
         std::uint8_t& active = wall_state_.active[wall_pair];
         ContactKinematics<Dim> k;
@@ -380,6 +403,7 @@ class ContactDetector {
         k.effective_radius = ri;
         k.area = contact_area<Dim>(ri, thickness_);
         k.dt = dt;
+        k.dt_velocity = dt_velocity;
         k.with_stored_energy = with_stored_energy;
         Vec<Dim> force;
         active = respond(h, k, force);
@@ -432,6 +456,7 @@ class ContactDetector {
         k.effective_radius = ri;
         k.area = contact_area<Dim>(ri, thickness_);
         k.dt = dt;
+        k.dt_velocity = dt_velocity;
         k.with_stored_energy = with_stored_energy;
         if (!respond(c.history, k, c.force)) continue;
         c.normal = bp.normal;
@@ -445,10 +470,39 @@ class ContactDetector {
         block_contacts_.push_back(c);
       }
     }
-    // block contacts gone without a last call (a particle left a facet's reach): their springs relax
-    for (std::size_t o = 0; o < previous_.size(); ++o)
-      if (!matched_[o]) release(previous_[o].history, r[std::size_t(previous_[o].particle)], result);
-    if (faces_) faces_->compute(law_, boundary, nodes, dt, with_stored_energy, result);
+    // block contacts whose feature the particle left (or that a conversion took away): one last
+    // call of the law, apart, at the feature's points now, so that it books the last step of the
+    // dashpot and releases the shear spring
+    for (std::size_t o = 0; o < previous_.size(); ++o) {
+      if (matched_[o]) continue;
+      Contact<Dim>& c = previous_[o];
+      const Index i = c.particle;
+      Vec<Dim> point = Vec<Dim>::Zero(), vb = Vec<Dim>::Zero();
+      Real inv_b = 0;
+      for (int a = 0; a < c.block.n_nodes; ++a) {
+        const std::size_t n = std::size_t(c.block.nodes[std::size_t(a)]);
+        const Real wa = c.block.weights[std::size_t(a)];
+        point += wa * Eigen::Map<const Vec<Dim>>(nodes.position.data() + n * Dim);
+        vb += wa * Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + n * Dim);
+        inv_b += wa * wa * mean_inverse_mass(nodes, n);
+      }
+      const Real lever = (p.position(ParticleId(i)) - point).dot(c.normal);
+      ContactKinematics<Dim> k;
+      k.normal = c.normal;
+      k.overlap = std::min<Real>(0, r[std::size_t(i)] - lever);
+      k.point = point;
+      k.relative_velocity = p.velocity(ParticleId(i)) - lever * detail::spin_cross<Dim>(detail::spin_of<Dim>(w, i), c.normal) - vb;
+      k.effective_mass = 1 / (1 / m[std::size_t(i)] + inv_b);
+      k.effective_radius = r[std::size_t(i)];
+      k.area = contact_area<Dim>(r[std::size_t(i)], thickness_);
+      k.dt = dt;
+      k.dt_velocity = dt_velocity;
+      k.with_stored_energy = with_stored_energy;
+      c.history.bonded = false;  // a bond whose feature is gone is broken
+      Vec<Dim> unused;
+      (void)respond(c.history, k, unused);
+    }
+    if (faces_) faces_->compute(law_, boundary, nodes, dt, dt_velocity, with_stored_energy, result);
     result.stored_energy += stored;
     result.slip_work += slip;
     result.damping_work += damping;
@@ -615,6 +669,7 @@ class ContactDetector {
     const auto I = p.inertia();
     lambda_.assign(std::size_t(p.size()), 0);
     node_lambda_.assign(nodes.position.size() / Dim, 0);
+    contact_omega2_ = 0;  // the fastest single contact among the candidates: its duration sets the resolution
     for (const auto& [i, j] : grid_->pairs()) {
       const SpringStiffness s = law_.stiffness(contact_area<Dim>(std::min(r[std::size_t(i)], r[std::size_t(j)]), thickness_));
       const Real inv = 1 / m[std::size_t(i)] + 1 / m[std::size_t(j)];
@@ -622,6 +677,7 @@ class ContactDetector {
       const Real l = std::max(s.normal * inv, s.shear * (inv + rot));
       lambda_[std::size_t(i)] += l;
       lambda_[std::size_t(j)] += l;
+      contact_omega2_ = std::max(contact_omega2_, l);
     }
     for (const auto& [i, fi] : grid_->facet_pairs()) {
       const Facet& fc = boundary.facets()[std::size_t(fi)];
@@ -630,7 +686,9 @@ class ContactDetector {
       const SpringStiffness s = law_.stiffness(contact_area<Dim>(r[std::size_t(i)], thickness_));
       const Real inv = 1 / m[std::size_t(i)] + inv_b;
       const Real rot = r[std::size_t(i)] * r[std::size_t(i)] / I[std::size_t(i)];
-      lambda_[std::size_t(i)] += std::max(s.normal * inv, s.shear * (inv + rot));
+      const Real l = std::max(s.normal * inv, s.shear * (inv + rot));
+      lambda_[std::size_t(i)] += l;
+      contact_omega2_ = std::max(contact_omega2_, l);
       for (int q = 0; q < fc.size; ++q) {
         const std::size_t n = std::size_t(fc.nodes[std::size_t(q)]);
         const Real inv_n = mean_inverse_mass(nodes, n);
@@ -643,12 +701,17 @@ class ContactDetector {
       const Real inv = 1 / m[std::size_t(i)];
       return std::max(s.normal * inv, s.shear * (inv + r[std::size_t(i)] * r[std::size_t(i)] / I[std::size_t(i)]));
     };
-    for (const auto& [i, wi] : wall_pairs_) lambda_[std::size_t(i)] += rigid(i);
+    for (const auto& [i, wi] : wall_pairs_) {
+      lambda_[std::size_t(i)] += rigid(i);
+      contact_omega2_ = std::max(contact_omega2_, rigid(i));
+    }
     // at least one such contact: a particle without candidates (a pure DEM scene whose
     // particles start apart) still gets a finite step, until a rebuild finds some
     for (Index i = 0; i < p.size(); ++i) lambda_[std::size_t(i)] = std::max(lambda_[std::size_t(i)], rigid(i));
     particle_lambda_ = 0;
-    for (Real l : lambda_) particle_lambda_ = std::max(particle_lambda_, l);
+    stiffest_particle_ = -1;
+    for (std::size_t i = 0; i < lambda_.size(); ++i)
+      if (lambda_[i] > particle_lambda_) particle_lambda_ = lambda_[i], stiffest_particle_ = Index(i);
   }
 
   Law law_;
@@ -671,7 +734,8 @@ class ContactDetector {
   std::vector<Real> node_x_at_build_, box_lo_, box_hi_;
   std::vector<Real> lambda_, node_lambda_, combined_node_lambda_;
   std::optional<FaceContact<Dim>> faces_;
-  Real particle_lambda_ = 0;
+  Real particle_lambda_ = 0, contact_omega2_ = 0, steps_per_collision_ = -1;
+  Index stiffest_particle_ = -1;
   double build_seconds_ = 0;
   Index boundary_version_ = -1, built_particles_ = -1;
   bool first_pass_ = true;

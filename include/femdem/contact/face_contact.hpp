@@ -180,8 +180,9 @@ class FaceContact {
 
   /// The face contacts' forces on the nodes (nodes.force, added) and their energies (added to
   /// `result`). Call update_lists() first.
+  /// dt: the position step just taken; dt_velocity: the velocity step of that update.
   template <class Law>
-  void compute(const Law& law, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, Real dt,
+  void compute(const Law& law, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, Real dt, Real dt_velocity,
                bool with_stored_energy, ContactPassResult& result) {
     contacts_.clear();
     const auto& facets = boundary.facets();
@@ -207,7 +208,7 @@ class FaceContact {
         if (best < 0 || p.gap > best_p.gap) best = candidates_[q].second, best_p = p;
       }
       if (best < 0) {
-        if (current) release(law, current->history, contact_area_of(s, current->normal), result);
+        if (current) last_call(law, s, *current, nodes, dt, dt_velocity, result);
         current.reset();
         continue;
       }
@@ -216,7 +217,7 @@ class FaceContact {
       // the same surface (the facet or one beside it) keeps its shear spring; a new one starts fresh
       ContactHistory<Dim> history;
       if (current && detail::facets_share_node(current->facet, facet)) history = current->history;
-      else if (current) release(law, current->history, contact_area_of(s, current->normal), result);
+      else if (current) last_call(law, s, *current, nodes, dt, dt_velocity, result);
       history.bonded = false;
       Vec<Dim> v_facet = Vec<Dim>::Zero();
       Real inv_facet = 0;
@@ -240,6 +241,7 @@ class FaceContact {
       k.effective_radius = best_p.size;
       k.area = contact_area_of(s, best_p.normal);
       k.dt = dt;
+      k.dt_velocity = dt_velocity;
       k.with_stored_energy = with_stored_energy;
       rotate_onto<Dim>(history, k.normal);
       const ContactResponse<Dim> r = law.force(k, history);
@@ -279,10 +281,35 @@ class FaceContact {
 
   static Real mean_inverse_mass(const NodeFields& nodes, std::size_t n) { return nodes.mean_inverse_mass<Dim>(n); }
 
-  /// A vanished contact's shear spring relaxes by sliding: its energy is slip work.
+  /// A contact that ended (the node left the facet, or found another surface): the law sees it
+  /// once more, apart, with the node's and the facet's velocities now, so that it books the last
+  /// step of its dashpot and releases its shear spring (as slip).
   template <class Law>
-  static void release(const Law& law, const ContactHistory<Dim>& h, Real area, ContactPassResult& result) {
-    result.slip_work += shear_spring_energy(law, h, area);
+  void last_call(const Law& law, std::size_t s, const FaceContactRecord<Dim>& c, const NodeFields& nodes, Real dt,
+                 Real dt_velocity, ContactPassResult& result) const {
+    Vec<Dim> v_facet = Vec<Dim>::Zero();
+    Real inv_facet = 0;
+    for (int a = 0; a < c.facet.size; ++a) {
+      const std::size_t b = std::size_t(c.facet.nodes[std::size_t(a)]);
+      v_facet += c.weights[std::size_t(a)] * Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + b * Dim);
+      inv_facet += c.weights[std::size_t(a)] * c.weights[std::size_t(a)] * mean_inverse_mass(nodes, b);
+    }
+    const Real inv = mean_inverse_mass(nodes, std::size_t(c.node)) + inv_facet;
+    ContactKinematics<Dim> k;
+    k.normal = c.normal;
+    k.overlap = 0;
+    k.point = Eigen::Map<const Vec<Dim>>(nodes.position.data() + std::size_t(c.node) * Dim);
+    k.relative_velocity = Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + std::size_t(c.node) * Dim) - v_facet;
+    k.effective_mass = inv > 0 ? 1 / inv : 0;
+    k.area = contact_area_of(s, c.normal);
+    k.dt = dt;
+    k.dt_velocity = dt_velocity;
+    ContactHistory<Dim> h = c.history;
+    h.bonded = false;
+    rotate_onto<Dim>(h, k.normal);
+    const ContactResponse<Dim> r = law.force(k, h);
+    result.slip_work += r.slip_dissipation;
+    result.damping_work += r.damping_dissipation;
   }
 
   /// The node's contact area against a facet of normal n: half (both faces' nodes take part)

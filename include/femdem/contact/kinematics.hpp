@@ -24,7 +24,10 @@ struct ContactKinematics {
   Real effective_mass = 0;    ///< m_i m_j / (m_i + m_j); m_i against a block's point
   Real effective_radius = 0;  ///< the smaller radius (the particle's against a block)
   Real area = 0;              ///< the contact's area (contact_area), the stiffnesses' multiplier
-  Real dt = 0;                ///< the step over which relative_velocity acts
+  Real dt = 0;                ///< the step over which relative_velocity acts (the position step)
+  Real dt_velocity = 0;       ///< the velocity step of the update that applied the last pass's
+                              ///< forces, ½(Δt_prev + Δt): the work of those forces over it is
+                              ///< Δt_velocity F · ½(v_rel then + v_rel now)
   bool with_stored_energy = true;  ///< whether the response's stored_energy is wanted this step
                                    ///< (the ledger samples it; a law may fill it always)
 };
@@ -34,9 +37,17 @@ struct ContactKinematics {
 template <int Dim>
 struct ContactHistory {
   Vec<Dim> shear_force = Vec<Dim>::Zero();
-  Real dashpot_force = 0;  ///< the normal dashpot's force of the last step (its work is booked
-                           ///< with the trapezoid rule over the step, see the law)
+  Vec<Dim> dashpot_force = Vec<Dim>::Zero();  ///< the normal dashpot's force of the last pass, on i
+  Real dashpot_power = 0;  ///< that force times the relative velocity of that pass: with the next
+                           ///< pass's velocity it gives the force's exact work over the step between
+  Real normal_velocity = 0;  ///< the relative normal velocity of the last pass
+  Real normal_force = 0;     ///< the total normal force of the last pass (on i, along the normal)
+  Real overlap = 0;        ///< of the last pass: the normal spring's energy at the half step
+                           ///< between is ½ k δ_last δ (the measure that central differences keep)
+  Real entry_energy = 0;   ///< that measure when the contact began (½ k δ δ_before, δ_before < 0:
+                           ///< the gap a step earlier); the spring holds ½ k δ_last δ − this
   bool bonded = false;     ///< cohesion and tensile strength act until the bond breaks
+  bool touching = false;   ///< the law has seen the contact touch (false: a contact that is new)
 };
 
 template <int Dim>

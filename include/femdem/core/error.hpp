@@ -39,6 +39,13 @@ class InputError : public Error {
   using Error::Error;
 };
 
+/// An output file could not be written after the run started (disk full, permissions, a path
+/// that became unwritable). Exit status 3.
+class OutputError : public Error {
+ public:
+  using Error::Error;
+};
+
 /// The run was stopped because a numerical check failed (unstable step, NaN, energy balance,
 /// inverted element). Outputs written so far stay valid. Exit status 2.
 class NumericalError : public Error {

@@ -7,7 +7,7 @@
 
 namespace femdem::io {
 
-/// Writes content to path atomically; creates missing parent directories. Throws Error.
+/// Writes content to path atomically; creates missing parent directories. Throws OutputError.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
 
 }  // namespace femdem::io

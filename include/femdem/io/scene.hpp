@@ -25,6 +25,7 @@ struct SceneMaterial {
   std::vector<std::pair<Real, Real>> cohesion_table, friction_table, dilation_table, tension_table;
   Real strength_weibull_modulus = 0;  ///< heterogeneity: 0 uniform
   std::uint64_t strength_seed = 1;
+  bool gravity = true;  ///< [model] gravity acts on the group's elements (false: weightless)
   int line = 0;
 };
 
@@ -62,6 +63,11 @@ struct SceneContact {
   /// the block's faces touch each other (crack faces, voids' sides); unset: on when the scene has
   /// [[crack]]s or a [conversion] rule that removes elements
   std::optional<bool> face_contact;
+  /// particles that start overlapping (beyond 5 % of the smaller radius) are refused unless set
+  bool allow_initial_overlap = false;
+  /// steps per contact duration of the automatic step (negative: the law's default, 12 (1 + 5ζ);
+  /// 0: the stable step only)
+  Real steps_per_collision = -1;
   int line = 0;
 };
 
