@@ -1,6 +1,6 @@
 // The seed's U-shaped groove: 1 m wide, 0.3 m tall (0.05 m thick in the scene), walls and floor
-// 0.1 m thick, open at the top. About 461 triangles (the seed's count).
-lc = 0.0262;
+// 0.1 m thick, open at the top. 470 triangles (gmsh 4.8), about the seed's 461.
+lc = 0.0277;
 Point(1) = {0.0, 0.0, 0, lc};
 Point(2) = {1.0, 0.0, 0, lc};
 Point(3) = {1.0, 0.3, 0, lc};
