@@ -26,6 +26,8 @@ add_executable(femdem_tests
   unit/test_output.cpp
   unit/test_cli.cpp
   unit/test_hostile.cpp
+  unit/test_checkpoint.cpp
+  unit/test_fuzz_regressions.cpp
   validation/test_patch.cpp
   validation/test_rotation.cpp
   validation/test_dynamics.cpp

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Installs femdem's build and run dependencies from Debian 12's packages, only those missing.
+# Extra package names as arguments are installed too (tools/fuzz.sh: clang-14 libfuzzer-14-dev).
 set -euo pipefail
 packages=(
   g++ cmake make                 # the toolchain
@@ -11,6 +12,7 @@ packages=(
   libbenchmark-dev               # Google Benchmark (benchmarks/)
   gmsh                           # meshes .geo scripts at run time
   python3 python3-numpy python3-matplotlib python3-meshio python3-vtk9  # charts; VTU read-back (meshio, and VTK: ParaView's reader) in tests
+  "$@"
 )
 missing=()
 for p in "${packages[@]}"; do

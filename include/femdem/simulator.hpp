@@ -13,6 +13,7 @@
 /// and NoConversion (the defaults) no contact search and no conversion check are compiled in.
 /// A scene with only elastic elements pays for the element kernel and the node update only.
 #include "femdem/contact/contact_detector.hpp"
+#include "femdem/core/checkpoint.hpp"
 #include "femdem/core/error.hpp"
 #include "femdem/conversion/inherit_motion.hpp"
 #include "femdem/dem/particle_update.hpp"
@@ -87,6 +88,10 @@ struct ConversionEvent {
   Vec<Dim> centre = Vec<Dim>::Zero();  ///< mass centre of the element (and of its particles)
   Real mass = 0;
   std::vector<Real> state;   ///< the element's material-state fields (Gauss-point mean), as state_field_names()
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(step, time, element, first_particle, n_particles, centre, mass, state);
+  }
 };
 
 /// The deepest overlap of the particles' contacts at the start (Simulator::initial_overlap()):
@@ -142,6 +147,10 @@ struct Observer {
   Schedule schedule;
   std::function<void(const SimulatorView<Dim>&)> observe;
   std::function<void(const SimulatorView<Dim>&)> finish;  ///< optional, called by finish()
+  /// Optional: the observer's own state (rows recorded, files listed) into a checkpoint, and
+  /// back from one, so that a restarted run's outputs continue those of the run that saved it.
+  std::function<void(CheckpointWriter&)> save;
+  std::function<void(CheckpointReader&)> restore;
 };
 
 template <int Dim>
@@ -348,7 +357,7 @@ class Simulator final : public SimulatorView<Dim> {
     observers_.push_back(std::move(s));
   }
   void add_observer(Schedule s, std::function<void(const SimulatorView<Dim>&)> f) {
-    add_observer(Observer<Dim>{s, std::move(f), {}});
+    add_observer(Observer<Dim>{s, std::move(f), {}, {}, {}});
   }
 
   // ---------------------------------------------------------------------- stepping --------
@@ -356,6 +365,76 @@ class Simulator final : public SimulatorView<Dim> {
   /// first step(); call it yourself to read stable_time_step() before stepping.
   void prepare() {
     if (prepared_) return;
+    prepare_model();
+    observe_due(true);
+    check_time_step();  // after the initial observation: the outputs show the state that failed
+  }
+
+  // ------------------------------------------------------------------- checkpoints --------
+  /// The run's state as a checkpoint (core/checkpoint.hpp): everything the steps change —
+  /// nodes, element stresses and states, particles, contact lists and histories, conversions,
+  /// the ledger, the step, the observers' schedules and their own state — so that a Simulator
+  /// set up the same way and restored from it continues to the same bits. `labels` say what it
+  /// belongs to (restore_checkpoint() compares them). Call between steps, after prepare().
+  [[nodiscard]] std::string save_checkpoint(const CheckpointLabels& labels = {}) const {
+    if (!prepared_)
+      throw InputError("save_checkpoint", "called before the run started", "call prepare() or step() first");
+    CheckpointWriter w;
+    const_cast<Simulator&>(*this).serialize(w);  // serialize() reads the members when saving
+    CheckpointHeader h;
+    h.dimension = Dim;
+    h.policies = policies();
+    h.labels = labels;
+    h.step = step_;
+    h.time = time_;
+    return frame_checkpoint(h, w.bytes());
+  }
+  /// Restores the state saved by save_checkpoint() into this Simulator, which must be set up as
+  /// the one that saved it was (mesh, materials, conditions, particles, contact law, observers in
+  /// the same order) and not yet started; the next step() continues the saved run. Throws
+  /// InputError (source names the checkpoint) for a damaged file, another dimension or policy,
+  /// a label that differs from `expected` (naming it), or a model of other sizes.
+  CheckpointHeader restore_checkpoint(std::string_view bytes, const std::string& source,
+                                      const CheckpointLabels& expected = {}) {
+    require_not_started("restore_checkpoint");
+    const CheckpointContents c = check_checkpoint(bytes, source, expected);
+    prepare_model();
+    CheckpointReader r(c.payload, source);
+    serialize(r);
+    r.expect_end();
+    return c.header;
+  }
+  /// The checks of restore_checkpoint() that need no restoring (the framing, the dimension, the
+  /// policies and the labels): what a driver asks before it touches its outputs.
+  static CheckpointContents check_checkpoint(std::string_view bytes, const std::string& source,
+                                             const CheckpointLabels& expected = {}) {
+    const CheckpointContents c = read_checkpoint(bytes, source);
+    if (c.header.dimension != Dim)
+      throw InputError(source, fmt::format("the checkpoint is of a {}D model; this one is {}D", c.header.dimension, Dim),
+                       "restore it into the scene that wrote it");
+    if (c.header.policies != policies())
+      throw InputError(source,
+                       fmt::format("the checkpoint was written by {}; this model is {}", c.header.policies, policies()),
+                       "restore it into the scene that wrote it (its materials, contact and conversion choose the policies)");
+    for (const auto& [key, value] : expected) {
+      const std::string* saved = c.header.label(key);
+      if (!saved || *saved != value)
+        throw InputError(source,
+                         fmt::format("the checkpoint belongs to another model: {} differs (checkpoint: {}, now: {})", key,
+                                     saved ? *saved : std::string("absent"), value),
+                         "restore it into the scene that wrote it, or start the changed scene afresh");
+    }
+    return c;
+  }
+  /// The Simulator's type as checkpoints name it (dimension and policies).
+  [[nodiscard]] static std::string policies() {
+    return fmt::format("Simulator<{}, {}, {}, {}, {}>", Dim, type_name<M>(), type_name<ContactLaw>(),
+                       type_name<ConversionRule>(), type_name<DampingPolicy>());
+  }
+
+ private:
+  /// prepare() without the initial observation and step check (what a restore builds on).
+  void prepare_model() {
     for (Index e = 0; e < mesh_.n_elements(); ++e)
       if (element_material_[std::size_t(e)] == unassigned)
         throw InputError(mesh_.describe(ElementId(e)), "has no material",
@@ -390,9 +469,56 @@ class Simulator final : public SimulatorView<Dim> {
       o.next_time = 0;
       o.next_step = 0;
     }
-    observe_due(true);
-    check_time_step();  // after the initial observation: the outputs show the state that failed
   }
+
+  /// The state a run changes, in one list for saving and restoring (core/checkpoint.hpp).
+  /// Scratch of one step (seeds, queued particles, the stable-step masses) is left out.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    mesh_.serialize_state(ar);
+    const std::size_t nd = x_.size();
+    ar(blocks_, x_, u_, v_, f_int_, f_ext_, f_gravity_, mass_, inv_mass_, node_elements_, weight_mass_,
+       element_forces_, gather_);
+    if constexpr (Archive::loading) {
+      for (std::size_t size : {u_.size(), v_.size(), f_int_.size(), f_ext_.size(), f_gravity_.size(), inv_mass_.size()})
+        ar.expect_size("node values", size, nd);
+      for (std::size_t size : {mass_.size(), weight_mass_.size(), node_elements_.size()})
+        ar.expect_size("nodes", size, nd / Dim);
+    }
+    bcs_.serialize_state(ar);
+    ar(stable_, element_stable_, stable_by_contacts_, stable_particle_, stable_node_, collision_dt_, element_lambda_);
+    if constexpr (has_contact) {
+      ar(dem_.particles, *dem_.detector, dem_.boundary, dem_.node_force);
+      if constexpr (Archive::loading) ar.expect_size("contact node forces", dem_.node_force.size(), nd);
+    }
+    ar(n_reached_limit_, n_removed_, n_limited_, n_alive_, conversions_, reached_at_rest_, releases_, profile_,
+       initial_overlap_, ledger_, checked_ledger_, failed_, ledger_step_, checked_ledger_step_, force_ledger_, time_,
+       dt_, dt_prev_, step_, floor_);
+    std::uint64_t n_observers = observers_.size();
+    ar(n_observers);
+    if constexpr (Archive::loading) ar.expect_size("observers", std::size_t(n_observers), observers_.size());
+    for (auto& o : observers_) {  // each observer's own state as one string: hooks may be absent
+      ar(o.next_time, o.next_step);
+      std::string own;
+      if constexpr (Archive::loading) {
+        ar(own);
+        if (o.observer.restore) {
+          CheckpointReader r(own, ar.source());
+          o.observer.restore(r);
+          r.expect_end();
+        }
+      } else {
+        if (o.observer.save) {
+          CheckpointWriter w;
+          o.observer.save(w);
+          own = w.take();
+        }
+        ar(own);
+      }
+    }
+  }
+
+ public:
 
   /// One step of central differences: loads, constraints, node update, element pass, checks,
   /// observers. Throws NumericalError when a check fails (the state stays as it was found).
@@ -1483,6 +1609,10 @@ class Simulator final : public SimulatorView<Dim> {
     Real scale = 1;            ///< the share of `force` now in f_int (on the nodes that have mass)
     std::vector<Index> nodes;  ///< the element's nodes
     std::vector<Real> force;   ///< node × Dim: its internal force when it converted
+    template <class Archive>
+    void serialize(Archive& ar) {
+      ar(start, scale, nodes, force);
+    }
   };
   std::vector<StressRelease> releases_;
   Real release_time_ = 0;

@@ -6,6 +6,7 @@
 #include "femdem/io/atomic_file.hpp"
 #include "femdem/io/gmsh.hpp"
 #include "femdem/io/history.hpp"
+#include "femdem/io/input_file.hpp"
 #include "femdem/io/json.hpp"
 #include "femdem/io/particles_csv.hpp"
 #include "femdem/io/probes.hpp"
@@ -77,10 +78,22 @@ bool is_run_output(const fs::path& file) {
          std::all_of(name.begin() + std::ptrdiff_t(tmp + 4), name.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
+/// checkpoints/checkpoint_NNNNNN.femdem: the step number, or -1 for another file.
+long checkpoint_step(const fs::path& file) {
+  const std::string name = file.filename().string();
+  constexpr std::string_view prefix = "checkpoint_", suffix = ".femdem";
+  if (!name.starts_with(prefix) || !name.ends_with(suffix) || name.size() <= prefix.size() + suffix.size()) return -1;
+  const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+  if (digits.size() > 15 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) return -1;
+  return std::stol(digits);
+}
+
 /// Makes the output directory ready for a new run: creates it (a bad path is bad input, exit
 /// 1), and removes what an earlier run left there — its summary, history, collection files, VTU
-/// series and stray temporaries — so that no old file stands beside the new ones.
-void prepare_output_directory(const fs::path& dir) {
+/// series, checkpoints and stray temporaries — so that no old file stands beside the new ones.
+/// A restart keeps the VTU series (the restored series keeps its files up to the checkpoint and
+/// removes the later ones) and the checkpoints (it may be restarting from one of them).
+void prepare_output_directory(const fs::path& dir, bool restarting) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
@@ -101,16 +114,47 @@ void prepare_output_directory(const fs::path& dir) {
     for (const auto& f : old) fs::remove(f, ec);
   };
   clean(dir, is_run_output);
-  clean(dir / "vtk", [](const fs::path& f) {
+  clean(dir / "vtk", [&](const fs::path& f) {
     const std::string name = f.filename().string();
-    return is_run_output(f) || ((name.starts_with("blocks_") || name.starts_with("particles_")) && f.extension() == ".vtu");
+    return is_run_output(f) ||
+           (!restarting && (name.starts_with("blocks_") || name.starts_with("particles_")) && f.extension() == ".vtu");
   });
+  clean(dir / "checkpoints", [&](const fs::path& f) { return is_run_output(f) || (!restarting && checkpoint_step(f) >= 0); });
+}
+
+/// What a checkpoint of this scene is labelled with (and a restart compares): a digest of each
+/// table of the scene (io::Scene::table_digests) and of the bytes of its mesh and particle files.
+CheckpointLabels checkpoint_labels(const io::Scene& sc) {
+  CheckpointLabels labels = sc.table_digests;
+  auto file_digest = [](const fs::path& f, const io::InputKind& kind) {
+    return fmt::format("{:016x}", detail::fnv1a(io::read_input_file(f, kind)));
+  };
+  if (sc.mesh_file) labels.emplace_back(fmt::format("the mesh file {}", sc.mesh_file->string()), file_digest(*sc.mesh_file, io::mesh_file));
+  for (const auto& p : sc.particles)
+    if (!p.generated)
+      labels.emplace_back(fmt::format("the particle file {}", p.file.string()), file_digest(p.file, io::particle_file));
+  return labels;
+}
+
+/// Writes DIR/checkpoints/checkpoint_NNNNNN.femdem (atomically) and removes the oldest beyond `keep`.
+fs::path write_checkpoint(const fs::path& dir, Index step, const std::string& bytes, long keep) {
+  const fs::path folder = dir / "checkpoints";
+  const fs::path file = folder / fmt::format("checkpoint_{:06d}.femdem", step);
+  io::write_file_atomically(file, bytes);
+  std::vector<std::pair<long, fs::path>> existing;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder, ec))
+    if (const long s = checkpoint_step(entry.path()); s >= 0 && entry.is_regular_file(ec)) existing.emplace_back(s, entry.path());
+  std::sort(existing.begin(), existing.end());
+  for (std::size_t i = 0; i + std::size_t(keep) < existing.size(); ++i) fs::remove(existing[i].second, ec);
+  return file;
 }
 
 struct Arguments {
   std::string command;
   fs::path scene;
   std::optional<fs::path> out;
+  std::optional<fs::path> restart;  ///< a checkpoint to continue from
   int threads = 1;
   bool quiet = false;
   bool profile = false;
@@ -136,7 +180,7 @@ Real steps_per_collision(const io::Scene& sc) {
 constexpr Real quasi_static_ratio_limit = 1e-2;
 
 const char* usage =
-    "usage: femdem run SCENE.toml [--out DIR] [--threads N] [--quiet] [--profile]\n"
+    "usage: femdem run SCENE.toml [--out DIR] [--threads N] [--quiet] [--profile] [--restart CHECKPOINT]\n"
     "       femdem check SCENE.toml\n"
     "       femdem --version\n";
 
@@ -157,7 +201,10 @@ Arguments parse_arguments(const std::vector<std::string>& args) {
       a.out = value("give the output directory: --out DIR");
       if (a.out->empty()) throw InputError("femdem", "--out \"\" names no directory", "give the output directory: --out DIR");
     }
-    else if (s == "--threads") {
+    else if (s == "--restart") {
+      a.restart = value("give the checkpoint to continue from: --restart DIR/checkpoints/checkpoint_001000.femdem");
+      if (a.restart->empty()) throw InputError("femdem", "--restart \"\" names no file", "give a checkpoint file");
+    } else if (s == "--threads") {
       const std::string v = value("give the number of threads: --threads 4");
       try {
         a.threads = std::stoi(v);
@@ -173,7 +220,7 @@ Arguments parse_arguments(const std::vector<std::string>& args) {
     else throw InputError("femdem", fmt::format("unexpected argument '{}'", s), "give one scene file");
   }
   if (a.scene.empty()) throw InputError("femdem", fmt::format("{} needs a scene file", a.command), std::string("\n") + usage);
-  if (a.command == "check" && (a.out || a.quiet || a.profile))
+  if (a.command == "check" && (a.out || a.quiet || a.profile || a.restart))
     throw InputError("femdem", "check takes only the scene file", "femdem check SCENE.toml");
   return a;
 }
@@ -342,8 +389,19 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   std::vector<io::Probe<Dim>> probes;
   for (const auto& p : sc.probes)
     in_scene(sc, p.line, "[[probe]]", [&] { probes.emplace_back(sim.mesh(), p.name, p.group, p.quantity); });
+  // a restart continues a run that passed the start's checks: its checkpoint is checked instead,
+  // before the output directory is touched
+  const bool restarting = args.restart.has_value();
+  using Sim = decltype(sim);
+  std::string checkpoint_bytes;
+  CheckpointLabels labels;
+  if (restarting || sc.checkpoint_interval > 0) labels = checkpoint_labels(sc);
+  if (restarting) {
+    checkpoint_bytes = io::read_input_file(*args.restart, io::checkpoint_file);
+    (void)Sim::check_checkpoint(checkpoint_bytes, args.restart->string(), labels);
+  }
   std::optional<std::string> unstable_start;
-  try {
+  if (!restarting) try {
     in_scene(sc, 0, "the model", [&] { sim.prepare(); });
   } catch (const NumericalError& e) {
     if (args.command == "check") {
@@ -352,11 +410,11 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     }
     unstable_start = e.what();
   }
-  if (sim.nothing_left())
+  if (!restarting && sim.nothing_left())
     throw InputError(sc.file.string(), "the model has nothing to simulate: no elements and no particles",
                      "give a [mesh] with element groups, or [[particles]]");
   std::string overlap_note;  // the deepest initial overlap, when particles start overlapping
-  if constexpr (!std::is_same_v<ContactLaw, NoContact>) {
+  if constexpr (!std::is_same_v<ContactLaw, NoContact>) if (!restarting) {
     const InitialOverlap& o = sim.initial_overlap();
     if (o.n_overlaps > 0) {
       const auto at = [&](Index i) {
@@ -438,7 +496,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   const Real history_interval = sc.history_interval.value_or(sc.end_time ? end_time / 200 : 0);
   const Schedule history_schedule =
       sc.end_time || sc.history_interval ? every_seconds(history_interval) : every_steps(std::max<Index>(1, Index(*sc.steps / 200)));
-  prepare_output_directory(out_dir);  // validated: now the earlier run's outputs may go
+  prepare_output_directory(out_dir, restarting);  // validated: now the earlier run's outputs may go
   io::VtkSeries<Dim> vtk(out_dir, sc.vtk_interval > 0 ? every_seconds(sc.vtk_interval) : at_end());
   io::HistoryRecorder<Dim> history(out_dir / "history.csv", history_schedule, probes);
   sim.add_observer(vtk);
@@ -453,6 +511,19 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     last_ratio = s.unbalanced_force_ratio();
     if (sc.damping == "local" && s.step_count() > 0) ratios.push_back(last_ratio);
   });
+  // the driver's own state travels in the checkpoints as an observer's that never observes
+  Real next_checkpoint = sc.checkpoint_interval;
+  double wall_before = 0;  // of the runs this one continues
+  long n_checkpoints = 0;
+  {
+    Observer<Dim> driver_state{at_end(), {}, {}, {}, {}};
+    driver_state.save = [&](CheckpointWriter& w) { w(ratios, last_ratio, next_checkpoint, wall_before, n_checkpoints); };
+    driver_state.restore = [&](CheckpointReader& r) { r(ratios, last_ratio, next_checkpoint, wall_before, n_checkpoints); };
+    sim.add_observer(std::move(driver_state));
+  }
+  if (restarting) sim.restore_checkpoint(checkpoint_bytes, args.restart->string(), labels);
+  checkpoint_bytes = std::string();
+  fs::path last_checkpoint;
 
   RunResult result;
   std::string status = "finished";
@@ -460,8 +531,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   const StopOnSignals stop_on_signals;
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  long n_taken = 0;
-  auto fraction = [&] { return sc.end_time ? sim.time() / end_time : double(n_taken) / double(*sc.steps); };
+  auto fraction = [&] { return sc.end_time ? sim.time() / end_time : double(sim.step_count()) / double(*sc.steps); };
   auto report_failure = [&](int code, const Error& e) {
     progress.update(sim.step_count(), sim.time(), fraction(), elapsed(), sim.n_converted(), sim.n_contacts(), true);
     result = {code, e.what()};
@@ -471,7 +541,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   try {
     if (unstable_start) throw NumericalError("", *unstable_start);
     const Real t_last = end_time * (1 - 1e-12);
-    while (sc.end_time ? sim.time() < t_last : n_taken < *sc.steps) {
+    while (sc.end_time ? sim.time() < t_last : sim.step_count() < *sc.steps) {
       if (const int sig = stop_signal.load()) {
         status = "interrupted";
         result = {128 + sig, fmt::format("stopped by signal {} ({}) after step {} (t = {:.6g} s)", sig,
@@ -486,9 +556,16 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
                                  sim.step_count(), sim.time())};
         break;
       }
-      if (sc.end_time ? sim.time() + sim.time_step() >= t_last : n_taken + 1 == *sc.steps) sim.request_energy();
+      if (sc.end_time ? sim.time() + sim.time_step() >= t_last : sim.step_count() + 1 == *sc.steps) sim.request_energy();
       sim.step();
-      ++n_taken;
+      if (sc.checkpoint_interval > 0 && sim.time() >= next_checkpoint * (1 - 1e-12)) {
+        while (next_checkpoint <= sim.time() * (1 + 1e-12)) next_checkpoint += sc.checkpoint_interval;
+        ++n_checkpoints;
+        const double wall_earlier = wall_before;
+        wall_before += elapsed();  // what a run restarted from it has behind it
+        last_checkpoint = write_checkpoint(out_dir, sim.step_count(), sim.save_checkpoint(labels), sc.checkpoint_keep);
+        wall_before = wall_earlier;
+      }
       progress.update(sim.step_count(), sim.time(), fraction(), elapsed(), sim.n_converted(), sim.n_contacts());
     }
     progress.update(sim.step_count(), sim.time(), status == "finished" ? 1.0 : fraction(), elapsed(), sim.n_converted(),
@@ -499,7 +576,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   } catch (const OutputError& e) {
     report_failure(3, e);
   }
-  const double wall = elapsed();
+  const double wall = wall_before + elapsed();
   try {
     sim.finish();
   } catch (const OutputError& e) {
@@ -558,6 +635,9 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   summary.set("energy_step", static_cast<long long>(sim.energy_step()));
   summary.set("unbalanced_force_ratio_lower_quartile", ratio_lower_quartile);
   summary.set("threads", args.threads).set("femdem_version", FEMDEM_VERSION_STRING).set("warnings", warnings);
+  summary.set("restarted_from", restarting ? fs::absolute(*args.restart).string() : std::string());
+  summary.set("n_checkpoints", static_cast<long long>(n_checkpoints));
+  summary.set("last_checkpoint", last_checkpoint.string());
   const StepProfile& prof = sim.profile();
   io::JsonObject profile;
   std::string profile_line;

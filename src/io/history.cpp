@@ -55,11 +55,19 @@ void HistoryRecorder<Dim>::State::write() const {
 template <int Dim>
 Observer<Dim> HistoryRecorder<Dim>::observer() const {
   auto s = state_;
-  return Observer<Dim>{schedule_, [s](const SimulatorView<Dim>& sim) { s->record(sim); },
-                       [s](const SimulatorView<Dim>& sim) {
-                         if (!sim.failed()) s->record(sim);  // a failed step's state may hold NaN
-                         s->write();
-                       }};
+  Observer<Dim> o{schedule_, [s](const SimulatorView<Dim>& sim) { s->record(sim); },
+                  [s](const SimulatorView<Dim>& sim) {
+                    if (!sim.failed()) s->record(sim);  // a failed step's state may hold NaN
+                    s->write();
+                  },
+                  {},
+                  {}};
+  o.save = [s](CheckpointWriter& w) { s->serialize(w); };
+  o.restore = [s](CheckpointReader& r) {
+    s->serialize(r);
+    s->write();
+  };
+  return o;
 }
 
 template <int Dim>

@@ -1,5 +1,6 @@
 #include "femdem/io/scene.hpp"
 
+#include "femdem/core/checkpoint.hpp"
 #include "femdem/core/error.hpp"
 #include "femdem/io/input_file.hpp"
 
@@ -565,10 +566,18 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
   // [output]
   sc.output_directory = sc.directory / "out";
   if (const toml::table* t = top.table("output")) {
-    Section s(*t, "[output]", file, {"directory", "vtk_interval", "history_interval"});
+    Section s(*t, "[output]", file, {"directory", "vtk_interval", "history_interval", "checkpoint_interval", "checkpoint_keep"});
     if (const auto d = s.string("directory")) sc.output_directory = abs_path(*d);
     sc.vtk_interval = s.non_negative("vtk_interval", 0, "give the interval in s of simulated time (0: the last state only)");
     if (s.has("history_interval")) sc.history_interval = s.positive("history_interval", "give the interval in s");
+    sc.checkpoint_interval =
+        s.non_negative("checkpoint_interval", 0, "give the interval in s of simulated time between checkpoints (0: none)");
+    if (const auto keep = s.integer("checkpoint_keep")) {
+      if (*keep < 1 || *keep > 1000)
+        s.fail(s.node("checkpoint_keep"), "checkpoint_keep", fmt::format("must lie in 1 to 1000 (got {})", *keep),
+               "keep e.g. 2 checkpoints (the last one and its predecessor, in case the last is cut short)");
+      sc.checkpoint_keep = *keep;
+    }
   }
 
   // [[probe]]
@@ -599,6 +608,26 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
   }
   if (!sc.mesh_file && sc.particles.empty())
     throw InputError(fname, "the scene has neither a [mesh] nor [[particles]]", "give a mesh file, particles, or both");
+  for (const auto& [key, node] : root) {
+    const std::string name(key.str());
+    if (name == "output") continue;
+    std::ostringstream text;
+    std::string label = node.is_array() ? "[[" + name + "]]" : "[" + name + "]";
+    if (name == "time" && node.is_table()) {
+      toml::table t = *node.as_table();
+      t.erase("end_time");
+      t.erase("steps");
+      text << t;
+      label += " (but end_time and steps)";
+    } else if (node.is_table()) {
+      text << *node.as_table();
+    } else if (node.is_array()) {
+      text << *node.as_array();
+    } else {
+      text << name;
+    }
+    sc.table_digests.emplace_back(label, fmt::format("{:016x}", detail::fnv1a(text.str())));
+  }
   return sc;
 }
 

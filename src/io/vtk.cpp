@@ -228,6 +228,10 @@ void write_particles_vtu(const ParticleSet<Dim>& p, double time, const std::file
 
 void PvdCollection::add(double time, const std::string& relative_file) {
   entries_.emplace_back(time, relative_file);
+  write();
+}
+
+void PvdCollection::write() const {
   std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
   for (const auto& [t, f] : entries_)
     out += fmt::format("    <DataSet timestep=\"{:.17g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, xml_escape(f));
@@ -258,12 +262,56 @@ void VtkSeries<Dim>::State::write(const SimulatorView<Dim>& sim) {
 }
 
 template <int Dim>
+void VtkSeries<Dim>::State::save(CheckpointWriter& w) const {
+  std::string dir = std::filesystem::absolute(directory).string();
+  w.put(dir);
+  w.put(pvd);
+  w.put(particles_pvd);
+  w.put(last_step);
+}
+
+template <int Dim>
+void VtkSeries<Dim>::State::restore(CheckpointReader& r) {
+  std::string saved_dir;
+  r(saved_dir, pvd, particles_pvd, last_step);
+  namespace fs = std::filesystem;
+  const fs::path from(saved_dir);
+  std::error_code ec;
+  const bool elsewhere = !fs::equivalent(from, directory, ec);
+  auto continue_series = [&](const PvdCollection& c, const std::string& prefix) {
+    for (const auto& [time, name] : c.entries()) {
+      const fs::path here = directory / name, there = from / name;
+      if (elsewhere && !fs::exists(here, ec) && fs::is_regular_file(there, ec)) {
+        fs::create_directories(here.parent_path(), ec);
+        fs::copy_file(there, here, ec);
+        if (ec)
+          throw OutputError(here.string(), fmt::format("cannot copy the earlier state {}: {}", there.string(), ec.message()),
+                            "check the output directory's space and permissions");
+      }
+    }
+    // the files after the checkpoint's (of the run that went on from it) leave the series
+    for (std::size_t i = c.size();; ++i) {
+      const fs::path later = directory / fmt::format("vtk/{}_{:06d}.vtu", prefix, i);
+      if (!fs::remove(later, ec)) break;
+    }
+    if (c.size() > 0) c.write();
+  };
+  continue_series(pvd, "blocks");
+  continue_series(particles_pvd, "particles");
+}
+
+template <int Dim>
 Observer<Dim> VtkSeries<Dim>::observer() const {
   auto s = state_;
-  return Observer<Dim>{schedule_, [s](const SimulatorView<Dim>& sim) { s->write(sim); },
-                       [s](const SimulatorView<Dim>& sim) {
-                         if (!sim.failed()) s->write(sim);  // a failed step's state may hold NaN
-                       }};
+  Observer<Dim> o{schedule_, [s](const SimulatorView<Dim>& sim) { s->write(sim); },
+                  [s](const SimulatorView<Dim>& sim) {
+                    if (!sim.failed()) s->write(sim);  // a failed step's state may hold NaN
+                  },
+                  {},
+                  {}};
+  o.save = [s](CheckpointWriter& w) { s->save(w); };
+  o.restore = [s](CheckpointReader& r) { s->restore(r); };
+  return o;
 }
 
 template void write_particles_vtu<2>(const ParticleSet<2>&, double, const std::filesystem::path&);

@@ -35,6 +35,11 @@ class BlockBoundary {
   [[nodiscard]] Index size() const { return Index(facets_.size()); }
   /// Counts the changes, so that the detector rebuilds its lists after one.
   [[nodiscard]] Index version() const { return version_; }
+  /// For checkpoints (core/checkpoint.hpp): the version too, which the detector compares.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(facets_, nodes_, version_);
+  }
 
  private:
   void changed() {

@@ -123,6 +123,13 @@ struct AlignedContacts {
   std::vector<Output> output;                ///< of the active ones, the last pass
   Index n_active = 0;
 
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(history, active, output, n_active);
+    if (active.size() != history.size() || output.size() != history.size())
+      throw InputError("checkpoint", "a contact list's arrays have different lengths", "use another checkpoint");
+  }
+
   /// Whether candidate q takes part in this pass: a new contact once it touches (bonded when
   /// bond_new), an active one until the law separates it — the pass where it is apart still
   /// goes to the law, which books the last step of its dashpot and shear spring.
@@ -714,6 +721,37 @@ class ContactDetector {
       if (lambda_[i] > particle_lambda_) particle_lambda_ = lambda_[i], stiffest_particle_ = Index(i);
   }
 
+
+ public:
+  /// Every list, history and bound the detector carries from pass to pass, for checkpoints
+  /// (core/checkpoint.hpp); the law, the thickness and the walls are the set-up's.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(skin_);
+    std::uint8_t has_grid = grid_.has_value();
+    ar(has_grid);
+    if constexpr (Archive::loading) {
+      if (has_grid > 1) ar.fail("the cell grid's flag is not 0 or 1");
+      if (has_grid) grid_.emplace(Vec<Dim>::Zero(), Vec<Dim>::Ones(), 1, 0);
+      else grid_.reset();
+    }
+    if (grid_) grid_->serialize(ar);
+    ar(grid_lo_, grid_hi_, grid_skin_, pair_state_, wall_state_, old_pairs_, wall_pairs_, old_wall_pairs_, wall_force_,
+       walls_changed_, block_contacts_, previous_, contacts_, contacts_stale_, matched_, node_x_at_build_, box_lo_,
+       box_hi_, lambda_, node_lambda_, combined_node_lambda_);
+    std::uint8_t has_faces = faces_.has_value();
+    ar(has_faces);
+    if constexpr (Archive::loading)
+      if (has_faces != std::uint8_t(faces_.has_value()))
+        ar.fail(has_faces ? "it holds face contacts, which this model does not enable"
+                          : "it holds no face contacts, which this model enables");
+    if (faces_) faces_->serialize(ar);
+    ar(particle_lambda_, contact_omega2_, stiffest_particle_, build_seconds_, boundary_version_, built_particles_,
+       first_pass_);
+    if constexpr (Archive::loading) ar.expect_size("wall forces", wall_force_.size(), walls_.size());
+  }
+
+ private:
   Law law_;
   Real thickness_ = 1, skin_ = 0;
   std::optional<CellGrid<Dim>> grid_;

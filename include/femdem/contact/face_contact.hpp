@@ -473,6 +473,17 @@ class FaceContact {
     }
   }
 
+
+ public:
+  /// Lists, contacts and histories, for checkpoints (core/checkpoint.hpp).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(skin_, slot_node_, slot_of_, x_at_build_, box_lo_, box_hi_, radius_, slot_normal_, share_start_, shares_,
+       candidates_, key_at_build_, admission_, current_, last_facet_, contacts_, node_lambda_, boundary_version_,
+       n_builds_);
+  }
+
+ private:
   Real thickness_ = 1, skin_ = 0;
   std::vector<Index> slot_node_, slot_of_;  ///< boundary nodes (ascending) and each node's slot
   std::vector<Real> x_at_build_, box_lo_, box_hi_, radius_;

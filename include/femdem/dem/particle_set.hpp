@@ -163,6 +163,23 @@ class ParticleSet {
   }
 
   Real thickness_;
+
+ public:
+  /// Every particle's state (core/checkpoint.hpp); the thickness is the set-up's.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(x_, v_, w_, f_, moment_, r_, m_, inertia_, stress_, origin_, material_, rotation_locked_);
+    if constexpr (Archive::loading) {
+      const std::size_t n = r_.size();
+      const bool consistent = x_.size() == n * Dim && v_.size() == n * Dim && f_.size() == n * Dim &&
+                              w_.size() == n * rotation_dim<Dim> && moment_.size() == n * rotation_dim<Dim> &&
+                              m_.size() == n && inertia_.size() == n && stress_.size() == n * voigt_size<Dim> &&
+                              origin_.size() == n && material_.size() == n && rotation_locked_.size() == n;
+      if (!consistent) ar.fail("the particles' arrays have different lengths");
+    }
+  }
+
+ private:
   std::vector<Real> x_, v_, w_, f_, moment_, r_, m_, inertia_, stress_;
   std::vector<Index> origin_;
   std::vector<std::uint16_t> material_;

@@ -58,6 +58,19 @@ class BoundaryConditions {
   /// Reaction force on a node (zero on free dofs) from the last step.
   [[nodiscard]] Vec<Dim> reaction(NodeId n) const;
   [[nodiscard]] bool constrained(NodeId n, int axis) const;
+  /// What a run changes (the last step's reactions), for checkpoints; the conditions
+  /// themselves are the set-up's. Call after resolve().
+  template <class Archive>
+  void serialize_state(Archive& ar) {
+    const std::size_t n = constrained_.size();
+    std::vector<Vec<Dim>> reactions;
+    for (const auto& c : constrained_) reactions.push_back(c.reaction);
+    ar(reactions);
+    if constexpr (Archive::loading) {
+      ar.expect_size("constrained nodes", reactions.size(), n);
+      for (std::size_t i = 0; i < n; ++i) constrained_[i].reaction = reactions[i];
+    }
+  }
   /// Velocity a constrained dof has at time t (for initial conditions).
   [[nodiscard]] Real prescribed_velocity(NodeId n, int axis, Real t, const Vec<Dim>& X) const;
 

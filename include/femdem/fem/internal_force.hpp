@@ -35,6 +35,16 @@ struct BlockState {
   std::vector<Real> stress;                   ///< size × n_points × voigt_size
   std::vector<typename M::State> state;       ///< size × n_points; empty when State is empty
   std::vector<std::uint16_t> material;        ///< material index of each element
+  template <class Archive>
+  void serialize(Archive& ar) {
+    const std::size_t n_stress = stress.size(), n_state = state.size(), n_elements = material.size();
+    ar(stress, state, material);
+    if constexpr (Archive::loading) {
+      ar.expect_size("stress components of a block", stress.size(), n_stress);
+      ar.expect_size("material states of a block", state.size(), n_state);
+      ar.expect_size("elements of a block", material.size(), n_elements);
+    }
+  }
 };
 
 /// Node arrays the kernel reads (x^{n+1}, v^{n+½}) and writes (internal forces).
@@ -296,6 +306,10 @@ ElementPassResult element_pass(Index first, Index size, const Index* connectivit
 struct ForceGather {
   std::vector<Index> offsets;
   std::vector<std::int64_t> slots;
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(offsets, slots);
+  }
 };
 
 /// f_int[i] = Σ (in slot order) of the element forces on node i.

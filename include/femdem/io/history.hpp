@@ -5,7 +5,8 @@
 ///   step,time,<probes...>,kinetic,strain,plastic,damping,contact,friction,external_work,
 ///   n_elements,n_particles,n_contacts,conversion,balance_error,unbalanced_ratio,dt
 /// The file is rewritten whole (atomically) at most every `flush_seconds` of wall time and at
-/// finish(), so a killed run leaves a complete file with the rows written so far.
+/// finish(), so a killed run leaves a complete file with the rows written so far. A checkpoint
+/// holds the rows; restored, the recorder writes them at once and continues after them.
 #include "femdem/io/probes.hpp"
 #include "femdem/simulator.hpp"
 
@@ -42,6 +43,10 @@ class HistoryRecorder {
     std::chrono::steady_clock::time_point last_flush = std::chrono::steady_clock::now();
     void record(const SimulatorView<Dim>& sim);
     void write() const;
+    template <class Archive>
+    void serialize(Archive& ar) {
+      ar(rows, last_values, last_step);
+    }
   };
   Schedule schedule_;
   std::shared_ptr<State> state_;

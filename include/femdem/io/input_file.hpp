@@ -17,6 +17,7 @@ struct InputKind {
 inline constexpr InputKind scene_file{"scene file", std::uintmax_t(64) << 20};        // 64 MiB of TOML
 inline constexpr InputKind mesh_file{"mesh file", std::uintmax_t(16) << 30};          // 16 GiB of Gmsh ASCII
 inline constexpr InputKind particle_file{"particle file", std::uintmax_t(8) << 30};   // 8 GiB of CSV
+inline constexpr InputKind checkpoint_file{"checkpoint file", std::uintmax_t(64) << 30};  // 64 GiB of state
 
 /// The file's content. Throws InputError (the path, what it is instead, the fix).
 [[nodiscard]] std::string read_input_file(const std::filesystem::path& file, const InputKind& kind);

@@ -120,7 +120,13 @@ struct Scene {
   std::filesystem::path output_directory;  ///< absolute
   Real vtk_interval = 0;
   std::optional<Real> history_interval;
+  Real checkpoint_interval = 0;  ///< s of simulated time between checkpoints (0: none)
+  long checkpoint_keep = 2;      ///< the checkpoints kept (the oldest go)
   std::vector<SceneProbe> probes;
+  /// One digest per table of the scene (its keys and values, not their layout), what a
+  /// checkpoint of this scene is labelled with: [output] is left out, and [time] without
+  /// end_time and steps, so that a restart may go to another end or write elsewhere.
+  std::vector<std::pair<std::string, std::string>> table_digests;
   // [checks] (femdem's addition)
   Real energy_tolerance = 0.1;
   long energy_interval = 100;

@@ -26,6 +26,14 @@ class PvdCollection {
   explicit PvdCollection(std::filesystem::path file) : file_(std::move(file)) {}
   void add(double time, const std::string& relative_file);
   [[nodiscard]] std::size_t size() const { return entries_.size(); }
+  [[nodiscard]] const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
+  /// Writes the file with the entries so far.
+  void write() const;
+  /// The entries, for checkpoints (core/checkpoint.hpp).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(entries_);
+  }
 
  private:
   std::filesystem::path file_;
@@ -34,7 +42,9 @@ class PvdCollection {
 
 /// An observer that writes DIR/vtk/blocks_NNNNNN.vtu at every scheduled time and keeps
 /// DIR/blocks.pvd up to date; finish() writes the final state if it is not saved yet.
-/// A schedule of at_end() saves the final state only.
+/// A schedule of at_end() saves the final state only. Restored from a checkpoint, the series
+/// lists the files written before it, copies them from the saving run's directory when this
+/// one lacks them, and removes the later files a longer earlier run left (continuing the series).
 template <int Dim>
 class VtkSeries {
  public:
@@ -50,6 +60,8 @@ class VtkSeries {
     PvdCollection particles_pvd;
     Index last_step = -1;
     void write(const SimulatorView<Dim>& sim);
+    void save(CheckpointWriter& w) const;
+    void restore(CheckpointReader& r);
   };
   Schedule schedule_;
   std::shared_ptr<State> state_;

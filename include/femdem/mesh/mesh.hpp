@@ -115,6 +115,14 @@ class Mesh {
   [[nodiscard]] bool alive(ElementId e) const { return alive_[std::size_t(e.value)] != 0; }
   void remove_element(ElementId e) { alive_[std::size_t(e.value)] = 0; }
   [[nodiscard]] const std::vector<std::uint8_t>& alive_flags() const { return alive_; }
+  /// What a run changes in the mesh (which elements are alive), for checkpoints
+  /// (core/checkpoint.hpp); the rest is the set-up, built again by the restoring side.
+  template <class Archive>
+  void serialize_state(Archive& ar) {
+    const std::size_t n = alive_.size();
+    ar(alive_);
+    if constexpr (Archive::loading) ar.expect_size("element flags", alive_.size(), n);
+  }
 
  private:
   friend class MeshBuilder<Dim>;

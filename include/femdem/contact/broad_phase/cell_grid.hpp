@@ -215,6 +215,17 @@ class CellGrid {
     }
   }
 
+
+ public:
+  /// The grid and its lists, for checkpoints (core/checkpoint.hpp): a restored grid decides its
+  /// next rebuild as the saved one would have.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(lo_, hi_, skin_, cell_size_, n_cells_, cell_start_, fill_, cell_of_, members_, pairs_, facet_start_,
+       facet_members_, facet_pairs_, x_at_build_, n_builds_);
+  }
+
+ private:
   Vec<Dim> lo_, hi_;
   Real skin_ = 0, cell_size_ = 0;
   std::array<std::int64_t, Dim> n_cells_{};

@@ -1,0 +1,10 @@
+// libFuzzer entry point: the particles reader (tests/fuzz/targets.hpp). Built and run by tools/fuzz.sh.
+#include "targets.hpp"
+
+#include <cstddef>
+#include <cstdint>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  femdem::fuzz::particles(std::string_view(reinterpret_cast<const char*>(data), size));
+  return 0;
+}
