@@ -5,7 +5,7 @@
 find_package(Catch2 2.13 REQUIRED)
 include(Catch)
 
-add_executable(femdem_tests
+set(femdem_unit_sources
   main.cpp
   unit/test_shapes.cpp
   unit/test_mesh.cpp
@@ -27,7 +27,8 @@ add_executable(femdem_tests
   unit/test_cli.cpp
   unit/test_hostile.cpp
   unit/test_checkpoint.cpp
-  unit/test_fuzz_regressions.cpp
+  unit/test_fuzz_regressions.cpp)
+set(femdem_validation_sources
   validation/test_patch.cpp
   validation/test_rotation.cpp
   validation/test_dynamics.cpp
@@ -37,6 +38,12 @@ add_executable(femdem_tests
   validation/test_dem.cpp
   validation/test_collisions.cpp
   validation/test_conversion.cpp)
+# A sanitized build (FEMDEM_SANITIZE, .ci/run's second build) runs the unit label only: it
+# leaves the validation files out, whose long runs it would not run.
+if(FEMDEM_SANITIZE)
+  set(femdem_validation_sources)
+endif()
+add_executable(femdem_tests ${femdem_unit_sources} ${femdem_validation_sources})
 target_link_libraries(femdem_tests PRIVATE femdem::femdem Catch2::Catch2)
 target_include_directories(femdem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(femdem_tests PRIVATE

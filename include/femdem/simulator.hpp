@@ -978,8 +978,9 @@ class Simulator final : public SimulatorView<Dim> {
   }
 
   void apply_initial_conditions() {
-    for (const auto& [group, s0] : initial_stress_) {
-      const Group& g = mesh_.group(group);
+    for (const auto& entry : initial_stress_) {  // (no structured binding: clang 14 cannot capture one)
+      const Group& g = mesh_.group(entry.first);
+      const Voigt<Dim>& s0 = entry.second;
       for (ElementId e : g.elements)
         with_blocks_mut([&](const auto& b, auto& bs) {
           using S = typename std::decay_t<decltype(b)>::Shape;

@@ -55,9 +55,15 @@ class Reader {
     return v;
   }
 
+  /// A declared number of entries: not negative, and not more than the bytes left could hold
+  /// (each entry takes at least two), so that no reader allocates for a count the file lacks.
   long count(std::string_view what) {
     const long v = integer(what);
     if (v < 0) fail(fmt::format("{} is negative ({})", what, v), regenerate);
+    const std::size_t left = text_.size() - pos_;
+    if (std::size_t(v) > left / 2 + 1)
+      fail(fmt::format("{} is {}, more than the {} bytes left in the file could hold", what, v, left),
+           "the file is cut short or damaged: " + std::string(regenerate));
     return v;
   }
 

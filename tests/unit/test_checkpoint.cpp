@@ -382,6 +382,10 @@ void check_cli_restart(int dim, int threads) {
   r = test::run_femdem("run " + quoted(straight) + " --restart " + quoted(changed) + " --out " + quoted(dir.path() / "d"));
   CHECK(r.status == 1);
   CHECK_THAT(r.output, Catch::Contains("checksum"));
+  // a fresh run into the folder removes the earlier run's checkpoints with its other outputs
+  r = test::run_femdem("run " + quoted(straight) + t + " --out " + quoted(dir.path() / "b"));
+  REQUIRE(r.status == 0);
+  CHECK(checkpoints_in(dir.path() / "b").empty());
 }
 
 }  // namespace

@@ -87,3 +87,13 @@ TEST_CASE("fuzz corpus: the seeds are valid inputs, and their truncations are re
     }
   CHECK(n > 1000);
 }
+
+TEST_CASE("fuzz finding: a Gmsh count beyond the file's bytes is refused before anything is allocated", "[unit][fuzz]") {
+  // libFuzzer (tools/fuzz.sh) found a node block declaring 2 500 000 004 164 nodes: the reader
+  // allocated their tags (20 TB) before reading one
+  const std::string text =
+      test::read_text(test::source_dir / "tests/fuzz/regressions/gmsh/node_block_count_beyond_file.msh");
+  CHECK_THROWS_WITH(io::parse_gmsh<2>(text, "cut.msh"),
+                    Catch::Contains("cut.msh") && Catch::Contains("the number of nodes in a block is 2500000004164") &&
+                        Catch::Contains("bytes left"));
+}
