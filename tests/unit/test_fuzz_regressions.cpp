@@ -44,8 +44,8 @@ TEST_CASE("fuzz regressions: every input the fuzzers found is read or refused wi
       CHECK_NOTHROW(replay(target, test::read_text(f)));
       ++n;
     }
-  WARN(n << " regression inputs replayed");
-  SUCCEED();
+  // the folder holds at least the Gmsh finding: an empty replay (a moved folder) fails
+  CHECK(n >= 1);
 }
 
 TEST_CASE("fuzz corpus: the seeds are valid inputs, and their truncations are refused cleanly", "[unit][fuzz]") {
