@@ -83,7 +83,12 @@ add_library(femdem
   src/io/particles_csv.cpp
   src/io/scene.cpp
   src/driver/driver.cpp
-  src/instantiations.cpp)
+  src/instantiations/simulator_2d_fem.cpp
+  src/instantiations/simulator_2d_contact.cpp
+  src/instantiations/simulator_2d_particles.cpp
+  src/instantiations/simulator_3d_fem.cpp
+  src/instantiations/simulator_3d_contact.cpp
+  src/instantiations/simulator_3d_particles.cpp)
 add_library(femdem::femdem ALIAS femdem)
 set_target_properties(femdem PROPERTIES EXPORT_NAME femdem OUTPUT_NAME femdem
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
@@ -122,10 +127,31 @@ endif()
 if(FEMDEM_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+# ---- API reference from the headers' comments: `cmake --build build --target femdem_docs`
+# (tools/docs.sh installs Doxygen and builds it into build/docs/html)
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  set(DOXYGEN_PROJECT_BRIEF "FEM/DEM coupled and evolved model: a C++20 library")
+  set(DOXYGEN_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/docs)
+  set(DOXYGEN_GENERATE_LATEX NO)
+  set(DOXYGEN_EXTRACT_ALL YES)
+  set(DOXYGEN_STRIP_FROM_PATH ${PROJECT_SOURCE_DIR}/include)
+  set(DOXYGEN_STRIP_FROM_INC_PATH ${PROJECT_SOURCE_DIR}/include)
+  set(DOXYGEN_EXCLUDE_SYMBOLS "detail;detail::*")
+  set(DOXYGEN_USE_MDFILE_AS_MAINPAGE ${PROJECT_SOURCE_DIR}/docs/concepts/README.md)
+  set(DOXYGEN_WARN_IF_UNDOCUMENTED NO)
+  set(DOXYGEN_QUIET YES)
+  doxygen_add_docs(femdem_docs ${PROJECT_SOURCE_DIR}/include/femdem ${PROJECT_SOURCE_DIR}/docs/concepts
+                   COMMENT "femdem: API reference into ${PROJECT_BINARY_DIR}/docs/html")
+endif()
+
 if(FEMDEM_BUILD_EXAMPLES)
   # the custom driver is a standalone project (find_package); built here too, so that a change
   # that breaks it fails the build, not only the packaging test
   add_executable(femdem_custom_driver examples/custom_driver/main.cpp)
   target_link_libraries(femdem_custom_driver PRIVATE femdem::femdem)
   femdem_set_warnings(femdem_custom_driver)
+  add_executable(femdem_tutorial_coupled examples/tutorial_coupled/main.cpp)
+  target_link_libraries(femdem_tutorial_coupled PRIVATE femdem::femdem)
+  femdem_set_warnings(femdem_tutorial_coupled)
 endif()

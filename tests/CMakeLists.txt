@@ -27,6 +27,7 @@ set(femdem_unit_sources
   unit/test_cli.cpp
   unit/test_hostile.cpp
   unit/test_checkpoint.cpp
+  unit/test_parts.cpp
   unit/test_fuzz_regressions.cpp)
 set(femdem_validation_sources
   validation/test_patch.cpp
@@ -56,6 +57,26 @@ add_dependencies(femdem_tests femdem_cli)
 catch_discover_tests(femdem_tests TEST_SPEC "[unit]" PROPERTIES LABELS unit)
 catch_discover_tests(femdem_tests TEST_SPEC "[validation]~[slow]" PROPERTIES LABELS validation)
 catch_discover_tests(femdem_tests TEST_SPEC "[slow]" PROPERTIES LABELS slow)
+
+# ---- every public header compiles on its own (and twice: its guard), so that a user may
+# include any one of them first. Built on demand by the test (not by `all`).
+if(NOT FEMDEM_SANITIZE)
+  file(GLOB_RECURSE femdem_public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/include/femdem/*.hpp)
+  set(femdem_header_check_sources)
+  foreach(header IN LISTS femdem_public_headers)
+    string(MAKE_C_IDENTIFIER ${header} id)
+    set(source ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
+    file(CONFIGURE OUTPUT ${source} CONTENT "#include \"${header}\"\n#include \"${header}\"\n")
+    list(APPEND femdem_header_check_sources ${source})
+  endforeach()
+  add_library(femdem_header_check OBJECT EXCLUDE_FROM_ALL ${femdem_header_check_sources})
+  target_link_libraries(femdem_header_check PRIVATE femdem::femdem)
+  target_compile_options(femdem_header_check PRIVATE -O0)  # parsing is the point
+  add_test(NAME headers.self_contained
+    COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target femdem_header_check -j 2)
+  set_tests_properties(headers.self_contained PROPERTIES LABELS unit RESOURCE_LOCK build_tree TIMEOUT 1200)
+endif()
 
 # ---- compile-fail tests: a policy that misses a member is rejected with one readable message
 function(femdem_compile_fail name source expected)
@@ -87,7 +108,12 @@ add_test(NAME packaging.find_package_consumer
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/packaging -DCONFIG=$<CONFIG>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging/consumer.cmake)
 set_tests_properties(packaging.find_package_consumer PROPERTIES LABELS "slow" RESOURCE_LOCK build_tree
-  PASS_REGULAR_EXPRESSION "custom driver: tip deflection")
+  PASS_REGULAR_EXPRESSION "custom driver: tip deflection.*tutorial: peak.*headers consumer: sigma_xx")
+# ---- the coupled tutorial's own check (peak against the UCS, conversions, the balance)
+if(FEMDEM_BUILD_EXAMPLES)
+  add_test(NAME validation.tutorial_coupled COMMAND femdem_tutorial_coupled)
+  set_tests_properties(validation.tutorial_coupled PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "tutorial: peak")
+endif()
 
 # ---- the groove impact example runs to rest and its charts are drawn
 add_test(NAME validation.groove_impact

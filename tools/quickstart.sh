@@ -3,8 +3,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./tools/install-dependencies.sh
-echo "femdem: building (a few minutes the first time)"
-./tools/build.sh
+echo "femdem: building the driver (a few minutes the first time; tools/test.sh builds the rest)"
+./tools/build.sh femdem_cli
 example=examples/uniaxial_compression   # the seed's rock uniaxial compression (about two minutes, and 1.5 for the Y)
 ./build/bin/femdem run "$example/scene.toml"
 /usr/bin/python3 "$example/plot.py" "$example/out"

@@ -10,7 +10,7 @@
 #include "femdem/core/types.hpp"
 #include "femdem/dem/generators.hpp"
 #include "femdem/dem/particle_set.hpp"
-#include "femdem/fem/shapes.hpp"
+#include "femdem/mesh/shapes.hpp"
 #include "femdem/io/gmsh.hpp"
 #include "femdem/io/history.hpp"
 #include "femdem/io/probes.hpp"
@@ -22,14 +22,6 @@
 #include "femdem/mesh/element.hpp"
 #include "femdem/mesh/generators.hpp"
 #include "femdem/mesh/mesh.hpp"
+#include "femdem/shipped_simulators.hpp"
 #include "femdem/simulator.hpp"
 #include "femdem/time/damping.hpp"
-
-namespace femdem {
-extern template class Simulator<2, LinearElastic>;
-extern template class Simulator<3, LinearElastic>;
-extern template class Simulator<2, MohrCoulombSoftening>;
-extern template class Simulator<3, MohrCoulombSoftening>;
-extern template class Simulator<2, MohrCoulombSoftening, NoContact, DeleteElement>;
-extern template class Simulator<3, MohrCoulombSoftening, NoContact, DeleteElement>;
-}  // namespace femdem

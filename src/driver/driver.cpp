@@ -459,9 +459,8 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     if (sim.n_particles() > 0) fmt::print(out, "  particles  {}\n", sim.n_particles());
     fmt::print(out, "  groups     {}\n", groups);
     fmt::print(out, "  materials  {}\n", sc.materials.size());
-    if constexpr (std::is_same_v<M, MohrCoulombSoftening>) {
-      constexpr int cohesion_field = 2;
-      static_assert(M::state_field_names[cohesion_field] == "cohesion");
+    if constexpr (Solid<Dim, M>::state_field_index("cohesion") >= 0) {
+      constexpr int cohesion_field = Solid<Dim, M>::state_field_index("cohesion");  // (looked up by name)
       for (const auto& mat : sc.materials) {
         if (mat.strength_weibull_modulus == 0 || !(mat.cohesion > 0) || !m.has_group(mat.group)) continue;
         // read back from the elements' states, so that the line shows what the model holds

@@ -1,5 +1,5 @@
 // Shape traits without the face list must be rejected with one message naming it.
-#include "femdem/fem/shapes.hpp"
+#include "femdem/mesh/shapes.hpp"
 
 struct Line2 {
   static constexpr int dim = 1, n_nodes = 2, n_points = 1, n_faces = 2, face_size = 1;

@@ -1,5 +1,5 @@
 # Installs femdem from BUILD_DIR into a temporary prefix, then configures, builds and runs the
-# custom-driver example against that installed package with find_package(femdem CONFIG).
+# example projects (custom_driver, tutorial_coupled) against that installed package with find_package(femdem CONFIG).
 file(REMOVE_RECURSE ${WORK_DIR})
 set(prefix ${WORK_DIR}/prefix)
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix} --config ${CONFIG}
@@ -13,18 +13,25 @@ foreach(f lib/cmake/femdem/femdemConfig.cmake lib/cmake/femdem/femdemConfigVersi
     message(FATAL_ERROR "the installed package lacks ${f}")
   endif()
 endforeach()
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/custom_driver -B ${WORK_DIR}/build
-                        -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
-  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "configuring the consumer failed:\n${out}\n${err}")
-endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "building the consumer failed:\n${out}\n${err}")
-endif()
-execute_process(COMMAND ${WORK_DIR}/build/custom_driver RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-message(STATUS "${out}")
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "the consumer failed to run:\n${err}")
-endif()
+# each example project: configure, build, run (its output is the test's)
+foreach(example custom_driver tutorial_coupled headers_consumer)
+  set(source ${SOURCE_DIR}/examples/${example})
+  if(example STREQUAL "headers_consumer")
+    set(source ${CMAKE_CURRENT_LIST_DIR}/headers_consumer)
+  endif()
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${source} -B ${WORK_DIR}/${example}
+                          -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
+    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "configuring ${example} failed:\n${out}\n${err}")
+  endif()
+  execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/${example} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "building ${example} failed:\n${out}\n${err}")
+  endif()
+  execute_process(COMMAND ${WORK_DIR}/${example}/${example} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  message(STATUS "${out}")
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${example} failed to run:\n${err}")
+  endif()
+endforeach()

@@ -1,5 +1,5 @@
 // Shape traits: partition of unity, Kronecker property, Gauss weights, outward faces.
-#include "femdem/fem/shapes.hpp"
+#include "femdem/mesh/shapes.hpp"
 
 #include <catch2/catch.hpp>
 

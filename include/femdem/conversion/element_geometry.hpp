@@ -4,9 +4,10 @@
 /// centroid (the centre of its lumped masses, which is the centroid of its area or volume: the
 /// shares are ρ∫N_a dV and x = Σ N_a x_a), the distance from a point to its sides (2D) or faces
 /// (3D), and the insphere of a simplex.
-#include "femdem/contact/narrow_phase/particle_face.hpp"
 #include "femdem/fem/mass.hpp"
 #include "femdem/geometry/distance.hpp"
+#include "femdem/geometry/facet.hpp"
+#include "femdem/mesh/mesh.hpp"
 
 #include <cmath>
 #include <limits>
@@ -35,10 +36,10 @@ template <int Dim, class Corner>
   if constexpr (Dim == 2) {
     return geometry::distance_to_segment<2>(x, corner(0), corner(1));
   } else if (n_corners == 3) {
-    return std::sqrt(contact::squared_distance_to_triangle(x, corner(0), corner(1), corner(2)));
+    return std::sqrt(geometry::squared_distance_to_triangle(x, corner(0), corner(1), corner(2)));
   } else {
     const std::array<Vec<3>, 4> c{corner(0), corner(1), corner(2), corner(3)};
-    return (x - contact::nearest_on_quad(x, c, {0, 1, 2, 3}).point).norm();
+    return (x - geometry::nearest_on_quad(x, c)).norm();
   }
 }
 

@@ -134,6 +134,19 @@ class ParticleSet {
   /// The stress of that element at conversion, n × voigt_size (zero for the others).
   [[nodiscard]] std::span<const Real> inherited_stress() const { return stress_; }
 
+  /// ½ Σ (m v² + I ω²) over the particles.
+  [[nodiscard]] Real kinetic_energy() const {
+    Real k = 0;
+    for (Index i = 0; i < size(); ++i) {
+      k += m_[std::size_t(i)] * velocity(ParticleId(i)).squaredNorm();
+      for (int a = 0; a < rotation_dim<Dim>; ++a) {
+        const Real w = w_[std::size_t(i) * rotation_dim<Dim> + a];
+        k += inertia_[std::size_t(i)] * w * w;
+      }
+    }
+    return 0.5 * k;
+  }
+
   /// Largest radius (0 when empty).
   [[nodiscard]] Real max_radius() const {
     Real r = 0;

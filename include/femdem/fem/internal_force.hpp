@@ -13,7 +13,7 @@
 /// writes its own forces and gather_forces() adds them per node in ascending element id.
 #include "femdem/core/parallel.hpp"
 #include "femdem/fem/rotation.hpp"
-#include "femdem/fem/shapes.hpp"
+#include "femdem/mesh/shapes.hpp"
 #include "femdem/material/concepts.hpp"
 
 #include <algorithm>

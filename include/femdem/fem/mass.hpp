@@ -1,7 +1,7 @@
 #pragma once
 /// \file fem/mass.hpp
 /// Row-sum lumped mass: node a of an element receives ρ t ∫ N_a dV (Gauss rule of the shape).
-#include "femdem/fem/shapes.hpp"
+#include "femdem/mesh/shapes.hpp"
 
 namespace femdem::fem {
 
@@ -19,14 +19,6 @@ Eigen::Matrix<Real, S::n_nodes, 1> lumped_mass(const Eigen::Matrix<Real, Dim, S:
   return m;
 }
 
-/// Volume (area × thickness in 2D) of one element at configuration xe.
-template <ElementShape S, int Dim>
-Real element_volume(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe, Real thickness) {
-  using Tables = ShapeTables<S>;
-  Real V = 0;
-  for (int g = 0; g < S::n_points; ++g)
-    V += S::weights[std::size_t(g)] * (xe * Tables::gradient_matrix(g).transpose()).determinant();
-  return V * thickness;
-}
+using femdem::element_volume;
 
 }  // namespace femdem::fem

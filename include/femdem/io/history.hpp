@@ -8,7 +8,7 @@
 /// finish(), so a killed run leaves a complete file with the rows written so far. A checkpoint
 /// holds the rows; restored, the recorder writes them at once and continues after them.
 #include "femdem/io/probes.hpp"
-#include "femdem/simulator.hpp"
+#include "femdem/observer.hpp"
 
 #include <chrono>
 #include <filesystem>

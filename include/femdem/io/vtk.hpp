@@ -7,7 +7,7 @@
 /// Cell data (alive elements only): stress and strain (Green–Lagrange at the element centre)
 /// as full 3 × 3 tensors, the material's state fields, the material index, the element's
 /// status and its tag in the mesh file.
-#include "femdem/simulator.hpp"
+#include "femdem/observer.hpp"
 
 #include <filesystem>
 #include <memory>

@@ -2,7 +2,6 @@
 /// \file mesh/element.hpp
 /// Element<Dim>: a light view of one element of a Mesh (a handle plus the mesh), for user code
 /// and I/O. The kernels never use it: they loop over the struct-of-arrays blocks directly.
-#include "femdem/fem/mass.hpp"
 #include "femdem/mesh/mesh.hpp"
 
 #include <string_view>
@@ -40,7 +39,7 @@ class Element {
       Eigen::Matrix<Real, Dim, S::n_nodes> xe;
       const Index* n = b.nodes(id_.value - b.first);
       for (int a = 0; a < S::n_nodes; ++a) xe.col(a) = mesh_->reference_position(NodeId(n[a]));
-      v = fem::element_volume<S, Dim>(xe, 1);
+      v = element_volume<S, Dim>(xe, 1);
     });
     return v;
   }

@@ -9,7 +9,7 @@
 /// (Gmsh numbers, or the builder's insertion order + 1) are kept for messages and output.
 #include "femdem/core/error.hpp"
 #include "femdem/core/types.hpp"
-#include "femdem/fem/shapes.hpp"
+#include "femdem/mesh/shapes.hpp"
 
 #include <array>
 #include <cstdint>

@@ -15,7 +15,7 @@
 /// stiffness demand (λ_e of the own-share bound × the own share), which leaves regular meshes as
 /// they are and raises the bound of distorted meshes toward the assembled critical step.
 #include "femdem/fem/mass.hpp"
-#include "femdem/fem/shapes.hpp"
+#include "femdem/mesh/shapes.hpp"
 #include "femdem/material/concepts.hpp"
 
 #include <Eigen/Cholesky>

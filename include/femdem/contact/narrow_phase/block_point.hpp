@@ -4,6 +4,7 @@
 /// it: the feature it lies on (a facet's interior, an edge, a vertex), the nodes that carry it
 /// and their weights (the force on the block goes to those nodes in these proportions).
 #include "femdem/core/types.hpp"
+#include "femdem/geometry/facet.hpp"
 
 #include <algorithm>
 #include <array>
@@ -45,13 +46,7 @@ template <int Dim>
   return true;
 }
 
-/// Nearest point of segment ab to x: t in [0, 1] along it.
-template <int Dim>
-[[nodiscard]] inline Real segment_parameter(const Vec<Dim>& x, const Vec<Dim>& a, const Vec<Dim>& b) {
-  const Vec<Dim> e = b - a;
-  const Real l2 = e.squaredNorm();
-  return l2 > 0 ? std::clamp<Real>((x - a).dot(e) / l2, 0, 1) : 0;
-}
+using geometry::segment_parameter;
 
 /// A vertex or edge point: normal from the point to the centre.
 template <int Dim>

@@ -1,5 +1,5 @@
 #pragma once
-/// \file fem/shapes.hpp
+/// \file mesh/shapes.hpp
 /// Element shapes as traits: reference nodes, shape functions, Gauss points, faces and file codes.
 ///
 /// A shape is a type with static members only; the ElementShape concept lists them. The
@@ -210,5 +210,15 @@ struct ShapeTables {
 /// True for shapes whose gradients are constant (one Gauss point, affine map).
 template <ElementShape S>
 inline constexpr bool is_simplex = S::n_points == 1;
+
+/// Volume (area × thickness in 2D) of one element at configuration xe.
+template <ElementShape S, int Dim>
+Real element_volume(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe, Real thickness) {
+  using Tables = ShapeTables<S>;
+  Real V = 0;
+  for (int g = 0; g < S::n_points; ++g)
+    V += S::weights[std::size_t(g)] * (xe * Tables::gradient_matrix(g).transpose()).determinant();
+  return V * thickness;
+}
 
 }  // namespace femdem

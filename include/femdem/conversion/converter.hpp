@@ -1,0 +1,153 @@
+#pragma once
+/// \file conversion/converter.hpp
+/// Converter<Dim, Rule>: what conversion keeps between steps — the events, the counts, the
+/// elements whose initial stress took them to their limit, the stress releases of converted
+/// elements (set_release_time()) — and its two jobs in a step: making the particles of a
+/// converted element (queued, with its material, id and stress) and placing them in their void
+/// so that none starts overlapping. Removing the element from the mesh, the nodes and the ledger
+/// is the Simulator's (it owns them).
+#include "femdem/conversion/inherit_motion.hpp"
+#include "femdem/dem/particle_set.hpp"
+#include "femdem/mesh/mesh.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <span>
+#include <vector>
+
+namespace femdem {
+
+/// One element conversion (Simulator::conversions(), in the order they happened).
+template <int Dim>
+struct ConversionEvent {
+  Index step = 0;            ///< the step at whose end it converted (step_count() then)
+  Real time = 0;
+  ElementId element{-1};
+  Index first_particle = 0;  ///< its particles are [first_particle, first_particle + n_particles)
+  Index n_particles = 0;
+  Vec<Dim> centre = Vec<Dim>::Zero();  ///< mass centre of the element (and of its particles)
+  Real mass = 0;
+  std::vector<Real> state;   ///< the element's material-state fields (Gauss-point mean), as state_field_names()
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(step, time, element, first_particle, n_particles, centre, mass, state);
+  }
+};
+
+/// A converted element's last nodal forces, being released (Simulator::set_release_time()).
+struct StressRelease {
+  Real start = 0;            ///< the conversion's time
+  Real scale = 1;            ///< the share of `force` now in f_int (on the nodes that have mass)
+  std::vector<Index> nodes;  ///< the element's nodes
+  std::vector<Real> force;   ///< node × Dim: its internal force when it converted
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(start, scale, nodes, force);
+  }
+};
+
+template <int Dim, class Rule>
+class Converter {
+ public:
+  Index n_reached_limit = 0;  ///< elements whose material reached its limit (removed or not)
+  Index n_removed = 0;        ///< elements converted
+  Index n_limited = 0;        ///< new particles made smaller than their void (place())
+  Real release_time = 0;      ///< s; 0: an element's forces vanish with it
+  std::vector<ConversionEvent<Dim>> events;
+  std::vector<Index> reached_at_rest;  ///< elements whose initial stress took them to their limit
+  std::vector<StressRelease> releases;
+
+  // -------------------------------------------------------------------- releases --------
+  /// Σ F·v of the released forces now acting (a node without mass takes no force: it is at rest).
+  [[nodiscard]] Real release_power(const std::vector<Real>& v) const {
+    Real p = 0;
+    for (const auto& r : releases)
+      for (std::size_t a = 0; a < r.nodes.size(); ++a)
+        for (int k = 0; k < Dim; ++k)
+          p += r.scale * r.force[a * Dim + std::size_t(k)] * v[std::size_t(r.nodes[a]) * Dim + std::size_t(k)];
+    return p;
+  }
+  /// Adds the released forces at time t to f_int (1 − (t − start) / release time of each
+  /// element's last forces); drops those that reached zero. Serial, in conversion order.
+  void apply_releases(Real t, const std::vector<Real>& mass, std::vector<Real>& f_int) {
+    std::erase_if(releases, [&](const StressRelease& r) { return t - r.start >= release_time; });
+    for (auto& r : releases) {
+      r.scale = 1 - (t - r.start) / release_time;
+      for (std::size_t a = 0; a < r.nodes.size(); ++a) {
+        const std::size_t i = std::size_t(r.nodes[a]);
+        if (mass[i] > 0)
+          for (int k = 0; k < Dim; ++k) f_int[i * Dim + std::size_t(k)] += r.scale * r.force[a * Dim + std::size_t(k)];
+      }
+    }
+  }
+
+  // ------------------------------------------------------------------- particles --------
+  /// Forgets the particles queued by an earlier step.
+  void clear_queue() { made_.clear(); }
+  /// Queues the particles `Rule` makes of a converted element (mass, momentum and angular
+  /// momentum exactly, conversion/inherit_motion.hpp) and books the event. `first_id`: the id
+  /// its first particle will have once placed. Returns their kinetic energy.
+  template <ElementShape S>
+  Real queue_particles(Index step, Real time, ElementId element, std::uint16_t material, Index first_id,
+                       const conversion::Corners<S, Dim>& xe, const conversion::Corners<S, Dim>& ve,
+                       const Eigen::Matrix<Real, S::n_nodes, 1>& share, std::vector<Real> state, const Voigt<Dim>& stress) {
+    const std::size_t first = made_.size();
+    const Real kinetic = conversion::make_particles<Rule, S, Dim>(xe, ve, share, seeds_, made_);
+    events.push_back({step, time, element, first_id + Index(first), Index(made_.size() - first),
+                      conversion::mass_centre<S, Dim>(xe, share), share.sum(), std::move(state)});
+    for (std::size_t i = first; i < made_.size(); ++i) {
+      made_[i].material = material;
+      made_[i].element = element.value;
+      made_[i].stress = stress;
+    }
+    return kinetic;
+  }
+
+  /// Adds the queued particles. A particle fills its element's void without touching its sides;
+  /// if something else reaches into the void (a neighbour's face pushed across it, a particle
+  /// pressed into the element) its radius shrinks to clear it, so that no particle starts with
+  /// an overlap (an impulse the ledger would not see). Its mass and motion stay; such particles
+  /// are counted (n_limited).
+  void place(std::span<const Facet> facets, const std::vector<Real>& x, ParticleSet<Dim>& particles) {
+    constexpr Real infinite = std::numeric_limits<Real>::infinity();
+    for (auto& p : made_) {
+      Real room = p.radius / (1 - conversion::radius_clearance);
+      for (const Facet& f : facets) {
+        bool near = true;  // cheap reject: the facet's box is farther than the room left
+        for (int k = 0; k < Dim && near; ++k) {
+          Real lo = infinite, hi = -infinite;
+          for (int a = 0; a < f.size; ++a) {
+            const Real c = x[std::size_t(f.nodes[std::size_t(a)]) * Dim + k];
+            lo = std::min(lo, c);
+            hi = std::max(hi, c);
+          }
+          near = p.position[k] > lo - room && p.position[k] < hi + room;
+        }
+        if (near) room = std::min(room, conversion::distance_to_facet<Dim>(p.position, f, x));
+      }
+      for (Index j = 0; j < particles.size(); ++j) {
+        const Real gap = (particles.position(ParticleId(j)) - p.position).norm() - particles.radius()[std::size_t(j)];
+        room = std::min(room, gap);
+      }
+      const Real r = (1 - conversion::radius_clearance) * room;
+      if (r < (1 - 1e-6) * p.radius) {  // (not the round-off of the void's own sides)
+        ++n_limited;
+        // a centre inside another body (faces that crossed): a token radius, the rest is overlap
+        p.radius = std::max(r, 1e-3 * p.radius);
+      }
+      particles.add(p);
+    }
+  }
+
+  /// The state a run changes (the queue is scratch of one step).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(n_reached_limit, n_removed, n_limited, events, reached_at_rest, releases);
+  }
+
+ private:
+  std::vector<ParticleSeed<Dim>> seeds_;  // scratch of queue_particles()
+  std::vector<InheritedParticle<Dim>> made_;
+};
+
+}  // namespace femdem

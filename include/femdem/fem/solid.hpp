@@ -1,0 +1,363 @@
+#pragma once
+/// \file fem/solid.hpp
+/// Solid<Dim, Material>: the finite-element half of a model — the material sets, each element's
+/// material and its Gauss-point stresses and states (one BlockState per element shape), the
+/// element pass with its deterministic force gather, masses, strain energy and the stress and
+/// state queries. The mesh (topology, alive flags) and the nodes are passed in: the Simulator
+/// owns them, conversion changes them.
+#include "femdem/core/error.hpp"
+#include "femdem/core/parallel.hpp"
+#include "femdem/fem/internal_force.hpp"
+#include "femdem/fem/mass.hpp"
+#include "femdem/fem/node_set.hpp"
+#include "femdem/material/concepts.hpp"
+#include "femdem/mesh/mesh.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <string_view>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+namespace femdem {
+
+/// How a Solid integrates: the 2D plane mode and thickness, and the threads of its loops.
+struct SolidSettings {
+  Plane plane = Plane::strain;
+  Real thickness = 1;
+  int threads = 1;
+};
+
+template <int Dim, class Material>
+class Solid {
+  template <class Tuple>
+  struct StatesOf;
+  template <class... S>
+  struct StatesOf<std::tuple<S...>> {
+    using type = std::tuple<fem::BlockState<S, Material>...>;
+  };
+  static constexpr std::uint16_t unassigned = 0xffff;
+
+ public:
+  using Blocks = typename StatesOf<typename Mesh<Dim>::Shapes>::type;
+  template <ElementShape S>
+  using Corners = Eigen::Matrix<Real, Dim, S::n_nodes>;
+
+  Solid(const Mesh<Dim>& mesh, SolidSettings settings) : settings_(settings) {
+    element_material_.assign(std::size_t(mesh.n_elements()), unassigned);
+  }
+
+  [[nodiscard]] const SolidSettings& settings() const { return settings_; }
+  [[nodiscard]] const std::vector<Material>& materials() const { return materials_; }
+
+  /// Gives the elements of a group this material (a later call on an element overrides).
+  void set_material(const Mesh<Dim>& mesh, std::string_view group, const Material& material) {
+    if (materials_.size() >= unassigned)
+      throw InputError("set_material", "too many materials", "use at most 65535 material sets");
+    const Group& g = mesh.group(group);
+    if (g.elements.empty())
+      throw InputError(mesh.source(), fmt::format("group '{}' has no elements to take a material", group),
+                       "a material goes on a physical surface (2D) or volume (3D) group");
+    materials_.push_back(material);
+    for (ElementId e : g.elements) element_material_[std::size_t(e.value)] = std::uint16_t(materials_.size() - 1);
+  }
+
+  /// Gravity does not act on the elements of this group; their mass and inertia stay.
+  void set_weightless(const Mesh<Dim>& mesh, std::string_view group) {
+    const Group& g = mesh.group(group);
+    if (g.elements.empty())
+      throw InputError(mesh.source(), fmt::format("group '{}' has no elements to make weightless", group),
+                       "name a physical surface (2D) or volume (3D) group");
+    weightless_.resize(std::size_t(mesh.n_elements()), 0);
+    for (ElementId e : g.elements) weightless_[std::size_t(e.value)] = 1;
+  }
+  [[nodiscard]] bool weightless(ElementId e) const { return !weightless_.empty() && weightless_[std::size_t(e.value)] != 0; }
+
+  /// Refuses an element without a material, naming it and the mesh's groups.
+  void check_materials(const Mesh<Dim>& mesh) const {
+    for (Index e = 0; e < mesh.n_elements(); ++e)
+      if (element_material_[std::size_t(e)] == unassigned) {
+        std::string groups;
+        for (const auto& g : mesh.groups()) groups += (groups.empty() ? "'" : ", '") + g.name + "'";
+        throw InputError(mesh.describe(ElementId(e)), "has no material",
+                         "give every element group a material (set_material / [[material]]); groups: " +
+                             (groups.empty() ? std::string("(none)") : groups));
+      }
+  }
+
+  // ------------------------------------------------------------------ block access --------
+  /// Calls f(block, block_state) for each element shape of the mesh, in id order.
+  template <class F>
+  void for_each_block(const Mesh<Dim>& mesh, F&& f) const {
+    each_block(*this, mesh, f, std::make_index_sequence<std::tuple_size_v<typename Mesh<Dim>::Shapes>>{});
+  }
+  template <class F>
+  void for_each_block_mut(const Mesh<Dim>& mesh, F&& f) {
+    each_block(*this, mesh, f, std::make_index_sequence<std::tuple_size_v<typename Mesh<Dim>::Shapes>>{});
+  }
+  /// Calls f(block, block_state, local index) for the block holding element e.
+  template <class F>
+  void with_element(const Mesh<Dim>& mesh, ElementId e, F&& f) const {
+    for_each_block(mesh, [&](const auto& b, const auto& bs) {
+      if (e.value >= b.first && e.value < b.first + b.size()) f(b, bs, e.value - b.first);
+    });
+  }
+  template <ElementShape S>
+  [[nodiscard]] static Corners<S> gather(const std::vector<Real>& field, const Index* nodes) {
+    Corners<S> m;
+    for (int a = 0; a < S::n_nodes; ++a)
+      for (int k = 0; k < Dim; ++k) m(k, a) = field[std::size_t(nodes[a]) * Dim + k];
+    return m;
+  }
+  template <class BS>
+  [[nodiscard]] const Material& material_of(const BS& bs, Index local) const {
+    return materials_[bs.material[std::size_t(local)]];
+  }
+
+  // ----------------------------------------------------------------------- set-up --------
+  /// Stresses zero, material states initial, the force buffer of a threaded pass.
+  void allocate(const Mesh<Dim>& mesh) {
+    std::size_t buffer = 0;
+    for_each_block_mut(mesh, [&](const auto& b, auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      const std::size_t np = std::size_t(b.size()) * S::n_points;
+      bs.stress.assign(np * voigt_size<Dim>, 0);
+      bs.material.resize(std::size_t(b.size()));
+      for (Index e = 0; e < b.size(); ++e) bs.material[std::size_t(e)] = element_material_[std::size_t(b.first + e)];
+      if constexpr (std::decay_t<decltype(bs)>::stores_state) {
+        bs.state.resize(np);
+        for (Index e = 0; e < b.size(); ++e) {
+          const Real V = fem::element_volume<S, Dim>(gather<S>(mesh.reference_positions(), b.nodes(e)), 1);
+          const PointInfo info{std::pow(V / ShapeTables<S>::unit_edge_measure, 1.0 / Dim), b.first + e};
+          const auto st = materials_[bs.material[std::size_t(e)]].initial_state(info);
+          for (int g = 0; g < S::n_points; ++g) bs.state[std::size_t(e) * S::n_points + std::size_t(g)] = st;
+        }
+      }
+      buffer += std::size_t(b.size()) * S::n_nodes * Dim;
+    });
+    if (settings_.threads > 1) {
+      element_forces_.assign(buffer, 0);
+      build_gather(mesh);
+    }
+  }
+
+  /// node -> (element force slot) in ascending element id, for the threaded pass's gather.
+  void build_gather(const Mesh<Dim>& mesh) {
+    if (settings_.threads <= 1) return;
+    std::int64_t offset = 0;
+    std::vector<std::pair<Index, std::int64_t>> entries;
+    for_each_block(mesh, [&](const auto& b, const auto&) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      for (Index e = 0; e < b.size(); ++e) {
+        if (mesh.alive(ElementId(b.first + e)))
+          for (int a = 0; a < S::n_nodes; ++a)
+            entries.emplace_back(b.nodes(e)[a], offset + (std::int64_t(e) * S::n_nodes + a) * Dim);
+      }
+      offset += std::int64_t(b.size()) * S::n_nodes * Dim;
+    });
+    std::stable_sort(entries.begin(), entries.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
+    gather_.offsets.assign(std::size_t(mesh.n_nodes()) + 1, 0);
+    for (const auto& en : entries) ++gather_.offsets[std::size_t(en.first) + 1];
+    for (std::size_t i = 1; i < gather_.offsets.size(); ++i) gather_.offsets[i] += gather_.offsets[i - 1];
+    gather_.slots.resize(entries.size());
+    for (std::size_t i = 0; i < entries.size(); ++i) gather_.slots[i] = entries[i].second;
+  }
+
+  /// Adds the alive elements' lumped masses (and the weighed part, and the element count) to
+  /// the nodes, at the configuration `nodes.x`.
+  void add_masses(const Mesh<Dim>& mesh, NodeSet<Dim>& nodes) const {
+    for_each_block(mesh, [&](const auto& b, const auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      for (Index e = 0; e < b.size(); ++e) {
+        if (!mesh.alive(ElementId(b.first + e))) continue;
+        const Index* n = b.nodes(e);
+        const auto me = fem::lumped_mass<S, Dim>(gather<S>(nodes.x, n), material_of(bs, e).density(), settings_.thickness);
+        const bool weighs = !weightless(ElementId(b.first + e));
+        for (int a = 0; a < S::n_nodes; ++a) {
+          nodes.mass[std::size_t(n[a])] += me[a];
+          if (weighs) nodes.weight_mass[std::size_t(n[a])] += me[a];
+          ++nodes.n_elements[std::size_t(n[a])];
+        }
+      }
+    });
+  }
+
+  /// Every Gauss point of the group's elements at this stress (σ_zz = 0 in plane stress).
+  void set_stress(const Mesh<Dim>& mesh, const Group& group, const Voigt<Dim>& s0) {
+    for (ElementId e : group.elements)
+      for_each_block_mut(mesh, [&](const auto& b, auto& bs) {
+        using S = typename std::decay_t<decltype(b)>::Shape;
+        if (e.value < b.first || e.value >= b.first + b.size()) return;
+        for (int p = 0; p < S::n_points; ++p) {
+          Eigen::Map<Voigt<Dim>> s(bs.stress.data() + (std::size_t(e.value - b.first) * S::n_points + std::size_t(p)) * voigt_size<Dim>);
+          s = s0;
+          if (Dim == 2 && settings_.plane == Plane::stress) s[2] = 0;
+        }
+      });
+  }
+
+  // ------------------------------------------------------------------ element pass --------
+  /// Stresses to the next step, their nodal forces into nodes.f_int (added, in ascending element
+  /// id whatever the threads), the energies when asked.
+  template <bool Energy>
+  fem::ElementPassResult element_pass(const Mesh<Dim>& mesh, NodeSet<Dim>& n, Real dt) {
+    fem::ElementPassResult total;
+    fem::NodeArrays nodes{n.x.data(), n.v.data(), n.f_int.data()};
+    std::size_t offset = 0;
+    const bool buffered = settings_.threads > 1;
+    for_each_block_mut(mesh, [&](const auto& b, auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      if (b.size() > 0) {
+        Real* buf = buffered ? element_forces_.data() + offset : nullptr;
+        auto run = [&]<fem::PlaneMode P>() {
+          return fem::element_pass<S, Dim, P, Energy>(b.first, b.size(), b.connectivity.data(), mesh.alive_flags().data(),
+                                                      bs, materials_.data(), nodes, dt, settings_.thickness,
+                                                      settings_.threads, buf);
+        };
+        fem::ElementPassResult r;
+        if constexpr (Dim == 3) r = run.template operator()<fem::PlaneMode::solid>();
+        else if (settings_.plane == Plane::strain) r = run.template operator()<fem::PlaneMode::plane_strain>();
+        else r = run.template operator()<fem::PlaneMode::plane_stress>();
+        total.strain_energy += r.strain_energy;
+        total.shadow += r.shadow;
+        total.plastic_work += r.plastic_work;
+        if (total.inverted < 0) total.inverted = r.inverted;
+        total.reached_limit.insert(total.reached_limit.end(), r.reached_limit.begin(), r.reached_limit.end());
+      }
+      offset += std::size_t(b.size()) * S::n_nodes * Dim;
+    });
+    if (buffered) fem::gather_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), mesh.n_nodes(), settings_.threads);
+    return total;
+  }
+
+  // ----------------------------------------------------------------------- energy --------
+  /// Σ w(σ) dV of one element's stored stresses on the configuration xe.
+  template <class S, class BS>
+  [[nodiscard]] Real element_strain_energy(const BS& bs, Index local, const Corners<S>& xe) const {
+    const Material& m = material_of(bs, local);
+    Real energy = 0;
+    for (int g = 0; g < S::n_points; ++g) {
+      const std::size_t p = std::size_t(local) * S::n_points + std::size_t(g);
+      const Real dV = S::weights[std::size_t(g)] * fem::reference_jacobian<S, Dim>(xe, g).determinant() * settings_.thickness;
+      const Voigt<Dim> s = Eigen::Map<const Voigt<Dim>>(bs.stress.data() + p * voigt_size<Dim>);
+      energy += static_cast<Real>(m.strain_energy_density(s, point_state(bs, p))) * dV;
+    }
+    return energy;
+  }
+  /// Σ w(σ) dV of the current stresses on the configuration x.
+  [[nodiscard]] Real strain_energy(const Mesh<Dim>& mesh, const std::vector<Real>& x) const {
+    Real total = 0;
+    for_each_block(mesh, [&](const auto& b, const auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      const auto part = parallel::sum_chunks<1>(b.size(), settings_.threads, [&](Index lo, Index hi) {
+        std::array<Real, 1> acc{};
+        for (Index e = lo; e < hi; ++e) {
+          if (!mesh.alive(ElementId(b.first + e))) continue;
+          acc[0] += element_strain_energy<S>(bs, e, gather<S>(x, b.nodes(e)));
+        }
+        return acc;
+      });
+      total += part[0];
+    });
+    return total;
+  }
+  /// Below this an energy is round-off: 1e-14 × the largest Young's modulus × the volume.
+  [[nodiscard]] Real energy_floor(const Mesh<Dim>& mesh) const {
+    Real emax = 0, volume = 0;
+    for (const auto& m : materials_) emax = std::max(emax, m.elastic_moduli().young());
+    for_each_block(mesh, [&](const auto& b, const auto&) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      for (Index e = 0; e < b.size(); ++e)
+        volume += fem::element_volume<S, Dim>(gather<S>(mesh.reference_positions(), b.nodes(e)), settings_.thickness);
+    });
+    return 1e-14 * emax * volume;
+  }
+
+  // ---------------------------------------------------------------------- queries --------
+  /// Stress at one Gauss point of an element.
+  [[nodiscard]] Voigt<Dim> stress(const Mesh<Dim>& mesh, ElementId e, int point) const {
+    Voigt<Dim> s = Voigt<Dim>::Zero();
+    with_element(mesh, e, [&](const auto& b, const auto& bs, Index local) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      s = Eigen::Map<const Voigt<Dim>>(bs.stress.data() + (std::size_t(local) * S::n_points + std::size_t(point)) * voigt_size<Dim>);
+    });
+    return s;
+  }
+  /// Stress averaged over the element's Gauss points.
+  [[nodiscard]] Voigt<Dim> element_stress(const Mesh<Dim>& mesh, ElementId e) const {
+    Voigt<Dim> s = Voigt<Dim>::Zero();
+    with_element(mesh, e, [&](const auto& b, const auto& bs, Index local) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      for (int g = 0; g < S::n_points; ++g)
+        s += Eigen::Map<const Voigt<Dim>>(bs.stress.data() + (std::size_t(local) * S::n_points + std::size_t(g)) * voigt_size<Dim>);
+      s /= S::n_points;
+    });
+    return s;
+  }
+  /// A material-state field averaged over the element's Gauss points (0 for a stateless material).
+  [[nodiscard]] Real state_field(const Mesh<Dim>& mesh, ElementId e, int field) const {
+    Real v = 0;
+    with_element(mesh, e, [&](const auto& b, const auto& bs, Index local) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      if constexpr (std::decay_t<decltype(bs)>::stores_state) {
+        const Material& m = material_of(bs, local);
+        for (int g = 0; g < S::n_points; ++g)
+          v += static_cast<Real>(m.state_field(bs.state[std::size_t(local) * S::n_points + std::size_t(g)], field));
+        v /= S::n_points;
+      }
+    });
+    return v;
+  }
+  /// The index of a state field by name (Material::state_field_names), or -1.
+  [[nodiscard]] static constexpr int state_field_index(std::string_view name) {
+    for (std::size_t i = 0; i < Material::state_field_names.size(); ++i)
+      if (Material::state_field_names[i] == name) return int(i);
+    return -1;
+  }
+  /// Whether a Gauss point of the element reached its material limit.
+  [[nodiscard]] bool reached_limit(const Mesh<Dim>& mesh, ElementId e) const {
+    bool any = false;
+    with_element(mesh, e, [&](const auto& b, const auto& bs, Index local) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      if constexpr (std::decay_t<decltype(bs)>::stores_state) {
+        const Material& m = material_of(bs, local);
+        for (int g = 0; g < S::n_points; ++g)
+          any = any || m.reached_limit(bs.state[std::size_t(local) * S::n_points + std::size_t(g)]);
+      }
+    });
+    return any;
+  }
+
+  /// The stresses, states and the threaded pass's force buffer and gather (what a run changes).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(blocks_, element_forces_, gather_);
+  }
+
+ private:
+  template <class Self, class F, std::size_t... I>
+  static void each_block(Self& self, const Mesh<Dim>& mesh, F& f, std::index_sequence<I...>) {
+    using Shapes = typename Mesh<Dim>::Shapes;
+    (f(mesh.template block<std::tuple_element_t<I, Shapes>>(), std::get<I>(self.blocks_)), ...);
+  }
+  /// The material state of point p of a block (a shared empty one when Material stores none).
+  template <class BS>
+  static const typename Material::State& point_state(const BS& bs, std::size_t p) {
+    static const typename Material::State none{};
+    if constexpr (BS::stores_state) return bs.state[p];
+    else return none;
+  }
+
+  SolidSettings settings_;
+  std::vector<Material> materials_;
+  std::vector<std::uint16_t> element_material_;
+  std::vector<std::uint8_t> weightless_;  ///< per element: gravity does not act on it
+  Blocks blocks_;
+  std::vector<Real> element_forces_;  ///< per element slot, for the threaded pass
+  fem::ForceGather gather_;
+};
+
+}  // namespace femdem

@@ -1,0 +1,119 @@
+#pragma once
+/// \file geometry/facet.hpp
+/// The geometry of a boundary facet — a segment (2D), a triangle or a bilinear quadrilateral
+/// (3D) — that both the contact narrow phases and conversion need: the parameter of the nearest
+/// point of a segment, the nearest point of a facet's boundary loop, of a bilinear patch, the
+/// distance to a triangle. Which side of an edge a projection falls is decided by the exact
+/// predicates (geometry/predicates.hpp); the distances are plain doubles.
+#include "femdem/core/types.hpp"
+#include "femdem/geometry/predicates.hpp"
+
+#include <algorithm>
+#include <array>
+#include <limits>
+
+namespace femdem::geometry {
+
+/// Nearest point of segment ab to x: t in [0, 1] along it.
+template <int Dim>
+[[nodiscard]] inline Real segment_parameter(const Vec<Dim>& x, const Vec<Dim>& a, const Vec<Dim>& b) {
+  const Vec<Dim> e = b - a;
+  const Real l2 = e.squaredNorm();
+  return l2 > 0 ? std::clamp<Real>((x - a).dot(e) / l2, 0, 1) : 0;
+}
+
+/// The nearest point to x of a polygon's boundary loop of n corners c: on edge (a, a + 1) at
+/// parameter t when x projects strictly inside that edge, else the corner `vertex`.
+struct LoopPoint {
+  int edge = 0;      ///< a: the edge runs from corner a to corner (a + 1) mod n
+  Real t = 0;        ///< along the edge
+  bool on_edge = false;
+  int vertex = 0;    ///< the nearest corner when !on_edge
+};
+[[nodiscard]] inline LoopPoint nearest_on_loop(const Vec<3>& x, const Vec<3>* c, int n) {
+  Real best = std::numeric_limits<Real>::infinity();
+  LoopPoint p;
+  for (int a = 0; a < n; ++a) {
+    const int b = (a + 1) % n;
+    const Real t = segment_parameter<3>(x, c[a], c[b]);
+    const Real d2 = (x - (c[a] + t * (c[b] - c[a]))).squaredNorm();
+    if (d2 < best) best = d2, p.edge = a, p.t = t;
+  }
+  const int a = p.edge, b = (a + 1) % n;
+  p.on_edge = project_on_segment(x, c[a], c[b]) == Projection::inside;
+  p.vertex = p.t < 0.5 ? a : b;
+  return p;
+}
+/// The point of a LoopPoint.
+[[nodiscard]] inline Vec<3> loop_point(const LoopPoint& p, const Vec<3>* c, int n) {
+  const int a = p.edge, b = (a + 1) % n;
+  return p.on_edge ? Vec<3>(c[a] + p.t * (c[b] - c[a])) : c[p.vertex];
+}
+
+/// The squared distance from x to triangle abc in plain doubles (the closest point by Voronoi
+/// regions: vertices, edges, interior) — the cheap test that spares the exact classification to
+/// the triangles a particle cannot touch. NaN for a degenerate triangle (then no test is spared).
+[[nodiscard]] inline Real squared_distance_to_triangle(const Vec<3>& x, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) {
+  const Vec<3> ab = b - a, ac = c - a, ax = x - a;
+  const Real d1 = ab.dot(ax), d2 = ac.dot(ax);
+  if (d1 <= 0 && d2 <= 0) return ax.squaredNorm();  // vertex a
+  const Vec<3> bx = x - b;
+  const Real d3 = ab.dot(bx), d4 = ac.dot(bx);
+  if (d3 >= 0 && d4 <= d3) return bx.squaredNorm();  // vertex b
+  const Real vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (ax - d1 / (d1 - d3) * ab).squaredNorm();  // edge ab
+  const Vec<3> cx = x - c;
+  const Real d5 = ab.dot(cx), d6 = ac.dot(cx);
+  if (d6 >= 0 && d5 <= d6) return cx.squaredNorm();  // vertex c
+  const Real vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (ax - d2 / (d2 - d6) * ac).squaredNorm();  // edge ac
+  const Real va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)  // edge bc
+    return (bx - (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b)).squaredNorm();
+  const Real inv = 1 / (va + vb + vc);
+  return (ax - vb * inv * ab - vc * inv * ac).squaredNorm();  // interior
+}
+
+/// The nearest point of the bilinear patch X(ξ, η) = Σ N_a(ξ, η) c_a (corners in order) to x,
+/// for a point that projects inside it: Newton on (X − x)·X_ξ,η = 0, (ξ, η) kept in [−1, 1]².
+struct PatchPoint {
+  Vec<3> point = Vec<3>::Zero();
+  Vec<3> tangent_xi = Vec<3>::Zero(), tangent_eta = Vec<3>::Zero();  ///< X_ξ, X_η at the point
+  std::array<Real, 4> weights{};                                     ///< N_a(ξ, η)
+};
+[[nodiscard]] inline PatchPoint nearest_on_patch(const Vec<3>& x, const std::array<Vec<3>, 4>& c) {
+  Real xi = 0, eta = 0;
+  Vec<3> X, Xxi, Xeta;
+  const Vec<3> Xxieta = 0.25 * (c[0] - c[1] + c[2] - c[3]);
+  const bool affine = Xxieta.isZero(0);  // a parallelogram: one Newton step is exact
+  for (int it = 0; it < 8; ++it) {
+    const Real N[4] = {0.25 * (1 - xi) * (1 - eta), 0.25 * (1 + xi) * (1 - eta), 0.25 * (1 + xi) * (1 + eta),
+                       0.25 * (1 - xi) * (1 + eta)};
+    X = N[0] * c[0] + N[1] * c[1] + N[2] * c[2] + N[3] * c[3];
+    Xxi = 0.25 * ((1 - eta) * (c[1] - c[0]) + (1 + eta) * (c[2] - c[3]));
+    Xeta = 0.25 * ((1 - xi) * (c[3] - c[0]) + (1 + xi) * (c[2] - c[1]));
+    const Vec<3> r = X - x;
+    Eigen::Matrix<Real, 2, 2> J;
+    J << Xxi.dot(Xxi), Xxi.dot(Xeta) + r.dot(Xxieta), Xxi.dot(Xeta) + r.dot(Xxieta), Xeta.dot(Xeta);
+    const Eigen::Matrix<Real, 2, 1> g(r.dot(Xxi), r.dot(Xeta));
+    const Eigen::Matrix<Real, 2, 1> step = J.inverse() * g;
+    xi = std::clamp<Real>(xi - step[0], -1, 1);
+    eta = std::clamp<Real>(eta - step[1], -1, 1);
+    if (affine || step.squaredNorm() < 1e-24) break;  // |Δξ| < 1e-12: converged
+  }
+  PatchPoint p;
+  p.weights = {0.25 * (1 - xi) * (1 - eta), 0.25 * (1 + xi) * (1 - eta), 0.25 * (1 + xi) * (1 + eta),
+               0.25 * (1 - xi) * (1 + eta)};
+  p.point = p.weights[0] * c[0] + p.weights[1] * c[1] + p.weights[2] * c[2] + p.weights[3] * c[3];
+  p.tangent_xi = Xxi;
+  p.tangent_eta = Xeta;
+  return p;
+}
+
+/// The nearest point of a bilinear quadrilateral (its patch, or its boundary loop) to x.
+[[nodiscard]] inline Vec<3> nearest_on_quad(const Vec<3>& x, const std::array<Vec<3>, 4>& c) {
+  if (project_on_quad(x, c[0], c[1], c[2], c[3]) == Projection::inside) return nearest_on_patch(x, c).point;
+  return loop_point(nearest_on_loop(x, c.data(), 4), c.data(), 4);
+}
+
+}  // namespace femdem::geometry

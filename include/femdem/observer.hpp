@@ -1,0 +1,121 @@
+#pragma once
+/// \file observer.hpp
+/// Observers — output writers, probes, user callbacks — and when they are called. An
+/// ObserverList keeps each observer's next due time and step; the Simulator asks it whether a
+/// step ends at an observation (the energy ledger is evaluated then) and calls the due ones.
+#include "femdem/core/checkpoint.hpp"
+#include "femdem/simulator_view.hpp"
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace femdem {
+
+/// When an observer is called: every `seconds` of simulated time, or every `steps` steps.
+struct Schedule {
+  Real seconds = 0;
+  Index steps = 0;
+};
+[[nodiscard]] inline Schedule every_seconds(Real s) { return {s, 0}; }
+[[nodiscard]] inline Schedule every_steps(Index n) { return {0, n}; }
+/// Only at finish(): the final state.
+[[nodiscard]] inline Schedule at_end() { return {0, 0}; }
+
+template <int Dim>
+struct Observer {
+  Schedule schedule;
+  std::function<void(const SimulatorView<Dim>&)> observe;
+  std::function<void(const SimulatorView<Dim>&)> finish;  ///< optional, called by finish()
+  /// Optional: the observer's own state (rows recorded, files listed) into a checkpoint, and
+  /// back from one, so that a restarted run's outputs continue those of the run that saved it.
+  std::function<void(CheckpointWriter&)> save;
+  std::function<void(CheckpointReader&)> restore;
+};
+
+/// The observers of a run with their schedules' next due time and step.
+template <int Dim>
+class ObserverList {
+ public:
+  void add(Observer<Dim> o) { entries_.push_back({std::move(o), 0, 0}); }
+  [[nodiscard]] std::size_t size() const { return entries_.size(); }
+
+  /// Every schedule starts again at time 0 and step 0 (the run starts).
+  void restart() {
+    for (auto& e : entries_) e.next_time = 0, e.next_step = 0;
+  }
+
+  /// Whether an observer is due after the step from (time, step) with dt.
+  [[nodiscard]] bool due_after_step(Real time, Real dt, Index step) const {
+    const Real t_next = time + dt;
+    for (const auto& e : entries_) {
+      const Schedule& s = e.observer.schedule;
+      if (s.seconds > 0 && t_next >= e.next_time - 1e-9 * s.seconds) return true;
+      if (s.steps > 0 && step + 1 >= e.next_step) return true;
+    }
+    return false;
+  }
+
+  /// Calls the observers due at (time, step) and moves their schedules on; `initial`: every
+  /// observer with a schedule is due (the state before the first step).
+  void observe_due(const SimulatorView<Dim>& view, Real time, Index step, bool initial) {
+    for (auto& e : entries_) {
+      const Schedule& s = e.observer.schedule;
+      bool due = false;
+      if (s.seconds > 0 && time >= e.next_time - 1e-9 * s.seconds) {
+        due = true;
+        while (e.next_time <= time + 1e-9 * s.seconds) e.next_time += s.seconds;
+      }
+      if (s.steps > 0 && step >= e.next_step) {
+        due = true;
+        e.next_step = step + s.steps;
+      }
+      if (initial && (s.seconds > 0 || s.steps > 0)) due = true;
+      if (due && e.observer.observe) e.observer.observe(view);
+    }
+  }
+
+  /// Calls the finish hooks (last outputs, collection files).
+  void finish(const SimulatorView<Dim>& view) {
+    for (auto& e : entries_)
+      if (e.observer.finish) e.observer.finish(view);
+  }
+
+  /// The schedules and each observer's own state as one string (its hooks may be absent).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    std::uint64_t n = entries_.size();
+    ar(n);
+    if constexpr (Archive::loading) ar.expect_size("observers", std::size_t(n), entries_.size());
+    for (auto& e : entries_) {
+      ar(e.next_time, e.next_step);
+      std::string own;
+      if constexpr (Archive::loading) {
+        ar(own);
+        if (e.observer.restore) {
+          CheckpointReader r(own, ar.source());
+          e.observer.restore(r);
+          r.expect_end();
+        }
+      } else {
+        if (e.observer.save) {
+          CheckpointWriter w;
+          e.observer.save(w);
+          own = w.take();
+        }
+        ar(own);
+      }
+    }
+  }
+
+ private:
+  struct Entry {
+    Observer<Dim> observer;
+    Real next_time;
+    Index next_step;
+  };
+  std::vector<Entry> entries_;
+};
+
+}  // namespace femdem

@@ -1,0 +1,25 @@
+#pragma once
+/// \file simulator_options.hpp
+/// What a Simulator is built with (plane, thickness, gravity, threads) and the numerical checks
+/// that stop a run before it produces garbage.
+#include "femdem/core/types.hpp"
+
+namespace femdem {
+
+template <int Dim>
+struct SimulatorOptions {
+  Plane plane = Plane::strain;  ///< 2D only
+  Real thickness = 1;           ///< 2D only; 3D uses 1
+  Vec<Dim> gravity = Vec<Dim>::Zero();
+  int threads = 1;
+};
+
+/// The checks that stop a run (NumericalError, exit status 2) before it produces garbage.
+struct NumericalChecks {
+  Real energy_tolerance = 0.1;      ///< largest balance error accepted
+  Index energy_interval = 100;      ///< steps between ledger evaluations (and at observations)
+  Index time_step_interval = 1000;  ///< steps between stable-step evaluations (and on topology change)
+  bool enforce_stable_step = true;  ///< a fixed Δt above the stable bound stops the run
+};
+
+}  // namespace femdem

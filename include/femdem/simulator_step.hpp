@@ -1,0 +1,400 @@
+#pragma once
+/// \file simulator_step.hpp
+/// Simulator members, defined out of the class (simulator.hpp includes this file at its end): the
+/// step, which reads as the design's diagram — the parts do the work (NodeSet, Solid,
+/// ContactDetector, Converter, StableStepBound, ObserverList), the Simulator sequences them and
+/// books the energy ledger — and conversion, which changes the mesh, the nodes and the particles.
+#include "femdem/simulator.hpp"
+
+namespace femdem {
+
+#define FEMDEM_SIMULATOR_MEMBER \
+  template <int Dim, class M, class ContactLaw, class ConversionRule, class DampingPolicy>
+#define FEMDEM_SIMULATOR Simulator<Dim, M, ContactLaw, ConversionRule, DampingPolicy>
+
+// ------------------------------------------------------------------------ conversion --------
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::convert_elements(const std::vector<ElementId>& elements) requires ConversionRule::removes_elements {
+  prepare();
+  std::vector<Index> ids;
+  for (ElementId e : elements) {
+    if (e.value < 0 || e.value >= mesh_.n_elements())
+      throw InputError("convert_elements", fmt::format("element id {} does not exist", e.value),
+                       fmt::format("give ids in [0, {})", mesh_.n_elements()));
+    if (mesh_.alive(e) && std::find(ids.begin(), ids.end(), e.value) == ids.end()) ids.push_back(e.value);
+  }
+  if (!ids.empty()) remove_elements(ids);
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::run_until(Real t_end) {
+  prepare();
+  while (time_ < t_end * (1 - 1e-12)) {
+    if (time_ + dt_ >= t_end * (1 - 1e-12)) force_ledger_ = true;
+    step();
+  }
+}
+
+FEMDEM_SIMULATOR_MEMBER
+contact::ContactPassResult FEMDEM_SIMULATOR::contact_pass(Real dt, Real dt_velocity, bool with_stored_energy) requires has_contact_law<ContactLaw> {
+  std::fill(dem_.node_force.begin(), dem_.node_force.end(), 0);
+  const auto r = dem_.detector->compute(dem_.particles, dem_.boundary, contact_nodes(), dt, with_stored_energy, dt_velocity);
+  for (std::size_t d = 0; d < dem_.node_force.size(); ++d) nodes_.f_int[d] -= dem_.node_force[d];
+  return r;
+}
+
+FEMDEM_SIMULATOR_MEMBER
+std::optional<time::ContactStiffness> FEMDEM_SIMULATOR::contact_stiffness() const {
+  if constexpr (has_contact)
+    if (dem_.detector)
+      return time::ContactStiffness{dem_.detector->particle_lambda(), dem_.detector->stiffest_particle(),
+                                    dem_.detector->node_lambda(), dem_.detector->collision_step(),
+                                    dem_.detector->dashpot_factor()};
+  return std::nullopt;
+}
+
+FEMDEM_SIMULATOR_MEMBER
+Real FEMDEM_SIMULATOR::damping_time_step_factor() const {
+  if constexpr (is_shipped_damping<Damp>)
+    return std::visit([](const auto& d) { return static_cast<Real>(d.time_step_factor()); }, damping_);
+  else
+    return static_cast<Real>(damping_.time_step_factor());
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::refresh_external_forces(Real t) {
+  nodes_.f_ext = nodes_.f_gravity;
+  bcs_.add_surface_loads(t, nodes_.x.data(), options_.thickness, nodes_.f_ext.data());
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::update_stable_step() {
+  const auto c = contact_stiffness();
+  bound_.evaluate(mesh_, solid_, nodes_.x, damping_time_step_factor(), c ? &*c : nullptr);
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::combine_contact_bound() {
+  const auto c = contact_stiffness();
+  bound_.combine(mesh_, damping_time_step_factor(), c ? &*c : nullptr);
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::follow_stable_step() {
+  if (automatic_dt_ && std::isfinite(bound_.dt())) dt_ = std::min(safety_ * bound_.dt(), bound_.collision_step());
+  check_time_step();
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::check_time_step() const {
+  bound_.check(mesh_, particle_set(), automatic_dt_, fixed_dt_, checks_.enforce_stable_step, step_);
+}
+
+FEMDEM_SIMULATOR_MEMBER
+Real FEMDEM_SIMULATOR::energy_floor() const {
+  if (floor_ < 0) floor_ = solid_.energy_floor(mesh_);
+  return floor_;
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::step() {
+  prepare();
+  if (nothing_left())
+    throw Error(fmt::format("step {} (t = {:.6g} s)", step_, time_),
+                "nothing is left to simulate: every element has been removed and there are no particles",
+                "stop stepping when nothing_left() is true");
+  auto mark = Clock::now();
+  auto lap = [&mark](double& into) {
+    const auto now = Clock::now();
+    into += std::chrono::duration<double>(now - mark).count();
+    mark = now;
+  };
+  const bool ledger_due = force_ledger_ || observers_.due_after_step(time_, dt_, step_) ||
+                          (checks_.energy_interval > 0 && (step_ + 1) % checks_.energy_interval == 0);
+  force_ledger_ = false;
+  const Real strain_before = ledger_due ? strain_energy_now() : 0;
+  const Real dt_v = 0.5 * (dt_prev_ + dt_);
+  NodeSet<Dim>& n = nodes_;
+  if (bcs_.has_loads()) refresh_external_forces(time_);
+  const Real release_power_before = converter_.release_power(n.v);  // with v^{n-½}: before the supports set theirs
+  const auto cw = bcs_.apply_constraints(time_ + 0.5 * dt_, dt_v, n.mass.data(), mesh_.reference_positions().data(),
+                                         n.f_ext.data(), n.f_int.data(), n.v.data());
+  // the first step starts the velocities with half a step: record what it needs (below)
+  std::optional<StartUp> start_up;
+  if (step_ == 0) start_up = record_start_up();
+  time::NodeArrays na{n.mass.data(), n.inv_mass.data(), n.f_ext.data(), n.f_int.data(), n.v.data(), n.x.data(), n.u.data()};
+  time::NodeStepSums sums;
+  if constexpr (is_shipped_damping<Damp>)
+    sums = std::visit([&](const auto& d) { return time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, d, options_.threads); },
+                      damping_);
+  else
+    sums = time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, damping_, options_.threads);
+  // the released forces act on the nodes like a vanishing element: their work Δt F·v^n leaves
+  // through the conversion term, as the element's strain energy did
+  if (!converter_.releases.empty())
+    ledger_.conversion += dt_v * 0.5 * (release_power_before + converter_.release_power(n.v));
+  dem::ParticleStepSums ps;
+  if constexpr (has_contact) {
+    lap(profile_.fem);
+    if (!damp_particles_)
+      ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, NoDamping{});
+    else if constexpr (is_shipped_damping<Damp>)
+      ps = std::visit([&](const auto& d) { return dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, d); },
+                      damping_);
+    else
+      ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, damping_);
+    lap(profile_.particles);
+  }
+  if (start_up) ledger_.initial -= start_up_offset(*start_up);
+  auto pass = ledger_due ? solid_.template element_pass<true>(mesh_, n, dt_) : solid_.template element_pass<false>(mesh_, n, dt_);
+  ledger_.external_work += sums.external_work + cw.reaction_work + cw.external_correction + ps.gravity_work;
+  ledger_.damping += sums.damping_work + ps.damping_work;
+  ledger_.internal_work += sums.internal_work;
+  ledger_.plastic += pass.plastic_work;
+  ledger_.kinetic = sums.kinetic + ps.kinetic;
+  bool contacts_rebuilt = false;
+  lap(profile_.fem);
+  if constexpr (has_contact) {
+    const double built_before = dem_.detector->build_seconds();
+    const auto cp = contact_pass(dt_, dt_v, ledger_due);
+    const double built = dem_.detector->build_seconds() - built_before;
+    profile_.contact_detection += built;
+    lap(profile_.contact_forces);
+    profile_.contact_forces -= built;
+    if (ledger_due) ledger_.contact = cp.stored_energy;  // like the strain energy: sampled
+    ledger_.friction += cp.slip_work + cp.damping_work;
+    contacts_rebuilt = cp.rebuilt;
+  }
+  if (ledger_due) {
+    ledger_.strain = 0.5 * (strain_before + pass.strain_energy) - 0.5 * pass.shadow;
+    ledger_step_ = step_ + 1;
+  }
+  if (!converter_.releases.empty()) converter_.apply_releases(time_ + dt_, n.mass, n.f_int);
+  time_ += dt_;
+  ++step_;
+  dt_prev_ = dt_;
+  try {
+    run_checks(pass, ledger_due);
+  } catch (...) {
+    failed_ = true;  // the state may hold NaN now: energy() reports the last checked ledger
+    throw;
+  }
+  checked_ledger_ = ledger_;
+  checked_ledger_step_ = ledger_step_;
+  lap(profile_.fem);
+  if constexpr (!MaterialModel::is_elastic) {
+    auto& reached_at_rest = converter_.reached_at_rest;
+    if (!reached_at_rest.empty()) {  // (ascending, disjoint from this step's: they had reached it before)
+      auto& ids = pass.reached_limit;
+      ids.insert(ids.begin(), reached_at_rest.begin(), reached_at_rest.end());
+      std::inplace_merge(ids.begin(), ids.begin() + std::ptrdiff_t(reached_at_rest.size()), ids.end());
+      reached_at_rest.clear();
+    }
+    converter_.n_reached_limit += Index(pass.reached_limit.size());
+    if constexpr (ConversionRule::removes_elements)
+      if (!pass.reached_limit.empty()) remove_elements(pass.reached_limit);  // times itself
+    mark = Clock::now();
+  }
+  if (checks_.time_step_interval > 0 && step_ % checks_.time_step_interval == 0) {
+    update_stable_step();
+    follow_stable_step();
+  } else if (contacts_rebuilt) {  // new candidates: the contact part of the bound changes
+    combine_contact_bound();
+    follow_stable_step();
+  }
+  lap(profile_.time_step);
+  observers_.observe_due(*this, time_, step_, false);
+  lap(profile_.output);
+}
+
+/// prepare() without the initial observation and step check (what a restore builds on).
+
+FEMDEM_SIMULATOR_MEMBER
+auto FEMDEM_SIMULATOR::record_start_up() const -> StartUp {
+  StartUp s{nodes_.f_int, nodes_.v, {}, {}, {}, {}};
+  if constexpr (has_contact) {
+    const auto& p = dem_.particles;
+    s.particle_force.assign(p.forces().begin(), p.forces().end());
+    s.particle_velocity.assign(p.velocities().begin(), p.velocities().end());
+    s.moment.assign(p.moments().begin(), p.moments().end());
+    s.angular_velocity.assign(p.angular_velocities().begin(), p.angular_velocities().end());
+  }
+  return s;
+}
+
+/// What the start-up half step takes from the energy that central differences conserve from
+
+/// then on (the strain and springs' half-step measure with the kinetic energy at half steps):
+
+/// ¼ Δt F_int · (v^{½} − v^0) over every dof — for a spring of frequency ω released from rest,
+
+/// ⅛ (ω Δt)² of its energy. Without it, a model that starts stressed (initial stress, initial
+
+/// overlaps) would show that much as a balance error for the rest of the run.
+
+FEMDEM_SIMULATOR_MEMBER
+Real FEMDEM_SIMULATOR::start_up_offset(const StartUp& s) const {
+  Real sum = 0;
+  for (std::size_t d = 0; d < nodes_.v.size(); ++d) sum -= s.internal_force[d] * (nodes_.v[d] - s.velocity[d]);
+  if constexpr (has_contact) {
+    const auto& p = dem_.particles;
+    const auto v = p.velocities(), w = p.angular_velocities();
+    for (std::size_t d = 0; d < s.particle_force.size(); ++d) sum += s.particle_force[d] * (v[d] - s.particle_velocity[d]);
+    for (std::size_t d = 0; d < s.moment.size(); ++d) sum += s.moment[d] * (w[d] - s.angular_velocity[d]);
+  }
+  return 0.25 * dt_ * sum;
+}
+
+/// Converts elements (a rule that removes them): their mass leaves their nodes, their force
+
+/// leaves the internal forces, their strain energy goes to the ledger's conversion term. A rule
+
+/// that creates particles lays them out (Converter::queue_particles()); they take the removed
+
+/// nodal mass and give it the element's linear and angular momentum; the kinetic energy they do
+
+/// not carry goes to the conversion term too. Nodes left without elements stop (their mass and
+
+/// momentum went with the element). Then masses, the force gather, the block skin, the contact
+
+/// lists and the stable step follow the new topology, in this step.
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
+  const auto started = Clock::now();
+  const auto& X = mesh_.reference_positions();
+  NodeSet<Dim>& n = nodes_;
+  const Real release_time = converter_.release_time;
+  std::vector<Index> touched;
+  Real removed_kinetic = 0, removed_strain = 0, added_kinetic = 0;
+  if constexpr (makes_particles) converter_.clear_queue();
+  for (Index id : ids) {
+    const ElementId element(id);
+    solid_.with_element(mesh_, element, [&](const auto& b, const auto& bs, Index local) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      const Index* en = b.nodes(local);
+      const MaterialModel& m = solid_.material_of(bs, local);
+      const auto xe = SolidType::template gather<S>(n.x, en);
+      const Real* stress = bs.stress.data() + std::size_t(local) * S::n_points * voigt_size<Dim>;
+      const auto f = fem::element_force<S, Dim>(xe, stress, options_.thickness);
+      const auto share = fem::lumped_mass<S, Dim>(SolidType::template gather<S>(X, en), m.density(), options_.thickness);
+      // the ledger's strain energy is the half-step measure ½(U^n + U^{n+1}) − ¼ Δuᵀ K Δu; for the
+      // element it equals U^{n+1} − ½ f^{n+1}·Δu (exact when linear), Δu = Δt v^{n+½}
+      Real f_dot_v = 0;
+      for (int a = 0; a < S::n_nodes; ++a)
+        for (int k = 0; k < Dim; ++k) f_dot_v += f(k, a) * n.v[std::size_t(en[a]) * Dim + k];
+      removed_strain += solid_.template element_strain_energy<S>(bs, local, xe) - 0.5 * dt_prev_ * f_dot_v;
+      if constexpr (makes_particles) {
+        std::vector<Real> state;
+        for (int k = 0; k < int(MaterialModel::state_field_names.size()); ++k)
+          state.push_back(solid_.state_field(mesh_, element, k));
+        added_kinetic += converter_.template queue_particles<S>(
+            step_, time_, element, bs.material[std::size_t(local)], dem_.particles.size(), xe,
+            SolidType::template gather<S>(n.v, en), share, std::move(state), solid_.element_stress(mesh_, element));
+      }
+      StressRelease release{time_, 1, {}, {}};
+      for (int a = 0; a < S::n_nodes; ++a) {
+        const std::size_t i = std::size_t(en[a]);
+        for (int k = 0; k < Dim; ++k) {
+          removed_kinetic += 0.5 * share[a] * n.v[i * Dim + k] * n.v[i * Dim + k];
+          if (release_time > 0) release.force.push_back(f(k, a));  // stays in this step's f_int, then falls
+          else n.f_int[i * Dim + k] -= f(k, a);
+        }
+        if (release_time > 0) release.nodes.push_back(en[a]);
+        n.mass[i] -= share[a];
+        if (!solid_.weightless(element)) n.weight_mass[i] -= share[a];
+        --n.n_elements[i];
+        touched.push_back(en[a]);
+      }
+      if (release_time > 0) converter_.releases.push_back(std::move(release));
+    });
+    mesh_.remove_element(element);
+  }
+  ledger_.conversion += removed_strain + removed_kinetic - added_kinetic;
+  // a ledger evaluated in this step counted the element's strain energy: it has left with it
+  if (ledger_step_ == step_) ledger_.strain -= removed_strain;
+  converter_.n_removed += Index(ids.size());
+  n_alive_ -= Index(ids.size());
+  std::sort(touched.begin(), touched.end());
+  touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+  for (Index i : touched) {
+    Real& m = n.mass[std::size_t(i)];
+    // no element left: the node stops (its momentum went with the elements). Judged by the
+    // count, not by the mass: the shares' round-off leaves ~1e-17 of a node's mass, which as a
+    // mass would turn the node's last contact force into an enormous acceleration.
+    if (n.n_elements[std::size_t(i)] == 0) {
+      m = 0;  // (a release acting there does no work: the node stays at rest)
+      n.weight_mass[std::size_t(i)] = 0;
+      for (int k = 0; k < Dim; ++k) {
+        n.v[std::size_t(i) * Dim + k] = 0;
+        n.f_int[std::size_t(i) * Dim + k] = 0;
+      }
+    }
+    for (int k = 0; k < Dim; ++k) {
+      const std::size_t d = std::size_t(i) * Dim + k;
+      n.inv_mass[d] = m > 0 && !bcs_.constrained(NodeId(i), k) ? 1 / m : 0;
+      n.f_gravity[d] = n.weight_mass[std::size_t(i)] * options_.gravity[k];
+      if (!bcs_.has_loads()) n.f_ext[d] = n.f_gravity[d];
+    }
+  }
+  solid_.build_gather(mesh_);
+  if constexpr (has_contact) {
+    dem_.boundary.rebuild(mesh_);
+    if constexpr (makes_particles) converter_.place(dem_.boundary.facets(), n.x, dem_.particles);
+    // the new particles and faces join the candidate lists now, so that the step bound sees them
+    ledger_.friction += dem_.detector->update_lists(dem_.particles, dem_.boundary, contact_nodes()).slip_work;
+  }
+  // the kinetic energy afresh (the nodes and particles it now holds), not by the difference:
+  // a model whose last elements left holds exactly its particles' then
+  ledger_.kinetic = n.kinetic_energy() + particle_kinetic_energy();
+  profile_.conversion += seconds_since(started);
+  const auto bound = Clock::now();
+  update_stable_step();
+  follow_stable_step();
+  profile_.time_step += seconds_since(bound);
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::run_checks(const fem::ElementPassResult& pass, bool ledger_due) {
+  if (!std::isfinite(ledger_.kinetic) || (ledger_due && !std::isfinite(ledger_.strain))) {
+    const Index bad = nodes_.first_not_finite();
+    std::string where = bad >= 0 ? " at " + mesh_.describe(NodeId(bad)) : std::string{};
+    if constexpr (has_contact) {
+      const auto pv = dem_.particles.velocities();
+      for (std::size_t d = 0; d < pv.size() && where.empty(); ++d)
+        if (!std::isfinite(pv[d])) where = fmt::format(" at particle {}", d / Dim);
+    }
+    throw NumericalError(fmt::format("step {} (t = {:.6g} s)", step_, time_),
+                         fmt::format("a velocity became NaN or infinite{}", where),
+                         fmt::format("reduce the time step (stable bound {:.6g} s) or the loading rate", bound_.dt()));
+  }
+  if (pass.inverted >= 0)
+    throw NumericalError(fmt::format("step {} (t = {:.6g} s)", step_, time_),
+                         mesh_.describe(ElementId(pass.inverted)) + " turned inside out (det J ≤ 0)",
+                         "the deformation is too large for the mesh: reduce the loading rate or the "
+                         "time step, or let failed elements convert");
+  if (ledger_due) {
+    const Real scale = std::max(std::abs(ledger_.work_in()), std::abs(ledger_.stored_and_dissipated()));
+    if (scale > energy_floor() && ledger_.balance_error() > checks_.energy_tolerance)
+      throw NumericalError(
+          fmt::format("step {} (t = {:.6g} s)", step_, time_),
+          fmt::format("the energy balance error is {:.3g} (work in {:.6g} J, stored + dissipated {:.6g} J, "
+                      "tolerance {:.3g}): the integration is unstable",
+                      ledger_.balance_error(), ledger_.work_in(), ledger_.stored_and_dissipated(),
+                      checks_.energy_tolerance),
+          fmt::format("reduce the time step: Δt = {:.6g} s, stable bound {:.6g} s set by {}", dt_, bound_.dt(),
+                      stable_step_cause()));
+  }
+}
+
+// ------------------------------------------------------------------------- checkpoints --------
+
+/// The state a run changes, part by part, for saving and restoring (core/checkpoint.hpp).
+
+/// Scratch of one step (queued particles, the stable-step masses) is left out.
+
+#undef FEMDEM_SIMULATOR
+#undef FEMDEM_SIMULATOR_MEMBER
+
+}  // namespace femdem
