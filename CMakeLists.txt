@@ -141,6 +141,7 @@ if(DOXYGEN_FOUND)
   set(DOXYGEN_USE_MDFILE_AS_MAINPAGE ${PROJECT_SOURCE_DIR}/docs/concepts/README.md)
   set(DOXYGEN_WARN_IF_UNDOCUMENTED NO)
   set(DOXYGEN_QUIET YES)
+  set(DOXYGEN_MACRO_EXPANSION YES)  # the out-of-line Simulator members are declared through a macro
   doxygen_add_docs(femdem_docs ${PROJECT_SOURCE_DIR}/include/femdem ${PROJECT_SOURCE_DIR}/docs/concepts
                    COMMENT "femdem: API reference into ${PROJECT_BINARY_DIR}/docs/html")
 endif()
