@@ -114,6 +114,11 @@ if(FEMDEM_BUILD_EXAMPLES)
   add_test(NAME validation.tutorial_coupled COMMAND femdem_tutorial_coupled)
   set_tests_properties(validation.tutorial_coupled PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "tutorial: peak")
 endif()
+# ---- the same model as a scene file, through the femdem command
+add_test(NAME validation.tutorial_coupled_scene
+  COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli>
+          /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/tutorial_coupled/check.py ${CMAKE_CURRENT_BINARY_DIR}/tutorial_scene)
+set_tests_properties(validation.tutorial_coupled_scene PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "tutorial scene: OK")
 
 # ---- the groove impact example runs to rest and its charts are drawn
 add_test(NAME validation.groove_impact
