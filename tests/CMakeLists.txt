@@ -44,6 +44,14 @@ set(femdem_validation_sources
 if(FEMDEM_SANITIZE)
   set(femdem_validation_sources)
 endif()
+# catch_discover_tests splits a test name at ';': such a test would be registered under half its
+# name, match nothing and pass without running. Refuse it here.
+foreach(source IN LISTS femdem_unit_sources femdem_validation_sources)
+  file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/${source} named REGEX "TEST_CASE\\(\"[^\"]*;")
+  if(named)
+    message(FATAL_ERROR "tests/${source}: a TEST_CASE name holds ';' (CTest would run none of it): use ',' instead")
+  endif()
+endforeach()
 add_executable(femdem_tests ${femdem_unit_sources} ${femdem_validation_sources})
 target_link_libraries(femdem_tests PRIVATE femdem::femdem Catch2::Catch2)
 target_include_directories(femdem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -224,9 +224,7 @@ FEMDEM_SIMULATOR_MEMBER
 template <class Archive>
 void FEMDEM_SIMULATOR::serialize(Archive& ar) {
   mesh_.serialize_state(ar);
-  ar(solid_, nodes_);
-  if constexpr (Archive::loading)
-    ar.expect_size("nodes", std::size_t(nodes_.size()), std::size_t(mesh_.n_nodes()));
+  ar(solid_, nodes_);  // (NodeSet checks its sizes against those it was allocated with, the mesh's)
   bcs_.serialize_state(ar);
   ar(bound_);
   if constexpr (has_contact) {

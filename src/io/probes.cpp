@@ -66,7 +66,7 @@ Real Probe<Dim>::evaluate(const SimulatorView<Dim>& sim) const {
         const Index* n = b.nodes(e.value - b.first);
         for (int a = 0; a < S::n_nodes; ++a)
           for (int k = 0; k < Dim; ++k) xe(k, a) = x[std::size_t(n[a]) * Dim + k];
-        V = fem::element_volume<S, Dim>(xe, 1);
+        V = element_volume<S, Dim>(xe, 1);
       });
       sum += V * sim.element_stress(e)[component_];
       volume += V;

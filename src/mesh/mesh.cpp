@@ -160,12 +160,18 @@ template <int Dim>
 const Group& Mesh<Dim>::group(std::string_view name) const {
   for (const auto& g : groups_)
     if (g.name == name) return g;
-  std::string names;
-  for (const auto& g : groups_) names += (names.empty() ? "" : ", ") + fmt::format("'{}'", g.name);
+  const std::string names = group_names();
   throw InputError(source_, fmt::format("the mesh has no group named '{}'", name),
                    names.empty() ? "the mesh defines no physical groups: add Physical Curve/"
                                    "Surface/Volume(\"name\") = {...} to the .geo"
                                  : fmt::format("use one of the groups the mesh defines: {}", names));
+}
+
+template <int Dim>
+std::string Mesh<Dim>::group_names() const {
+  std::string names;
+  for (const auto& g : groups_) names += (names.empty() ? "" : ", ") + fmt::format("'{}'", g.name);
+  return names;
 }
 
 template <int Dim>

@@ -390,7 +390,7 @@ void check_cli_restart(int dim, int threads) {
 
 }  // namespace
 
-TEST_CASE("femdem run --restart continues a run's outputs to the same bits (2D, 1 thread; 3D, 2 threads)",
+TEST_CASE("femdem run --restart continues a run's outputs to the same bits (2D on 1 thread, 3D on 2 threads)",
           "[unit][checkpoint][cli]") {
   check_cli_restart(2, 1);
   check_cli_restart(3, 2);

@@ -62,7 +62,9 @@ TEST_CASE("Solid: masses, a uniform shear stress's strain energy, queries by nam
   Real total = 0;
   for (Real m : nodes.mass) total += m;
   CHECK(total == Approx(rho * 2 * 1 * t).epsilon(1e-12));
-  CHECK(nodes.n_elements[0] >= 1);
+  int node_element_count = 0;  // each Tri3 counted at its three nodes
+  for (auto c : nodes.n_elements) node_element_count += c;
+  CHECK(node_element_count == 3 * mesh.n_elements());
   // τ on every element: w = τ² / (2G) per unit volume
   const Real tau = 1e6;
   Voigt<2> s = Voigt<2>::Zero();
@@ -85,7 +87,7 @@ TEST_CASE("Solid: masses, a uniform shear stress's strain energy, queries by nam
   CHECK_THROWS_WITH(solid.set_material(mesh, "left", LinearElastic(rho, E, nu)), Catch::Contains("has no elements"));
 }
 
-TEST_CASE("StableStepBound: below the assembled critical step; the contacts' bound; the refusal", "[unit][parts]") {
+TEST_CASE("StableStepBound: below the assembled critical step, the contacts' bound, the refusal", "[unit][parts]") {
   const LinearElastic mat(2700, 30e9, 0.25);
   const Mesh<2> mesh = test::jittered_mesh<2>(CellShape::triangle, 6, 1);
   Solid<2, LinearElastic> solid(mesh, {Plane::strain, 1, 1});
@@ -118,7 +120,7 @@ TEST_CASE("StableStepBound: below the assembled critical step; the contacts' bou
   bound.check(mesh, &particles, true, 2 * bound.dt(), true, 7);  // the automatic step is not refused
 }
 
-TEST_CASE("Converter: released forces fall linearly; a new particle shrinks to clear a face in its void", "[unit][parts]") {
+TEST_CASE("Converter: released forces fall linearly, a new particle shrinks to clear a face in its void", "[unit][parts]") {
   Converter<2, InscribedParticle> c;
   c.release_time = 1;
   c.releases.push_back({0, 1, {0, 1}, {2, 0, 0, -4}});
@@ -141,9 +143,11 @@ TEST_CASE("Converter: released forces fall linearly; a new particle shrinks to c
   REQUIRE(c.events.size() == 1);
   CHECK(c.events[0].mass == 3);
   CHECK(c.events[0].step == 5);
-  const conversion::Insphere<2> in = conversion::insphere<2>({Vec<2>(xe.col(0)), Vec<2>(xe.col(1)), Vec<2>(xe.col(2))});
-  // a facet through the incentre's neighbourhood, at distance r/2 from it
-  std::vector<Real> x{in.centre.x() - 1, in.centre.y() + 0.5 * in.radius, in.centre.x() + 1, in.centre.y() + 0.5 * in.radius};
+  // the seed's particle sits at the centroid, its radius the distance to the nearest side
+  const Vec<2> centroid = (xe.col(0) + xe.col(1) + xe.col(2)) / 3;
+  const Real r0 = conversion::distance_to_faces<Tri3, 2>(xe, centroid);
+  // a facet crossing the void at r0 / 2 from the centre
+  std::vector<Real> x{centroid.x() - 1, centroid.y() + 0.5 * r0, centroid.x() + 1, centroid.y() + 0.5 * r0};
   Facet f;
   f.size = 2;
   f.nodes = {0, 1, -1, -1};
@@ -152,7 +156,8 @@ TEST_CASE("Converter: released forces fall linearly; a new particle shrinks to c
   c.place(facets, x, particles);
   REQUIRE(particles.size() == 1);
   CHECK(c.n_limited == 1);
-  CHECK(particles.radius()[0] == Approx((1 - conversion::radius_clearance) * 0.5 * in.radius).epsilon(1e-9));
+  CHECK((particles.position(ParticleId(0)) - centroid).norm() < 1e-15);
+  CHECK(particles.radius()[0] == Approx((1 - conversion::radius_clearance) * 0.5 * r0).epsilon(1e-12));
   CHECK(particles.mass()[0] == Approx(3));
 }
 
@@ -170,17 +175,20 @@ TEST_CASE("ObserverList: due by seconds and by steps, initial, finish", "[unit][
   const Real dt = 0.03;
   int due_steps = 0;
   for (Index s = 0; s < 34; ++s) {  // to t = 1.02
-    due_steps += list.due_after_step(Real(s) * dt, dt, s);
+    const bool due = list.due_after_step(Real(s) * dt, dt, s);
+    const int calls_before = by_time + by_steps;
     list.observe_due(sim, Real(s + 1) * dt, s + 1, false);
+    CHECK(due == (by_time + by_steps > calls_before));  // announced exactly when a call follows
+    due_steps += due;
   }
   CHECK(by_time == 1 + 10);   // t = 0.1, 0.2, ..., 1.0 (the first step at or past each)
   CHECK(by_steps == 1 + 11);  // steps 3, 6, ..., 33
-  CHECK(due_steps >= 11);
+  CHECK(due_steps == 18);     // the union: 10 time marks and 11 step marks, three shared (steps 24, 27, 30)
   list.finish(sim);
   CHECK(finished == 1);
 }
 
-TEST_CASE("facet geometry: nearest points of segments, loops, bilinear patches; distance to a triangle", "[unit][parts]") {
+TEST_CASE("facet geometry: nearest points of segments, loops, bilinear patches, distance to a triangle", "[unit][parts]") {
   using geometry::segment_parameter;
   CHECK(segment_parameter<2>(Vec<2>(0.25, 1), Vec<2>(0, 0), Vec<2>(1, 0)) == 0.25);
   CHECK(segment_parameter<2>(Vec<2>(-1, 1), Vec<2>(0, 0), Vec<2>(1, 0)) == 0);

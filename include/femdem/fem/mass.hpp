@@ -19,6 +19,4 @@ Eigen::Matrix<Real, S::n_nodes, 1> lumped_mass(const Eigen::Matrix<Real, Dim, S:
   return m;
 }
 
-using femdem::element_volume;
-
 }  // namespace femdem::fem

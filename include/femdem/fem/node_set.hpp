@@ -79,7 +79,7 @@ struct NodeSet {
     const std::size_t nd = x.size();
     ar(x, u, v, f_int, f_ext, f_gravity, mass, inv_mass, n_elements, weight_mass);
     if constexpr (Archive::loading) {
-      for (std::size_t s : {u.size(), v.size(), f_int.size(), f_ext.size(), f_gravity.size(), inv_mass.size()})
+      for (std::size_t s : {x.size(), u.size(), v.size(), f_int.size(), f_ext.size(), f_gravity.size(), inv_mass.size()})
         ar.expect_size("node values", s, nd);
       for (std::size_t s : {mass.size(), weight_mass.size(), n_elements.size()}) ar.expect_size("nodes", s, nd / Dim);
     }

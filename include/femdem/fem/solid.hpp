@@ -80,8 +80,7 @@ class Solid {
   void check_materials(const Mesh<Dim>& mesh) const {
     for (Index e = 0; e < mesh.n_elements(); ++e)
       if (element_material_[std::size_t(e)] == unassigned) {
-        std::string groups;
-        for (const auto& g : mesh.groups()) groups += (groups.empty() ? "'" : ", '") + g.name + "'";
+        const std::string groups = mesh.group_names();
         throw InputError(mesh.describe(ElementId(e)), "has no material",
                          "give every element group a material (set_material / [[material]]); groups: " +
                              (groups.empty() ? std::string("(none)") : groups));
@@ -130,7 +129,7 @@ class Solid {
       if constexpr (std::decay_t<decltype(bs)>::stores_state) {
         bs.state.resize(np);
         for (Index e = 0; e < b.size(); ++e) {
-          const Real V = fem::element_volume<S, Dim>(gather<S>(mesh.reference_positions(), b.nodes(e)), 1);
+          const Real V = element_volume<S, Dim>(gather<S>(mesh.reference_positions(), b.nodes(e)), 1);
           const PointInfo info{std::pow(V / ShapeTables<S>::unit_edge_measure, 1.0 / Dim), b.first + e};
           const auto st = materials_[bs.material[std::size_t(e)]].initial_state(info);
           for (int g = 0; g < S::n_points; ++g) bs.state[std::size_t(e) * S::n_points + std::size_t(g)] = st;
@@ -271,7 +270,7 @@ class Solid {
     for_each_block(mesh, [&](const auto& b, const auto&) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       for (Index e = 0; e < b.size(); ++e)
-        volume += fem::element_volume<S, Dim>(gather<S>(mesh.reference_positions(), b.nodes(e)), settings_.thickness);
+        volume += element_volume<S, Dim>(gather<S>(mesh.reference_positions(), b.nodes(e)), settings_.thickness);
     });
     return 1e-14 * emax * volume;
   }

@@ -1,19 +1,26 @@
 #pragma once
 /// \file geometry/distance.hpp
-/// Plain-double distances for set-up work (conversion, mesh cutting); the contact narrow phases
-/// have their own, with exact predicates where a decision depends on them.
+/// Plain-double distances: the nearest point of a segment (the narrow phases and conversion use
+/// it), the distance to a segment (set-up work: conversion, mesh cutting). Where a decision
+/// depends on which side a point falls, the exact predicates decide (geometry/predicates.hpp).
 #include "femdem/core/types.hpp"
 
 #include <algorithm>
 
 namespace femdem::geometry {
 
+/// Nearest point of segment ab to x: t in [0, 1] along it (0 when a = b).
+template <int Dim>
+[[nodiscard]] inline Real segment_parameter(const Vec<Dim>& x, const Vec<Dim>& a, const Vec<Dim>& b) {
+  const Vec<Dim> e = b - a;
+  const Real l2 = e.squaredNorm();
+  return l2 > 0 ? std::clamp<Real>((x - a).dot(e) / l2, 0, 1) : 0;
+}
+
 /// The distance from x to the segment ab (to a when a = b).
 template <int Dim>
 [[nodiscard]] Real distance_to_segment(const Vec<Dim>& x, const Vec<Dim>& a, const Vec<Dim>& b) {
-  const Real len2 = (b - a).squaredNorm();
-  const Real t = len2 > 0 ? std::clamp<Real>((x - a).dot(b - a) / len2, 0, 1) : 0;
-  return (x - (a + t * (b - a))).norm();
+  return (x - (a + segment_parameter<Dim>(x, a, b) * (b - a))).norm();
 }
 
 }  // namespace femdem::geometry

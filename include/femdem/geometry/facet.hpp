@@ -2,10 +2,11 @@
 /// \file geometry/facet.hpp
 /// The geometry of a boundary facet — a segment (2D), a triangle or a bilinear quadrilateral
 /// (3D) — that both the contact narrow phases and conversion need: the parameter of the nearest
-/// point of a segment, the nearest point of a facet's boundary loop, of a bilinear patch, the
+/// point of a segment (geometry/distance.hpp), the nearest point of a facet's boundary loop, of a bilinear patch, the
 /// distance to a triangle. Which side of an edge a projection falls is decided by the exact
 /// predicates (geometry/predicates.hpp); the distances are plain doubles.
 #include "femdem/core/types.hpp"
+#include "femdem/geometry/distance.hpp"
 #include "femdem/geometry/predicates.hpp"
 
 #include <algorithm>
@@ -13,14 +14,6 @@
 #include <limits>
 
 namespace femdem::geometry {
-
-/// Nearest point of segment ab to x: t in [0, 1] along it.
-template <int Dim>
-[[nodiscard]] inline Real segment_parameter(const Vec<Dim>& x, const Vec<Dim>& a, const Vec<Dim>& b) {
-  const Vec<Dim> e = b - a;
-  const Real l2 = e.squaredNorm();
-  return l2 > 0 ? std::clamp<Real>((x - a).dot(e) / l2, 0, 1) : 0;
-}
 
 /// The nearest point to x of a polygon's boundary loop of n corners c: on edge (a, a + 1) at
 /// parameter t when x projects strictly inside that edge, else the corner `vertex`.

@@ -103,6 +103,8 @@ class Mesh {
   [[nodiscard]] bool has_group(std::string_view name) const;
   /// The group of that name; an InputError that lists the groups there are otherwise.
   [[nodiscard]] const Group& group(std::string_view name) const;
+  /// The groups' names for messages: "'rock', 'top', 'bottom'" (empty when there are none).
+  [[nodiscard]] std::string group_names() const;
 
   /// Where the mesh came from ("sample.msh", or "(built in code)"), for messages.
   [[nodiscard]] const std::string& source() const { return source_; }

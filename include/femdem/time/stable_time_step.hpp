@@ -11,7 +11,7 @@
 ///
 /// The inequality holds for any split M = Σ M_e of the lumped masses, not only each element's
 /// own share: a small stiff element among large ones may borrow mass from its nodes' other
-/// elements. StableStepBound (below) splits each node's mass in proportion to its elements'
+/// elements. StableStepBound (time/stable_step_bound.hpp) splits each node's mass in proportion to its elements'
 /// stiffness demand (λ_e of the own-share bound × the own share), which leaves regular meshes as
 /// they are and raises the bound of distorted meshes toward the assembled critical step.
 #include "femdem/fem/mass.hpp"
