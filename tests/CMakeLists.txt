@@ -38,6 +38,7 @@ set(femdem_validation_sources
   validation/test_softening.cpp
   validation/test_dem.cpp
   validation/test_collisions.cpp
+  validation/test_hertz.cpp
   validation/test_conversion.cpp)
 # A sanitized build (FEMDEM_SANITIZE, .ci/run's second build) runs the unit label only: it
 # leaves the validation files out, whose long runs it would not run.
@@ -106,7 +107,11 @@ femdem_compile_fail(damping_without_update compile_fail/damping_without_update.c
 femdem_compile_fail(conversion_without_flag compile_fail/conversion_without_flag.cpp
   "femdem::Simulator: the conversion rule must model femdem::ConversionRule")
 femdem_compile_fail(contact_law_without_stiffness compile_fail/contact_law_without_stiffness.cpp
-  "femdem::contact::ContactLaw: the contact law must model femdem::contact::ContactLaw<Dim>")
+  "femdem::contact::ContactLaw: the contact law must model femdem::contact::ContactLaw<Dim>: it lacks `SpringStiffness stiffness")
+femdem_compile_fail(contact_law_wrong_signature compile_fail/contact_law_wrong_signature.cpp
+  "femdem::contact::ContactLaw: the contact law must model femdem::contact::ContactLaw<Dim>: its `stiffness` has the wrong signature")
+femdem_compile_fail(broad_phase_without_pairs compile_fail/broad_phase_without_pairs.cpp
+  "femdem::contact::BroadPhase: the broad phase must model femdem::contact::BroadPhase<Dim>")
 femdem_compile_fail(shape_without_faces compile_fail/shape_without_faces.cpp
   "femdem::ElementShape: the shape lacks `faces`")
 

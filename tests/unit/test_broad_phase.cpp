@@ -1,8 +1,11 @@
 // The cell grid finds exactly the pairs brute force finds, on random scenes in 2D and 3D, with
 // particles on cell boundaries and outside the domain; the Verlet skin keeps the list valid until
-// a particle has moved skin/2. The packing generator places particles without overlap.
+// a particle has moved skin/2. The packing generator places particles without overlap. A detector
+// on either model of BroadPhase gives the same lists and the same force bits.
 #include "femdem/contact/broad_phase/brute_force.hpp"
 #include "femdem/contact/broad_phase/cell_grid.hpp"
+#include "femdem/contact/contact_detector.hpp"
+#include "femdem/contact/laws/linear_spring_mohr_coulomb.hpp"
 #include "femdem/dem/generators.hpp"
 
 #include <catch2/catch.hpp>
@@ -171,4 +174,80 @@ TEST_CASE("particle-facet candidates of the cell grid equal brute force", "[unit
   check_facets_against_brute_force<3>(1000, 300, 12);
   check_facets_against_brute_force<2>(5000, 2000, 13);
   check_facets_against_brute_force<3>(5000, 2000, 14);
+}
+
+namespace {
+/// A detector's forces after `passes` steps of a loose random packing falling onto a floor edge
+/// or face (simple explicit updates), and its candidate lists: the same bits for any broad phase.
+template <int Dim, class Broad>
+std::pair<std::vector<Real>, std::vector<CandidatePair>> packing_forces(int passes) {
+  auto [x, r] = random_scene<Dim>(300, 7, 0.5);
+  ParticleSet<Dim> p(0.05);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    Vec<Dim> xi, vi = Vec<Dim>::Zero();
+    for (int k = 0; k < Dim; ++k) xi[k] = x[i * Dim + std::size_t(k)];
+    vi[Dim - 1] = -0.5;
+    p.add(xi, r[i], 2500, vi);
+  }
+  typename LinearSpringMohrCoulomb<Dim>::Parameters prm;
+  prm.normal_stiffness = 1e9;
+  prm.shear_stiffness = 4e8;
+  prm.friction_angle = 25;
+  prm.damping_ratio = 0.1;
+  ContactDetector<Dim, LinearSpringMohrCoulomb<Dim>, Broad> det(LinearSpringMohrCoulomb<Dim>(prm), 0.05, 0.002);
+  // a floor facet under the packing (its nodes held), a plane wall on one side
+  BlockBoundary<Dim> boundary;
+  Facet floor;
+  std::vector<Real> X;
+  if constexpr (Dim == 2) {
+    floor.nodes = {0, 1, -1, -1};
+    floor.size = 2;
+    X = {1, 0, -1, 0};
+  } else {
+    floor.nodes = {0, 1, 2, -1};
+    floor.size = 3;
+    X = {-1, -1, 0, 3, -1, 0, -1, 3, 0};
+  }
+  boundary.set({floor});
+  Vec<Dim> normal = Vec<Dim>::Zero();
+  normal[0] = 1;
+  det.add_wall(PlaneWall<Dim>(Vec<Dim>::Zero(), normal));
+  std::vector<Real> V(X.size(), 0), inv(X.size(), 0), F(X.size(), 0);
+  const Real dt = 2e-6;
+  for (int s = 0; s < passes; ++s) {
+    auto f = p.forces();
+    std::fill(f.begin(), f.end(), 0);
+    std::fill(p.moments().begin(), p.moments().end(), 0);
+    det.compute(p, boundary, NodeFields{X, V, inv, F}, dt);
+    auto xs = p.positions();
+    auto vs = p.velocities();
+    for (std::size_t i = 0; i < p.radius().size(); ++i)
+      for (int k = 0; k < Dim; ++k) {
+        vs[i * Dim + std::size_t(k)] += dt * f[i * Dim + std::size_t(k)] / p.mass()[i];
+        xs[i * Dim + std::size_t(k)] += dt * vs[i * Dim + std::size_t(k)];
+      }
+  }
+  REQUIRE(det.size() > Index(r.size() / 4));  // a packing with contacts of every kind
+  std::vector<Real> out(p.forces().begin(), p.forces().end());
+  out.insert(out.end(), p.moments().begin(), p.moments().end());
+  out.insert(out.end(), F.begin(), F.end());
+  std::vector<CandidatePair> lists = det.candidate_pairs();
+  lists.insert(lists.end(), det.candidate_facets().begin(), det.candidate_facets().end());
+  return {out, lists};
+}
+}  // namespace
+
+TEMPLATE_TEST_CASE_SIG("a detector on BruteForcePairs gives the same lists and the same force bits as on the cell grid",
+                       "[unit][broad_phase][contact]", ((int Dim), Dim), 2, 3) {
+  static_assert(BroadPhase<CellGrid<Dim>, Dim> && BroadPhase<BruteForcePairs<Dim>, Dim>);
+  const auto grid = packing_forces<Dim, CellGrid<Dim>>(400);
+  const auto brute = packing_forces<Dim, BruteForcePairs<Dim>>(400);
+  CHECK(grid.second == brute.second);
+  REQUIRE(grid.first.size() == brute.first.size());
+  std::size_t differ = 0;
+  for (std::size_t q = 0; q < grid.first.size(); ++q) differ += grid.first[q] != brute.first[q];
+  CHECK(differ == 0);
+  Real largest = 0;
+  for (Real v : grid.first) largest = std::max(largest, std::abs(v));
+  CHECK(largest > 0);  // forces to compare
 }

@@ -1,6 +1,7 @@
 #pragma once
 /// \file contact/contact_detector.hpp
-/// ContactDetector<Dim, Law>: the public component that composes the broad phase (CellGrid,
+/// ContactDetector<Dim, Law, Broad>: the public component that composes the broad phase (Broad: a
+/// BroadPhase, broad_phase/broad_phase.hpp — CellGrid by default, BruteForcePairs the oracle;
 /// a Verlet list of particle pairs and particle–facet pairs), the narrow phases (particle–particle,
 /// particle–edge in 2D, particle–face in 3D) and the contact law, and keeps each contact's history
 /// from step to step. The library owns the loops: one pass per step, in ascending particle order,
@@ -23,12 +24,16 @@
 /// with the same law (FaceContact, contact/face_contact.hpp): their lists are updated with the
 /// particles' and their forces follow the particles' in the same pass.
 #include "femdem/contact/boundary.hpp"
+#include "femdem/contact/candidate_stiffness.hpp"
+#include "femdem/contact/broad_phase/broad_phase.hpp"
+#include "femdem/contact/broad_phase/brute_force.hpp"
 #include "femdem/contact/broad_phase/cell_grid.hpp"
 #include "femdem/contact/concepts.hpp"
+#include "femdem/contact/contact_pass.hpp"
+#include "femdem/contact/contact_record.hpp"
 #include "femdem/contact/face_contact.hpp"
 #include "femdem/contact/node_fields.hpp"
-#include "femdem/contact/narrow_phase/particle_edge.hpp"
-#include "femdem/contact/narrow_phase/particle_face.hpp"
+#include "femdem/contact/narrow_phase/particle_facet.hpp"
 #include "femdem/contact/narrow_phase/particle_particle.hpp"
 #include "femdem/contact/plane_wall.hpp"
 #include "femdem/dem/particle_set.hpp"
@@ -43,136 +48,17 @@
 
 namespace femdem::contact {
 
-template <int Dim>
-struct Contact {
-  Index particle = -1;
-  Index partner = -1;    ///< the other particle, or -1
-  Index wall = -1;       ///< the plane wall, or -1
-  BlockPoint<Dim> block; ///< block contacts: the feature, its nodes and weights
-  ContactHistory<Dim> history;
-  Vec<Dim> normal = Vec<Dim>::Zero();
-  Vec<Dim> force = Vec<Dim>::Zero();  ///< on the particle, this step
-  Real overlap = 0;
-  [[nodiscard]] bool with_particle() const { return partner >= 0; }
-  [[nodiscard]] bool with_wall() const { return wall >= 0; }
-  [[nodiscard]] bool with_block() const { return partner < 0 && wall < 0; }
-  /// pairs, walls, blocks: the order of a particle's contacts
-  [[nodiscard]] int kind() const { return with_particle() ? 0 : (with_wall() ? 1 : 2); }
-};
 
-namespace detail {
-/// (particle, pairs, walls, blocks, partner, wall or feature nodes): the order contacts are kept in.
-template <int Dim>
-inline int compare_keys(const Contact<Dim>& a, const Contact<Dim>& b) {
-  if (a.particle != b.particle) return a.particle < b.particle ? -1 : 1;
-  if (a.kind() != b.kind()) return a.kind() < b.kind() ? -1 : 1;
-  if (a.with_particle()) return a.partner == b.partner ? 0 : (a.partner < b.partner ? -1 : 1);
-  if (a.with_wall()) return a.wall == b.wall ? 0 : (a.wall < b.wall ? -1 : 1);
-  for (std::size_t k = 0; k < 4; ++k)
-    if (a.block.nodes[k] != b.block.nodes[k]) return a.block.nodes[k] < b.block.nodes[k] ? -1 : 1;
-  return 0;
-}
-
-/// An angular velocity or a moment: about z in 2D, a vector in 3D.
-template <int Dim>
-using Spin = std::conditional_t<Dim == 2, Real, Vec<3>>;
-
-template <int Dim>
-inline Spin<Dim> zero_spin() {
-  if constexpr (Dim == 2) return 0;
-  else return Vec<3>::Zero();
-}
-
-template <int Dim>
-inline Spin<Dim> spin_of(std::span<const Real> w, Index i) {
-  if constexpr (Dim == 2) return w[std::size_t(i)];
-  else return Eigen::Map<const Vec<3>>(w.data() + std::size_t(i) * 3);
-}
-
-/// ω × r
-template <int Dim>
-inline Vec<Dim> spin_cross(const Spin<Dim>& w, const Vec<Dim>& r) {
-  if constexpr (Dim == 2) return Vec<2>(-w * r[1], w * r[0]);
-  else return w.cross(r);
-}
-
-/// r × f
-template <int Dim>
-inline Spin<Dim> moment_of(const Vec<Dim>& r, const Vec<Dim>& f) {
-  if constexpr (Dim == 2) return r[0] * f[1] - r[1] * f[0];
-  else return r.cross(f);
-}
-
-template <int Dim>
-inline void add_spin(std::span<Real> moment, Index i, const Spin<Dim>& m) {
-  if constexpr (Dim == 2) moment[std::size_t(i)] += m;
-  else Eigen::Map<Vec<3>>(moment.data() + std::size_t(i) * 3) += m;
-}
-
-/// The state of the contacts of a candidate list (particle pairs, particle–wall pairs) kept in
-/// arrays aligned with it: entry q belongs to candidate q, and the history moves only when the
-/// list is rebuilt (one merge of the two sorted lists), as LAMMPS keeps its shear history.
-template <int Dim>
-struct AlignedContacts {
-  struct Output {
-    Vec<Dim> normal, force;
-    Real overlap;
-  };
-  std::vector<ContactHistory<Dim>> history;  ///< empty (default) unless active
-  std::vector<std::uint8_t> active;          ///< in contact after the last pass
-  std::vector<Output> output;                ///< of the active ones, the last pass
-  Index n_active = 0;
-
-  template <class Archive>
-  void serialize(Archive& ar) {
-    ar(history, active, output, n_active);
-    if (active.size() != history.size() || output.size() != history.size())
-      throw InputError("checkpoint", "a contact list's arrays have different lengths", "use another checkpoint");
-  }
-
-  /// Whether candidate q takes part in this pass: a new contact once it touches (bonded when
-  /// bond_new), an active one until the law separates it — the pass where it is apart still
-  /// goes to the law, which books the last step of its dashpot and shear spring.
-  bool engage(std::size_t q, bool touching, bool bond_new) {
-    if (active[q]) return true;
-    if (!touching) return false;
-    history[q].bonded = bond_new;  // an inactive candidate's history is empty
-    return true;
-  }
-
-  /// Moves the state from the candidates `before` to `after` (both ascending); an active
-  /// contact that is no longer a candidate is handed to released(candidate, history).
-  template <class Released>
-  void carry(const std::vector<CandidatePair>& before, const std::vector<CandidatePair>& after, Released&& released) {
-    old_history_.swap(history);
-    old_active_.swap(active);
-    history.assign(after.size(), ContactHistory<Dim>{});
-    active.assign(after.size(), 0);
-    output.resize(after.size());
-    std::size_t q = 0;
-    for (std::size_t o = 0; o < old_active_.size(); ++o) {
-      if (!old_active_[o]) continue;
-      while (q < after.size() && after[q] < before[o]) ++q;
-      if (q < after.size() && after[q] == before[o]) {
-        history[q] = old_history_[o];
-        active[q] = 1;
-      } else {
-        released(before[o], old_history_[o]);
-      }
-    }
-  }
-
- private:
-  std::vector<ContactHistory<Dim>> old_history_;
-  std::vector<std::uint8_t> old_active_;
-};
-}  // namespace detail
-
-template <int Dim, class Law>
+template <int Dim, class Law, class Broad = CellGrid<Dim>>
 class ContactDetector {
   static_assert(check_contact_law<Law, Dim>());
+  static_assert(check_broad_phase<Broad, Dim>());
 
  public:
+  /// What the detector keeps per contact: the law's History, or ContactHistory<Dim>.
+  using History = history_t<Law, Dim>;
+  using Record = Contact<Dim, History>;
+
   /// thickness: of the 2D model (contact areas); skin: the Verlet margin in m (0: a quarter of
   /// the mean radius, set at the first pass).
   ContactDetector(Law law, Real thickness = 1, Real skin = 0)
@@ -186,7 +72,7 @@ class ContactDetector {
   /// The contacts of the last pass, in (particle; pairs, walls, blocks; partner, wall or feature)
   /// order. Assembled on the first call after a pass (the pass itself keeps particle pairs in
   /// arrays aligned with the candidate list); not thread-safe.
-  [[nodiscard]] const std::vector<Contact<Dim>>& contacts() const {
+  [[nodiscard]] const std::vector<Record>& contacts() const {
     if (contacts_stale_) assemble_contacts();
     return contacts_;
   }
@@ -216,21 +102,21 @@ class ContactDetector {
   /// each node's contact share, assuming every candidate touches (so that they hold until the
   /// next build). A Gershgorin bound: Σ over candidates of k (1/m_i + 1/m_j) and, for the
   /// shear spring with rotation, k_s (1/m_i + r_i²/I_i + 1/m_j + r_j²/I_j).
-  [[nodiscard]] Real particle_lambda() const { return particle_lambda_; }
+  [[nodiscard]] Real particle_lambda() const { return stiffness_.particle_lambda; }
   /// The particle whose candidate contacts give particle_lambda() (-1 without particles).
-  [[nodiscard]] Index stiffest_particle() const { return stiffest_particle_; }
-  [[nodiscard]] const std::vector<Real>& node_lambda() const { return faces_ ? combined_node_lambda_ : node_lambda_; }
+  [[nodiscard]] Index stiffest_particle() const { return stiffness_.stiffest_particle; }
+  [[nodiscard]] const std::vector<Real>& node_lambda() const { return faces_ ? combined_node_lambda_ : stiffness_.node_lambda; }
   /// The factor (√(1 + ζ²) − ζ) by which the law's normal dashpot (ratio ζ) lowers the stable
   /// step of central differences, 2/ω → (2/ω)(√(1 + ζ²) − ζ).
   [[nodiscard]] Real dashpot_factor() const {
-    const Real zeta = law_.stiffness(1).damping_ratio;
+    const Real zeta = dashpot_damping_ratio<Dim>(law_);
     return std::sqrt(1 + zeta * zeta) - zeta;
   }
   /// Steps per contact duration π/ω that resolve a collision: a binary collision's restitution
   /// then lies within 1 % of the law's closed form (docs/validation.md). With the second-order
   /// dashpot of LinearSpringMohrCoulomb the error grows with ζ: 12 (1 + 5ζ) steps.
   [[nodiscard]] Real steps_per_collision() const {
-    return steps_per_collision_ >= 0 ? steps_per_collision_ : 12 * (1 + 5 * law_.stiffness(1).damping_ratio);
+    return steps_per_collision_ >= 0 ? steps_per_collision_ : 12 * (1 + 5 * dashpot_damping_ratio<Dim>(law_));
   }
   /// Sets steps_per_collision() (0: collisions need not be resolved, the step is bounded for
   /// stability only; negative: the default above).
@@ -240,7 +126,7 @@ class ContactDetector {
   /// candidates or when steps_per_collision() is 0.
   [[nodiscard]] Real collision_step() const {
     const Real n = steps_per_collision();
-    return contact_omega2_ > 0 && n > 0 ? std::numbers::pi / std::sqrt(contact_omega2_) / n : infinity;
+    return stiffness_.contact_omega2 > 0 && n > 0 ? std::numbers::pi / std::sqrt(stiffness_.contact_omega2) / n : infinity;
   }
 
   /// Rebuilds the candidate lists if the particles, the boundary or the walls changed or moved
@@ -261,18 +147,22 @@ class ContactDetector {
       old_wall_pairs_.swap(wall_pairs_);
       rebuild(p, boundary, nodes);
       // a contact no longer a candidate (a bonded one that drifted beyond the skin) is released
-      pair_state_.carry(old_pairs_, grid_->pairs(), [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
-        release(h, std::min(r[std::size_t(c.first)], r[std::size_t(c.second)]), result);
+      const auto m = p.mass();
+      pair_state_.carry(old_pairs_, grid_->pairs(), [&](const CandidatePair& c, const History& h) {
+        const std::size_t i = std::size_t(c.first), j = std::size_t(c.second);
+        release(h, {ContactKind::particle_pair, contact_area<Dim>(std::min(r[i], r[j]), thickness_), r[i], r[j],
+                    m[i] * m[j] / (m[i] + m[j])}, result);
       });
-      wall_state_.carry(old_wall_pairs_, wall_pairs_, [&](const CandidatePair& c, const ContactHistory<Dim>& h) {
-        release(h, r[std::size_t(c.first)], result);
+      wall_state_.carry(old_wall_pairs_, wall_pairs_, [&](const CandidatePair& c, const History& h) {
+        const std::size_t i = std::size_t(c.first);
+        release(h, {ContactKind::particle_wall, contact_area<Dim>(r[i], thickness_), r[i], infinity, m[i]}, result);
       });
       result.rebuilt = true;
     }
     if (faces_ && faces_->update_lists(law_, boundary, nodes)) result.rebuilt = true;
     if (!result.rebuilt) return result;
     if (faces_) {  // the stable-step shares of both kinds of contact
-      combined_node_lambda_ = node_lambda_;
+      combined_node_lambda_ = stiffness_.node_lambda;
       const auto& faces = faces_->node_lambda();
       combined_node_lambda_.resize(std::max(combined_node_lambda_.size(), faces.size()), 0);
       for (std::size_t n = 0; n < faces.size(); ++n) combined_node_lambda_[n] += faces[n];
@@ -289,7 +179,7 @@ class ContactDetector {
     if (!on) faces_.reset();
   }
   /// The face contacts, or null when they are off.
-  [[nodiscard]] const FaceContact<Dim>* face_contact() const { return faces_ ? &*faces_ : nullptr; }
+  [[nodiscard]] const FaceContact<Dim, History>* face_contact() const { return faces_ ? &*faces_ : nullptr; }
   /// Wall-clock seconds spent building candidate lists (the broad phase) so far.
   [[nodiscard]] double build_seconds() const { return build_seconds_; }
 
@@ -303,12 +193,11 @@ class ContactDetector {
   ContactPassResult compute(ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, Real dt,
                             bool with_stored_energy = true, Real dt_velocity = -1) {
     if (dt_velocity < 0) dt_velocity = dt;
-    ContactPassResult result;
-    Real stored = 0, slip = 0, damping = 0;  // locals: the force spans cannot alias them
-    result = update_lists(p, boundary, nodes);
+    ContactPassResult result = update_lists(p, boundary, nodes);
+    const PassClock clock{dt, dt_velocity, with_stored_energy};
+    ContactPass<Dim, Law> pass{law_, clock};
     const auto x = p.positions();
     const auto r = p.radius();
-    const auto v = p.velocities();
     const auto w = p.angular_velocities();
     const auto m = p.mass();
     auto f = p.forces();
@@ -326,27 +215,13 @@ class ContactDetector {
     const bool bond_new = first_pass_ && law_.bonds_initial_contacts();
     first_pass_ = false;
 
-    auto find_old = [&](const Contact<Dim>& c) -> ContactHistory<Dim>* {
+    auto find_old = [&](const Record& c) -> History* {
       while (old < previous_.size() && detail::compare_keys(previous_[old], c) < 0) ++old;
       if (old < previous_.size() && detail::compare_keys(previous_[old], c) == 0) {
         matched_[old] = 1;
         return &previous_[old].history;
       }
       return nullptr;
-    };
-    auto respond = [&](ContactHistory<Dim>& h, const ContactKinematics<Dim>& k, Vec<Dim>& force) __attribute__((always_inline)) {
-      rotate_onto<Dim>(h, k.normal);
-      const ContactResponse<Dim> resp = law_.force(k, h);
-      slip += resp.slip_dissipation;
-      damping += resp.damping_dissipation;
-      // apart: the law is done with it (a law that does not say so is taken at its zero force)
-      if (resp.separated || (k.overlap <= 0 && !h.bonded && resp.force.squaredNorm() == 0)) {
-        h = {};
-        return false;
-      }
-      stored += resp.stored_energy;
-      force = resp.force;
-      return true;
     };
 
     for (Index i = 0; i < p.size(); ++i) {
@@ -366,23 +241,15 @@ class ContactDetector {
         if (!active && clearly_apart(xi, ri, xj, rj)) continue;  // and was: no square root
         const auto g = particle_pair_geometry<Dim>(xi, ri, xj, rj);
         if (!pair_state_.engage(pair, g.overlap > 0, bond_new)) continue;
-        ContactHistory<Dim>& h = pair_state_.history[pair];
+        History& h = pair_state_.history[pair];
         const Real li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;
-        ContactKinematics<Dim> k;
-        k.normal = g.normal;
-        k.overlap = g.overlap;
-        k.point = xi - li * g.normal;
         // v_i + ω_i × (−l_i n) − v_j − ω_j × (l_j n)
-        k.relative_velocity = vi - p.velocity(ParticleId(j)) -
-                              detail::spin_cross<Dim>(li * wi + lj * detail::spin_of<Dim>(w, j), g.normal);
-        k.effective_mass = mi * m[std::size_t(j)] / (mi + m[std::size_t(j)]);
-        k.effective_radius = std::min(ri, rj);
-        k.area = contact_area<Dim>(k.effective_radius, thickness_);
-        k.dt = dt;
-        k.dt_velocity = dt_velocity;
-        k.with_stored_energy = with_stored_energy;
+        const auto k = make_kinematics<Dim>(
+            ContactKind::particle_pair, g.normal, g.overlap, xi - li * g.normal,
+            vi - p.velocity(ParticleId(j)) - detail::spin_cross<Dim>(li * wi + lj * detail::spin_of<Dim>(w, j), g.normal),
+            mi * m[std::size_t(j)] / (mi + m[std::size_t(j)]), ri, rj, contact_area<Dim>(std::min(ri, rj), thickness_), clock);
         Vec<Dim> force;
-        active = respond(h, k, force);
+        active = pass.respond(h, k, force);
         if (!active) continue;  // the law separated it (and emptied its history)
         ++pair_state_.n_active;
         pair_state_.output[pair] = {g.normal, force, g.overlap};
@@ -399,21 +266,13 @@ class ContactDetector {
         const PlaneWall<Dim>& wall = walls_[std::size_t(wall_id)];
         const Real d = wall.distance(xi);
         if (!wall_state_.engage(wall_pair, d < ri, bond_new)) continue;
-        ContactHistory<Dim>& h = wall_state_.history[wall_pair];
+        History& h = wall_state_.history[wall_pair];
         std::uint8_t& active = wall_state_.active[wall_pair];
-        ContactKinematics<Dim> k;
-        k.normal = wall.normal();
-        k.overlap = ri - d;
-        k.point = xi - d * wall.normal();
-        k.relative_velocity = vi - d * detail::spin_cross<Dim>(wi, wall.normal());
-        k.effective_mass = mi;
-        k.effective_radius = ri;
-        k.area = contact_area<Dim>(ri, thickness_);
-        k.dt = dt;
-        k.dt_velocity = dt_velocity;
-        k.with_stored_energy = with_stored_energy;
+        const auto k = make_kinematics<Dim>(ContactKind::particle_wall, wall.normal(), ri - d, xi - d * wall.normal(),
+                                            vi - d * detail::spin_cross<Dim>(wi, wall.normal()), mi, ri, infinity,
+                                            contact_area<Dim>(ri, thickness_), clock);
         Vec<Dim> force;
-        active = respond(h, k, force);
+        active = pass.respond(h, k, force);
         if (!active) continue;
         ++wall_state_.n_active;
         wall_state_.output[wall_pair] = {wall.normal(), force, k.overlap};
@@ -432,40 +291,26 @@ class ContactDetector {
         const Index fi = facet_pairs[facet].second;
         if (!box_within_skin<Dim>(x, r, i, box_lo_, box_hi_, fi, 0.5 * skin_)) continue;
         const Facet& facet_i = boundary.facets()[std::size_t(fi)];
-        if (beyond_reach(facet_i, xi, ri, nodes)) continue;
-        const BlockPoint<Dim> bp = nearest_point(facet_i, xi, nodes);
+        if (beyond_reach<Dim>(facet_i, xi, ri, nodes.position)) continue;
+        const BlockPoint<Dim> bp = nearest_point<Dim>(facet_i, xi, nodes.position);
         if (const Real d = bp.distance; d < ri && d > -ri) hits_.push_back(bp);
       }
       select_features();
       const std::size_t old_begin = old;
       for (const BlockPoint<Dim>& bp : hits_) {
-        Contact<Dim> c;
+        Record c;
         c.particle = i;
         c.block = bp;
-        const ContactHistory<Dim>* h = find_old(c);
+        const History* h = find_old(c);
         if (h) c.history = *h;
         else c.history = inherited(i, old_begin, bp, bond_new);
         const Real lever = bp.distance;
-        ContactKinematics<Dim> k;
-        k.normal = bp.normal;
-        k.overlap = ri - bp.distance;
-        k.point = bp.point;
-        Vec<Dim> vb = Vec<Dim>::Zero();
-        Real inv_b = 0;
-        for (int a = 0; a < bp.n_nodes; ++a) {
-          const std::size_t n = std::size_t(bp.nodes[std::size_t(a)]);
-          const Real wa = bp.weights[std::size_t(a)];
-          vb += wa * Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + n * Dim);
-          inv_b += wa * wa * mean_inverse_mass(nodes, n);
-        }
-        k.relative_velocity = vi - lever * detail::spin_cross<Dim>(wi, bp.normal) - vb;
-        k.effective_mass = 1 / (1 / mi + inv_b);
-        k.effective_radius = ri;
-        k.area = contact_area<Dim>(ri, thickness_);
-        k.dt = dt;
-        k.dt_velocity = dt_velocity;
-        k.with_stored_energy = with_stored_energy;
-        if (!respond(c.history, k, c.force)) continue;
+        const CarriedPoint<Dim> b = carried_point<Dim>(nodes, bp.nodes, bp.weights, bp.n_nodes);
+        const auto k = make_kinematics<Dim>(ContactKind::particle_facet, bp.normal, ri - bp.distance, bp.point,
+                                            vi - lever * detail::spin_cross<Dim>(wi, bp.normal) - b.velocity,
+                                            1 / (1 / mi + b.inverse_mass), ri, infinity, contact_area<Dim>(ri, thickness_),
+                                            clock);
+        if (!pass.respond(c.history, k, c.force)) continue;
         c.normal = bp.normal;
         c.overlap = k.overlap;
         for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += c.force[d];
@@ -482,37 +327,19 @@ class ContactDetector {
     // dashpot and releases the shear spring
     for (std::size_t o = 0; o < previous_.size(); ++o) {
       if (matched_[o]) continue;
-      Contact<Dim>& c = previous_[o];
-      const Index i = c.particle;
-      Vec<Dim> point = Vec<Dim>::Zero(), vb = Vec<Dim>::Zero();
-      Real inv_b = 0;
-      for (int a = 0; a < c.block.n_nodes; ++a) {
-        const std::size_t n = std::size_t(c.block.nodes[std::size_t(a)]);
-        const Real wa = c.block.weights[std::size_t(a)];
-        point += wa * Eigen::Map<const Vec<Dim>>(nodes.position.data() + n * Dim);
-        vb += wa * Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + n * Dim);
-        inv_b += wa * wa * mean_inverse_mass(nodes, n);
-      }
-      const Real lever = (p.position(ParticleId(i)) - point).dot(c.normal);
-      ContactKinematics<Dim> k;
-      k.normal = c.normal;
-      k.overlap = std::min<Real>(0, r[std::size_t(i)] - lever);
-      k.point = point;
-      k.relative_velocity = p.velocity(ParticleId(i)) - lever * detail::spin_cross<Dim>(detail::spin_of<Dim>(w, i), c.normal) - vb;
-      k.effective_mass = 1 / (1 / m[std::size_t(i)] + inv_b);
-      k.effective_radius = r[std::size_t(i)];
-      k.area = contact_area<Dim>(r[std::size_t(i)], thickness_);
-      k.dt = dt;
-      k.dt_velocity = dt_velocity;
-      k.with_stored_energy = with_stored_energy;
-      c.history.bonded = false;  // a bond whose feature is gone is broken
-      Vec<Dim> unused;
-      (void)respond(c.history, k, unused);
+      Record& c = previous_[o];
+      const std::size_t i = std::size_t(c.particle);
+      const CarriedPoint<Dim> b = carried_point<Dim>(nodes, c.block.nodes, c.block.weights, c.block.n_nodes, true);
+      const Real lever = (p.position(ParticleId(c.particle)) - b.position).dot(c.normal);
+      const auto k = make_kinematics<Dim>(
+          ContactKind::particle_facet, c.normal, std::min<Real>(0, r[i] - lever), b.position,
+          p.velocity(ParticleId(c.particle)) - lever * detail::spin_cross<Dim>(detail::spin_of<Dim>(w, c.particle), c.normal) -
+              b.velocity,
+          1 / (1 / m[i] + b.inverse_mass), r[i], infinity, contact_area<Dim>(r[i], thickness_), clock);
+      pass.last_call(c.history, k);  // a bond whose feature is gone is broken
     }
-    if (faces_) faces_->compute(law_, boundary, nodes, dt, dt_velocity, with_stored_energy, result);
-    result.stored_energy += stored;
-    result.slip_work += slip;
-    result.damping_work += damping;
+    if (faces_) faces_->compute(law_, boundary, nodes, clock, result);
+    pass.add_to(result);
     return result;
   }
 
@@ -520,10 +347,10 @@ class ContactDetector {
   /// contacts(): the active pairs and wall contacts, and the block contacts, in key order.
   void assemble_contacts() const {
     contacts_.clear();
-    auto add_active = [&](const detail::AlignedContacts<Dim>& state, const std::vector<CandidatePair>& list, bool walls) {
+    auto add_active = [&](const detail::AlignedContacts<Dim, History>& state, const std::vector<CandidatePair>& list, bool walls) {
       for (std::size_t q = 0; q < list.size(); ++q) {
         if (!state.active[q]) continue;
-        Contact<Dim> c;
+        Record c;
         c.particle = list[q].first;
         (walls ? c.wall : c.partner) = list[q].second;
         c.history = state.history[q];
@@ -537,7 +364,7 @@ class ContactDetector {
     add_active(wall_state_, wall_pairs_, true);
     contacts_.insert(contacts_.end(), block_contacts_.begin(), block_contacts_.end());
     // each part is in key order already: a stable sort by (particle, kind) merges them
-    std::stable_sort(contacts_.begin(), contacts_.end(), [](const Contact<Dim>& a, const Contact<Dim>& b) {
+    std::stable_sort(contacts_.begin(), contacts_.end(), [](const Record& a, const Record& b) {
       return a.particle != b.particle ? a.particle < b.particle : a.kind() < b.kind();
     });
     contacts_stale_ = false;
@@ -550,39 +377,8 @@ class ContactDetector {
   }
 
   /// Books the energy of a vanished contact's shear spring as slip (it relaxes by sliding).
-  void release(const ContactHistory<Dim>& h, Real radius, ContactPassResult& result) const {
-    result.slip_work += shear_spring_energy(law_, h, contact_area<Dim>(radius, thickness_));
-  }
-
-  static Real mean_inverse_mass(const NodeFields& nodes, std::size_t n) { return nodes.mean_inverse_mass<Dim>(n); }
-
-  /// Whether a triangle is clearly (by 1e-6 r, far above rounding) farther than r from x: the
-  /// exact classification of nearest_point() is then not needed.
-  static bool beyond_reach(const Facet& facet, const Vec<Dim>& x, Real r, const NodeFields& nodes) {
-    if constexpr (Dim == 3) {
-      if (facet.size != 3) return false;
-      auto at = [&](int a) {
-        return Vec<3>(Eigen::Map<const Vec<3>>(nodes.position.data() + std::size_t(facet.nodes[std::size_t(a)]) * 3));
-      };
-      const Real reach = r * (1 + 1e-6);
-      return squared_distance_to_triangle(x, at(0), at(1), at(2)) > reach * reach;  // false for NaN
-    } else {
-      (void)facet, (void)x, (void)r, (void)nodes;
-      return false;
-    }
-  }
-
-  BlockPoint<Dim> nearest_point(const Facet& facet, const Vec<Dim>& x, const NodeFields& nodes) const {
-    auto at = [&](int a) {
-      return Vec<Dim>(Eigen::Map<const Vec<Dim>>(nodes.position.data() + std::size_t(facet.nodes[std::size_t(a)]) * Dim));
-    };
-    if constexpr (Dim == 2) {
-      return nearest_on_edge(x, at(0), at(1), facet.nodes[0], facet.nodes[1]);
-    } else {
-      if (facet.size == 3)
-        return nearest_on_triangle(x, {at(0), at(1), at(2)}, {facet.nodes[0], facet.nodes[1], facet.nodes[2]});
-      return nearest_on_quad(x, {at(0), at(1), at(2), at(3)}, facet.nodes);
-    }
+  void release(const History& h, const ContactGeometry<Dim>& g, ContactPassResult& result) const {
+    result.slip_work += shear_spring_energy<Dim>(law_, h, g);
   }
 
   /// One contact per feature: drop edge and vertex points held by a touched facet's interior
@@ -605,7 +401,7 @@ class ContactDetector {
 
   /// The history of a vanished block contact of particle i that shares a node with bp (the same
   /// surface, a new feature of it); a fresh one otherwise.
-  ContactHistory<Dim> inherited(Index i, std::size_t old_begin, const BlockPoint<Dim>& bp, bool bond_new) {
+  History inherited(Index i, std::size_t old_begin, const BlockPoint<Dim>& bp, bool bond_new) {
     for (std::size_t o = old_begin; o < previous_.size() && previous_[o].particle == i; ++o) {
       if (matched_[o] || !previous_[o].with_block()) continue;
       const auto& ob = previous_[o].block;
@@ -620,7 +416,7 @@ class ContactDetector {
         return previous_[o].history;
       }
     }
-    ContactHistory<Dim> h;
+    History h;
     h.bonded = bond_new;
     return h;
   }
@@ -667,58 +463,7 @@ class ContactDetector {
         if (walls_[wi].distance(p.position(ParticleId(i))) < r[std::size_t(i)] + skin_) wall_pairs_.emplace_back(i, Index(wi));
     walls_changed_ = false;
     built_particles_ = p.size();
-    estimate_stiffness(p, boundary, nodes);
-  }
-
-  void estimate_stiffness(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) {
-    const auto r = p.radius();
-    const auto m = p.mass();
-    const auto I = p.inertia();
-    lambda_.assign(std::size_t(p.size()), 0);
-    node_lambda_.assign(nodes.position.size() / Dim, 0);
-    contact_omega2_ = 0;  // the fastest single contact among the candidates: its duration sets the resolution
-    for (const auto& [i, j] : grid_->pairs()) {
-      const SpringStiffness s = law_.stiffness(contact_area<Dim>(std::min(r[std::size_t(i)], r[std::size_t(j)]), thickness_));
-      const Real inv = 1 / m[std::size_t(i)] + 1 / m[std::size_t(j)];
-      const Real rot = r[std::size_t(i)] * r[std::size_t(i)] / I[std::size_t(i)] + r[std::size_t(j)] * r[std::size_t(j)] / I[std::size_t(j)];
-      const Real l = std::max(s.normal * inv, s.shear * (inv + rot));
-      lambda_[std::size_t(i)] += l;
-      lambda_[std::size_t(j)] += l;
-      contact_omega2_ = std::max(contact_omega2_, l);
-    }
-    for (const auto& [i, fi] : grid_->facet_pairs()) {
-      const Facet& fc = boundary.facets()[std::size_t(fi)];
-      Real inv_b = 0;
-      for (int q = 0; q < fc.size; ++q) inv_b = std::max(inv_b, mean_inverse_mass(nodes, std::size_t(fc.nodes[std::size_t(q)])));
-      const SpringStiffness s = law_.stiffness(contact_area<Dim>(r[std::size_t(i)], thickness_));
-      const Real inv = 1 / m[std::size_t(i)] + inv_b;
-      const Real rot = r[std::size_t(i)] * r[std::size_t(i)] / I[std::size_t(i)];
-      const Real l = std::max(s.normal * inv, s.shear * (inv + rot));
-      lambda_[std::size_t(i)] += l;
-      contact_omega2_ = std::max(contact_omega2_, l);
-      for (int q = 0; q < fc.size; ++q) {
-        const std::size_t n = std::size_t(fc.nodes[std::size_t(q)]);
-        const Real inv_n = mean_inverse_mass(nodes, n);
-        if (inv_n > 0) node_lambda_[n] += std::max(s.normal, s.shear) * (inv_n + 1 / m[std::size_t(i)]);
-      }
-    }
-    // a contact of particle i with something rigid (a plane wall)
-    auto rigid = [&](Index i) {
-      const SpringStiffness s = law_.stiffness(contact_area<Dim>(r[std::size_t(i)], thickness_));
-      const Real inv = 1 / m[std::size_t(i)];
-      return std::max(s.normal * inv, s.shear * (inv + r[std::size_t(i)] * r[std::size_t(i)] / I[std::size_t(i)]));
-    };
-    for (const auto& [i, wi] : wall_pairs_) {
-      lambda_[std::size_t(i)] += rigid(i);
-      contact_omega2_ = std::max(contact_omega2_, rigid(i));
-    }
-    // at least one such contact: a particle without candidates (a pure DEM scene whose
-    // particles start apart) still gets a finite step, until a rebuild finds some
-    for (Index i = 0; i < p.size(); ++i) lambda_[std::size_t(i)] = std::max(lambda_[std::size_t(i)], rigid(i));
-    particle_lambda_ = 0;
-    stiffest_particle_ = -1;
-    for (std::size_t i = 0; i < lambda_.size(); ++i)
-      if (lambda_[i] > particle_lambda_) particle_lambda_ = lambda_[i], stiffest_particle_ = Index(i);
+    stiffness_.estimate(law_, thickness_, p, boundary, nodes, grid_->pairs(), grid_->facet_pairs(), wall_pairs_);
   }
 
 
@@ -738,7 +483,7 @@ class ContactDetector {
     if (grid_) grid_->serialize(ar);
     ar(grid_lo_, grid_hi_, grid_skin_, pair_state_, wall_state_, old_pairs_, wall_pairs_, old_wall_pairs_, wall_force_,
        walls_changed_, block_contacts_, previous_, contacts_, contacts_stale_, matched_, node_x_at_build_, box_lo_,
-       box_hi_, lambda_, node_lambda_, combined_node_lambda_);
+       box_hi_, stiffness_.lambda, stiffness_.node_lambda, combined_node_lambda_);
     std::uint8_t has_faces = faces_.has_value();
     ar(has_faces);
     if constexpr (Archive::loading)
@@ -746,7 +491,7 @@ class ContactDetector {
         ar.fail(has_faces ? "it holds face contacts, which this model does not enable"
                           : "it holds no face contacts, which this model enables");
     if (faces_) faces_->serialize(ar);
-    ar(particle_lambda_, contact_omega2_, stiffest_particle_, build_seconds_, boundary_version_, built_particles_,
+    ar(stiffness_.particle_lambda, stiffness_.contact_omega2, stiffness_.stiffest_particle, build_seconds_, boundary_version_, built_particles_,
        first_pass_);
     if constexpr (Archive::loading) ar.expect_size("wall forces", wall_force_.size(), walls_.size());
   }
@@ -754,26 +499,26 @@ class ContactDetector {
  private:
   Law law_;
   Real thickness_ = 1, skin_ = 0;
-  std::optional<CellGrid<Dim>> grid_;
+  std::optional<Broad> grid_;
   Vec<Dim> grid_lo_ = Vec<Dim>::Zero(), grid_hi_ = Vec<Dim>::Zero();
   Real grid_skin_ = 0;
   // particle pairs and particle–wall pairs: state aligned with the candidate lists
-  detail::AlignedContacts<Dim> pair_state_, wall_state_;
+  detail::AlignedContacts<Dim, History> pair_state_, wall_state_;
   std::vector<CandidatePair> old_pairs_, wall_pairs_, old_wall_pairs_;  ///< (particle, wall)
   std::vector<PlaneWall<Dim>> walls_;
   std::vector<Vec<Dim>> wall_force_;
   bool walls_changed_ = false;
   // block contacts (few): keyed records, matched from pass to pass
-  std::vector<Contact<Dim>> block_contacts_, previous_;
-  mutable std::vector<Contact<Dim>> contacts_;
+  std::vector<Record> block_contacts_, previous_;
+  mutable std::vector<Record> contacts_;
   mutable bool contacts_stale_ = false;
   std::vector<char> matched_;
   std::vector<BlockPoint<Dim>> hits_, kept_;
   std::vector<Real> node_x_at_build_, box_lo_, box_hi_;
-  std::vector<Real> lambda_, node_lambda_, combined_node_lambda_;
-  std::optional<FaceContact<Dim>> faces_;
-  Real particle_lambda_ = 0, contact_omega2_ = 0, steps_per_collision_ = -1;
-  Index stiffest_particle_ = -1;
+  CandidateStiffness stiffness_;
+  std::vector<Real> combined_node_lambda_;  ///< the candidates' node shares plus the face contacts'
+  std::optional<FaceContact<Dim, History>> faces_;
+  Real steps_per_collision_ = -1;
   double build_seconds_ = 0;
   Index boundary_version_ = -1, built_particles_ = -1;
   bool first_pass_ = true;

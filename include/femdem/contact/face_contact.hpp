@@ -34,6 +34,7 @@
 #include "femdem/contact/boundary.hpp"
 #include "femdem/contact/broad_phase/cell_grid.hpp"
 #include "femdem/contact/concepts.hpp"
+#include "femdem/contact/contact_pass.hpp"
 #include "femdem/contact/node_fields.hpp"
 
 #include <algorithm>
@@ -46,7 +47,8 @@
 namespace femdem::contact {
 
 /// One face contact of the last pass: node `node` pressed into facet `facet` (its nodes).
-template <int Dim>
+/// History: the contact law's (contact/concepts.hpp).
+template <int Dim, class History = ContactHistory<Dim>>
 struct FaceContactRecord {
   Index node = -1;
   Facet facet;
@@ -54,7 +56,7 @@ struct FaceContactRecord {
   Vec<Dim> normal = Vec<Dim>::Zero();  ///< the facet's outward normal
   Vec<Dim> force = Vec<Dim>::Zero();   ///< on the node (the facet's nodes take −w_b × force)
   Real overlap = 0;                    ///< how far the node is behind the facet
-  ContactHistory<Dim> history;
+  History history;
 };
 
 namespace detail {
@@ -146,16 +148,18 @@ inline std::array<Index, 4> facet_key(const Facet& f) {
 }
 }  // namespace detail
 
-template <int Dim>
+template <int Dim, class History = ContactHistory<Dim>>
 class FaceContact {
  public:
+  using Record = FaceContactRecord<Dim, History>;
+
   /// The judgement of a (node, facet) candidate: not yet made, may touch, may not.
   enum class Admission : std::uint8_t { undecided = 0, admitted = 1, excluded = 2 };
 
   explicit FaceContact(Real thickness = 1) : thickness_(Dim == 2 ? thickness : 1) {}
 
   /// The contacts of the last pass, in ascending node order.
-  [[nodiscard]] const std::vector<FaceContactRecord<Dim>>& contacts() const { return contacts_; }
+  [[nodiscard]] const std::vector<Record>& contacts() const { return contacts_; }
   [[nodiscard]] Index size() const { return Index(contacts_.size()); }
   /// The candidate (node, facet index) pairs of the last build, ascending.
   [[nodiscard]] const std::vector<CandidatePair>& candidates() const { return candidates_; }
@@ -180,17 +184,21 @@ class FaceContact {
 
   /// The face contacts' forces on the nodes (nodes.force, added) and their energies (added to
   /// `result`). Call update_lists() first.
-  /// dt: the position step just taken; dt_velocity: the velocity step of that update.
+  /// clock: the position step just taken, the velocity step of that update, whether the stored
+  /// energy is wanted.
   template <class Law>
-  void compute(const Law& law, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, Real dt, Real dt_velocity,
-               bool with_stored_energy, ContactPassResult& result) {
+  void compute(const Law& law, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, const PassClock& clock,
+               ContactPassResult& result) {
+    static_assert(std::is_same_v<history_t<Law, Dim>, History>, "femdem::contact::FaceContact: keep the law's History");
+    // the sums go on from the particles' (their order of the calls kept)
+    auto pass = ContactPass<Dim, Law>::continuing(law, clock, result);
     contacts_.clear();
     const auto& facets = boundary.facets();
     std::size_t q = 0;
     for (std::size_t s = 0; s < slot_node_.size(); ++s) {
       const Index n = slot_node_[s];
       const Vec<Dim> x = Eigen::Map<const Vec<Dim>>(nodes.position.data() + std::size_t(n) * Dim);
-      std::optional<FaceContactRecord<Dim>>& current = current_[s];
+      std::optional<Record>& current = current_[s];
       // the facet it penetrates least, of the admitted pairs
       Index best = -1;
       detail::FaceProjection<Dim> best_p;
@@ -208,57 +216,38 @@ class FaceContact {
         if (best < 0 || p.gap > best_p.gap) best = candidates_[q].second, best_p = p;
       }
       if (best < 0) {
-        if (current) last_call(law, s, *current, nodes, dt, dt_velocity, result);
+        if (current) last_call(pass, s, *current, nodes);
         current.reset();
         continue;
       }
       const Facet& facet = facets[std::size_t(best)];
       const std::array<Real, 4> weights = best_p.weights;
       // the same surface (the facet or one beside it) keeps its shear spring; a new one starts fresh
-      ContactHistory<Dim> history;
+      History history;
       if (current && detail::facets_share_node(current->facet, facet)) history = current->history;
-      else if (current) last_call(law, s, *current, nodes, dt, dt_velocity, result);
+      else if (current) last_call(pass, s, *current, nodes);
       history.bonded = false;
-      Vec<Dim> v_facet = Vec<Dim>::Zero();
-      Real inv_facet = 0;
-      for (int a = 0; a < facet.size; ++a) {
-        const std::size_t b = std::size_t(facet.nodes[std::size_t(a)]);
-        const Real w = weights[std::size_t(a)];
-        v_facet += w * Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + b * Dim);
-        inv_facet += w * w * mean_inverse_mass(nodes, b);
-      }
-      const Real inv = mean_inverse_mass(nodes, std::size_t(n)) + inv_facet;
+      const CarriedPoint<Dim> on_facet = carried_point<Dim>(nodes, facet.nodes, weights, facet.size);
+      const Real inv = mean_inverse_mass(nodes, std::size_t(n)) + on_facet.inverse_mass;
       if (!(inv > 0)) {  // both sides held: nothing moves, no force is needed
         current.reset();
         continue;
       }
-      ContactKinematics<Dim> k;
-      k.normal = best_p.normal;
-      k.overlap = -best_p.gap;
-      k.point = x;
-      k.relative_velocity = Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + std::size_t(n) * Dim) - v_facet;
-      k.effective_mass = 1 / inv;
-      k.effective_radius = best_p.size;
-      k.area = contact_area_of(s, best_p.normal);
-      k.dt = dt;
-      k.dt_velocity = dt_velocity;
-      k.with_stored_energy = with_stored_energy;
-      rotate_onto<Dim>(history, k.normal);
-      const ContactResponse<Dim> r = law.force(k, history);
-      result.slip_work += r.slip_dissipation;
-      result.damping_work += r.damping_dissipation;
-      if (r.separated) {
+      const auto k = make_kinematics<Dim>(
+          ContactKind::face, best_p.normal, -best_p.gap, x,
+          Vec<Dim>(Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + std::size_t(n) * Dim) - on_facet.velocity), 1 / inv,
+          share_length(s), infinity, contact_area_of(s, best_p.normal), pass.clock);
+      Vec<Dim> force;
+      if (!pass.respond(history, k, force)) {
         current.reset();
         continue;
       }
-      result.stored_energy += r.stored_energy;
-      const Vec<Dim> force = r.force;
       for (int d = 0; d < Dim; ++d) nodes.force[std::size_t(n) * Dim + d] += force[d];
       for (int a = 0; a < facet.size; ++a) {
         const std::size_t b = std::size_t(facet.nodes[std::size_t(a)]);
         for (int d = 0; d < Dim; ++d) nodes.force[b * Dim + d] -= weights[std::size_t(a)] * force[d];
       }
-      FaceContactRecord<Dim> c;
+      Record c;
       c.node = n;
       c.facet = facet;
       c.weights = weights;
@@ -270,6 +259,7 @@ class FaceContact {
       last_facet_[s] = facet;
       contacts_.push_back(c);
     }
+    pass.write_to(result);
   }
 
  private:
@@ -284,32 +274,16 @@ class FaceContact {
   /// A contact that ended (the node left the facet, or found another surface): the law sees it
   /// once more, apart, with the node's and the facet's velocities now, so that it books the last
   /// step of its dashpot and releases its shear spring (as slip).
-  template <class Law>
-  void last_call(const Law& law, std::size_t s, const FaceContactRecord<Dim>& c, const NodeFields& nodes, Real dt,
-                 Real dt_velocity, ContactPassResult& result) const {
-    Vec<Dim> v_facet = Vec<Dim>::Zero();
-    Real inv_facet = 0;
-    for (int a = 0; a < c.facet.size; ++a) {
-      const std::size_t b = std::size_t(c.facet.nodes[std::size_t(a)]);
-      v_facet += c.weights[std::size_t(a)] * Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + b * Dim);
-      inv_facet += c.weights[std::size_t(a)] * c.weights[std::size_t(a)] * mean_inverse_mass(nodes, b);
-    }
-    const Real inv = mean_inverse_mass(nodes, std::size_t(c.node)) + inv_facet;
-    ContactKinematics<Dim> k;
-    k.normal = c.normal;
-    k.overlap = 0;
-    k.point = Eigen::Map<const Vec<Dim>>(nodes.position.data() + std::size_t(c.node) * Dim);
-    k.relative_velocity = Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + std::size_t(c.node) * Dim) - v_facet;
-    k.effective_mass = inv > 0 ? 1 / inv : 0;
-    k.area = contact_area_of(s, c.normal);
-    k.dt = dt;
-    k.dt_velocity = dt_velocity;
-    ContactHistory<Dim> h = c.history;
-    h.bonded = false;
-    rotate_onto<Dim>(h, k.normal);
-    const ContactResponse<Dim> r = law.force(k, h);
-    result.slip_work += r.slip_dissipation;
-    result.damping_work += r.damping_dissipation;
+  template <class Pass>
+  void last_call(Pass& pass, std::size_t s, const Record& c, const NodeFields& nodes) const {
+    const CarriedPoint<Dim> on_facet = carried_point<Dim>(nodes, c.facet.nodes, c.weights, c.facet.size);
+    const Real inv = mean_inverse_mass(nodes, std::size_t(c.node)) + on_facet.inverse_mass;
+    const auto k = make_kinematics<Dim>(
+        ContactKind::face, c.normal, 0, Eigen::Map<const Vec<Dim>>(nodes.position.data() + std::size_t(c.node) * Dim),
+        Vec<Dim>(Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + std::size_t(c.node) * Dim) - on_facet.velocity),
+        inv > 0 ? 1 / inv : 0, share_length(s), infinity, contact_area_of(s, c.normal), pass.clock);
+    History h = c.history;
+    pass.last_call(h, k);
   }
 
   /// The node's contact area against a facet of normal n: half (both faces' nodes take part)
@@ -318,6 +292,14 @@ class FaceContact {
     Real area = 0;
     for (std::size_t q = share_start_[s]; q < share_start_[s + 1]; ++q) area += std::max<Real>(0, -shares_[q].dot(n));
     return 0.5 * area;
+  }
+
+  /// A length of the node's boundary share (the radius a law that wants one sees): the share's
+  /// length in 2D, its square root in 3D.
+  [[nodiscard]] Real share_length(std::size_t s) const {
+    const Real a = largest_contact_area(s);
+    if constexpr (Dim == 2) return a / thickness_;
+    else return std::sqrt(a);
   }
 
   /// The most contact_area_of() can give: a facet facing all of the node's boundary share.
@@ -341,7 +323,7 @@ class FaceContact {
       slot_node_ = boundary.nodes();
       slot_of_.assign(n_nodes, -1);
       for (std::size_t s = 0; s < slot_node_.size(); ++s) slot_of_[std::size_t(slot_node_[s])] = Index(s);
-      std::vector<std::optional<FaceContactRecord<Dim>>> current(slot_node_.size());
+      std::vector<std::optional<Record>> current(slot_node_.size());
       std::vector<std::optional<Facet>> last(slot_node_.size());
       for (std::size_t o = 0; o < old_nodes.size(); ++o)
         if (const Index s = slot_of_[std::size_t(old_nodes[o])]; s >= 0) {
@@ -459,14 +441,16 @@ class FaceContact {
       if (touched.empty()) continue;
       std::sort(touched.begin(), touched.end());
       touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-      const SpringStiffness st = law.stiffness(largest_contact_area(s));
-      const Real k = std::max(st.normal, st.shear);
       const std::size_t n = std::size_t(slot_node_[s]);
       const Real inv_n = mean_inverse_mass(nodes, n);
       Real inv_max = 0;
+      for (Index b : touched) inv_max = std::max(inv_max, mean_inverse_mass(nodes, std::size_t(b)));
+      const Real inv = inv_n + inv_max;
+      const SpringStiffness st = spring_stiffness<Dim>(
+          law, {ContactKind::face, largest_contact_area(s), share_length(s), infinity, inv > 0 ? 1 / inv : 0});
+      const Real k = std::max(st.normal, st.shear);
       for (Index b : touched) {
         const Real inv_b = mean_inverse_mass(nodes, std::size_t(b));
-        inv_max = std::max(inv_max, inv_b);
         if (inv_b > 0) node_lambda_[std::size_t(b)] += k * (inv_b + inv_n);
       }
       if (inv_n > 0) node_lambda_[n] += k * (inv_n + inv_max);
@@ -493,9 +477,9 @@ class FaceContact {
   std::vector<CandidatePair> candidates_;   ///< (slot, facet), ascending
   std::vector<Key> key_at_build_;           ///< aligned with candidates_
   std::vector<Admission> admission_;        ///< aligned with candidates_
-  std::vector<std::optional<FaceContactRecord<Dim>>> current_;  ///< per slot: its contact
+  std::vector<std::optional<Record>> current_;  ///< per slot: its contact
   std::vector<std::optional<Facet>> last_facet_;  ///< per slot: the facet it touched last (its surface)
-  std::vector<FaceContactRecord<Dim>> contacts_;
+  std::vector<Record> contacts_;
   std::vector<Real> node_lambda_;
   Index boundary_version_ = -1, n_builds_ = 0;
 };

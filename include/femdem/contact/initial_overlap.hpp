@@ -3,7 +3,7 @@
 /// The deepest overlap of the particles' contacts at the start: springs that start compressed
 /// push the bodies apart with their stored energy at the first step (a scene whose particles
 /// were generated overlapping, or pressed into a block, says so before it runs).
-#include "femdem/contact/kinematics.hpp"
+#include "femdem/contact/concepts.hpp"
 
 #include <algorithm>
 #include <array>
@@ -29,7 +29,7 @@ struct InitialOverlap {
 
 namespace contact {
 /// The initial overlap of a detector's contacts (after its first pass), with the normal spring
-/// stiffness of its law at each contact's area.
+/// spring energy of its law (½ k δ² for a linear spring, the law's own otherwise).
 template <int Dim, class Detector>
 [[nodiscard]] InitialOverlap measure_initial_overlap(const Detector& detector, std::span<const Real> radii, Real thickness) {
   InitialOverlap o;
@@ -37,8 +37,13 @@ template <int Dim, class Detector>
     if (!(c.overlap > 0)) continue;
     const Real ri = radii[std::size_t(c.particle)];
     const Real radius = c.with_particle() ? std::min(ri, radii[std::size_t(c.partner)]) : ri;
-    const Real k = detector.law().stiffness(contact_area<Dim>(radius, thickness)).normal;
-    const Real energy = 0.5 * k * c.overlap * c.overlap;
+    ContactGeometry<Dim> g;
+    g.kind = c.with_particle() ? ContactKind::particle_pair
+                               : (c.with_wall() ? ContactKind::particle_wall : ContactKind::particle_facet);
+    g.area = contact_area<Dim>(radius, thickness);
+    g.radius = ri;
+    if (c.with_particle()) g.partner_radius = radii[std::size_t(c.partner)];
+    const Real energy = normal_spring_energy<Dim>(detector.law(), g, c.overlap);
     ++o.n_overlaps;
     o.total_energy += energy;
     if (c.overlap / radius <= o.relative()) continue;

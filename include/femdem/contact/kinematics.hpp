@@ -10,10 +10,41 @@
 /// minus j's at the contact point; the returned force acts on i (−force acts on j).
 #include "femdem/core/types.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 namespace femdem::contact {
+
+/// What a contact is between: the law may treat them differently (a Hertzian law takes the
+/// partner's curvature from it; a flat wall or facet has none).
+enum class ContactKind : std::uint8_t {
+  particle_pair,   ///< two particles
+  particle_wall,   ///< a particle and a rigid plane wall (contact/plane_wall.hpp)
+  particle_facet,  ///< a particle and a point of a block's boundary (facet, edge or vertex)
+  face             ///< a boundary node of a block pressed into a facet of it (face contact)
+};
+
+/// The reduced radius R* = r_i r_j / (r_i + r_j) of two curved bodies; r_i against a flat one
+/// (r_j = ∞).
+[[nodiscard]] constexpr Real reduced_radius(Real ri, Real rj) {
+  if (!(rj < infinity)) return ri;
+  if (!(ri < infinity)) return rj;
+  return ri * rj / (ri + rj);
+}
+
+/// What a contact is, without where it is: the data a law's stiffness() sees for the stable step
+/// (estimated at each list build for every candidate, as if touching).
+template <int Dim>
+struct ContactGeometry {
+  ContactKind kind = ContactKind::particle_pair;
+  Real area = 0;               ///< contact_area(): the stiffness-per-area laws' multiplier
+  Real radius = 0;             ///< particle i's (a face contact: the node's share length)
+  Real partner_radius = infinity;  ///< the other body's (∞: flat — a wall, a facet, a face)
+  Real effective_mass = 0;     ///< m_i m_j / (m_i + m_j)
+  [[nodiscard]] Real reduced_radius() const { return contact::reduced_radius(radius, partner_radius); }
+};
 
 template <int Dim>
 struct ContactKinematics {
@@ -23,6 +54,9 @@ struct ContactKinematics {
   Vec<Dim> point = Vec<Dim>::Zero();
   Real effective_mass = 0;    ///< m_i m_j / (m_i + m_j); m_i against a block's point
   Real effective_radius = 0;  ///< the smaller radius (the particle's against a block)
+  Real radius = 0;            ///< particle i's radius (a face contact: the node's share length)
+  Real partner_radius = infinity;  ///< the other particle's; ∞ against a wall, a facet or a face
+  ContactKind kind = ContactKind::particle_pair;
   Real area = 0;              ///< the contact's area (contact_area), the stiffnesses' multiplier
   Real dt = 0;                ///< the step over which relative_velocity acts (the position step)
   Real dt_velocity = 0;       ///< the velocity step of the update that applied the last pass's
@@ -30,10 +64,46 @@ struct ContactKinematics {
                               ///< Δt_velocity F · ½(v_rel then + v_rel now)
   bool with_stored_energy = true;  ///< whether the response's stored_energy is wanted this step
                                    ///< (the ledger samples it; a law may fill it always)
+  [[nodiscard]] Real reduced_radius() const { return contact::reduced_radius(radius, partner_radius); }
+  /// What the contact is, for a law's stiffness() (the same data the stable step gave it).
+  [[nodiscard]] ContactGeometry<Dim> geometry() const { return {kind, area, radius, partner_radius, effective_mass}; }
 };
 
+/// What every contact of one pass shares: the position step just taken, the velocity step of the
+/// update that applied the last pass's forces, and whether the stored energy is wanted.
+struct PassClock {
+  Real dt = 0;
+  Real dt_velocity = 0;
+  bool with_stored_energy = true;
+};
+
+/// One contact's kinematics from its parts — what each kind of contact supplies (the pass does
+/// the rest); effective_radius is the smaller of the two radii.
+template <int Dim>
+[[nodiscard, gnu::always_inline]] inline ContactKinematics<Dim> make_kinematics(
+    ContactKind kind, const Vec<Dim>& normal, Real overlap, const Vec<Dim>& point, const Vec<Dim>& relative_velocity,
+    Real effective_mass, Real radius, Real partner_radius, Real area, const PassClock& clock) {
+  ContactKinematics<Dim> k;
+  k.normal = normal;
+  k.overlap = overlap;
+  k.relative_velocity = relative_velocity;
+  k.point = point;
+  k.effective_mass = effective_mass;
+  k.effective_radius = std::min(radius, partner_radius);
+  k.radius = radius;
+  k.partner_radius = partner_radius;
+  k.kind = kind;
+  k.area = area;
+  k.dt = clock.dt;
+  k.dt_velocity = clock.dt_velocity;
+  k.with_stored_energy = clock.with_stored_energy;
+  return k;
+}
+
 /// The springs' state carried from step to step (in the global frame; the detector rotates the
-/// tangential force onto each step's tangent plane before the law sees it).
+/// tangential force onto each step's tangent plane before the law sees it). A law that needs more
+/// declares `using History = ...` derived from it (contact/concepts.hpp): the library keeps that
+/// type instead, copies it as bytes, and resets it to `{}` when the contact ends.
 template <int Dim>
 struct ContactHistory {
   Vec<Dim> shear_force = Vec<Dim>::Zero();

@@ -76,12 +76,15 @@ template <class T, class Archive>
 concept SerializesItself = requires(T& t, Archive& ar) { t.serialize(ar); };
 
 /// Copied as bytes: trivially copyable types, and plain structs of them that merely declare
-/// copy operations (Eigen's fixed-size matrices). Containers and pointers are not.
+/// copy operations (Eigen's fixed-size matrices), also derived ones (a contact law's History
+/// extends ContactHistory: not standard layout, still plain bytes). Containers, pointers and
+/// polymorphic types are not.
 template <class T>
 constexpr bool plain_data_v =
     !std::is_pointer_v<T> && !std::is_member_pointer_v<T> && !IsVector<T>::value && !IsOptional<T>::value &&
     !std::is_same_v<T, std::string> &&
-    (std::is_trivially_copyable_v<T> || (std::is_trivially_destructible_v<T> && std::is_standard_layout_v<T>));
+    (std::is_trivially_copyable_v<T> || (std::is_trivially_destructible_v<T> && !std::is_polymorphic_v<T> &&
+                                          (std::is_standard_layout_v<T> || std::is_class_v<T>)));
 
 /// FNV-1a, 64 bits: detects a damaged or truncated payload (not an adversary).
 inline std::uint64_t fnv1a(std::string_view bytes) {

@@ -41,4 +41,18 @@ template <int Dim>
   return d2 < reach * reach;
 }
 
+/// Whether some particle moved more than skin/2 since the positions of the last build (or the
+/// count changed): when a Verlet list must be rebuilt.
+template <int Dim>
+[[nodiscard]] inline bool moved_half_skin(std::span<const Real> x, std::span<const Real> x_at_build, Real skin) {
+  if (x.size() != x_at_build.size()) return true;
+  const Real limit2 = 0.25 * skin * skin;
+  for (std::size_t i = 0; i < x.size(); i += Dim) {
+    Real d2 = 0;
+    for (int k = 0; k < Dim; ++k) d2 += (x[i + k] - x_at_build[i + k]) * (x[i + k] - x_at_build[i + k]);
+    if (d2 > limit2) return true;
+  }
+  return false;
+}
+
 }  // namespace femdem::contact

@@ -130,16 +130,7 @@ class CellGrid {
   [[nodiscard]] const std::vector<CandidatePair>& facet_pairs() const { return facet_pairs_; }
 
   /// Whether some particle moved more than skin/2 since the last build (or the count changed).
-  [[nodiscard]] bool needs_rebuild(std::span<const Real> x) const {
-    if (x.size() != x_at_build_.size()) return true;
-    const Real limit2 = 0.25 * skin_ * skin_;
-    for (std::size_t i = 0; i < x.size(); i += Dim) {
-      Real d2 = 0;
-      for (int k = 0; k < Dim; ++k) d2 += (x[i + k] - x_at_build_[i + k]) * (x[i + k] - x_at_build_[i + k]);
-      if (d2 > limit2) return true;
-    }
-    return false;
-  }
+  [[nodiscard]] bool needs_rebuild(std::span<const Real> x) const { return moved_half_skin<Dim>(x, x_at_build_, skin_); }
 
   /// Rebuilds when needed; returns whether it did.
   bool update(std::span<const Real> x, std::span<const Real> r) {
