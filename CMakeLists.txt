@@ -73,6 +73,7 @@ add_library(femdem
   src/mesh/crack.cpp
   src/mesh/generators.cpp
   src/fem/boundary_conditions.cpp
+  src/core/eigen_alignment.cpp
   src/io/atomic_file.cpp
   src/io/input_file.cpp
   src/io/gmsh.cpp
@@ -82,6 +83,7 @@ add_library(femdem
   src/io/probes.cpp
   src/io/particles_csv.cpp
   src/io/scene.cpp
+  src/io/configure.cpp
   src/driver/driver.cpp
   src/instantiations/simulator_2d_fem.cpp
   src/instantiations/simulator_2d_contact.cpp
@@ -109,6 +111,17 @@ install(DIRECTORY include/femdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_BINARY_DIR}/include/femdem/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/femdem)
 set(FEMDEM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/femdem)
 install(EXPORT femdemTargets NAMESPACE femdem:: DESTINATION ${FEMDEM_CMAKE_DIR})
+# Eigen's static alignment under this build's flags is part of the binary interface
+# (core/eigen_alignment.hpp): recorded in the package, so that a consumer can compare it
+file(WRITE ${PROJECT_BINARY_DIR}/eigen_alignment_probe.cpp
+  "#include <Eigen/Core>\n#include <cstdio>\nint main() { std::printf(\"%d\", int(EIGEN_MAX_STATIC_ALIGN_BYTES)); }\n")
+try_run(femdem_probe_ran femdem_probe_compiled ${PROJECT_BINARY_DIR}/eigen_alignment_probe
+  ${PROJECT_BINARY_DIR}/eigen_alignment_probe.cpp LINK_LIBRARIES Eigen3::Eigen
+  RUN_OUTPUT_VARIABLE FEMDEM_EIGEN_MAX_STATIC_ALIGN_BYTES)
+if(NOT femdem_probe_compiled OR NOT femdem_probe_ran EQUAL 0)
+  set(FEMDEM_EIGEN_MAX_STATIC_ALIGN_BYTES unknown)
+endif()
+message(STATUS "femdem: Eigen's static alignment is ${FEMDEM_EIGEN_MAX_STATIC_ALIGN_BYTES} bytes")
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/femdemConfig.cmake.in ${PROJECT_BINARY_DIR}/femdemConfig.cmake
   INSTALL_DESTINATION ${FEMDEM_CMAKE_DIR})

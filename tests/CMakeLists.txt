@@ -28,6 +28,7 @@ set(femdem_unit_sources
   unit/test_hostile.cpp
   unit/test_checkpoint.cpp
   unit/test_parts.cpp
+  unit/test_configure.cpp
   unit/test_fuzz_regressions.cpp)
 set(femdem_validation_sources
   validation/test_patch.cpp
@@ -114,6 +115,18 @@ femdem_compile_fail(broad_phase_without_pairs compile_fail/broad_phase_without_p
   "femdem::contact::BroadPhase: the broad phase must model femdem::contact::BroadPhase<Dim>")
 femdem_compile_fail(shape_without_faces compile_fail/shape_without_faces.cpp
   "femdem::ElementShape: the shape lacks `faces`")
+
+# ---- a program of another Eigen alignment than the library does not link (core/eigen_alignment.hpp)
+if(NOT FEMDEM_EIGEN_MAX_STATIC_ALIGN_BYTES STREQUAL "0")
+  add_executable(eigen_alignment_mismatch EXCLUDE_FROM_ALL compile_fail/eigen_alignment_mismatch.cpp)
+  target_link_libraries(eigen_alignment_mismatch PRIVATE femdem::femdem)
+  target_compile_definitions(eigen_alignment_mismatch PRIVATE EIGEN_MAX_STATIC_ALIGN_BYTES=0)
+  add_test(NAME compile_fail.eigen_alignment_mismatch
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DTARGET=eigen_alignment_mismatch
+            "-DEXPECTED=femdem::abi::eigen_static_alignment_0_bytes"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/expect_link_error.cmake)
+  set_tests_properties(compile_fail.eigen_alignment_mismatch PROPERTIES LABELS unit RESOURCE_LOCK build_tree)
+endif()
 
 # ---- packaging: a consumer project builds against the installed package
 add_test(NAME packaging.find_package_consumer

@@ -42,6 +42,33 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+/// A 2D scene of one grain of radius 1 cm (grain.csv, which the caller writes) falling onto a
+/// [[wall]] at y = 0 under gravity, with the linear spring and a dashpot of ζ = 0.5; `time` is
+/// the [time] table's body (and what follows it).
+inline std::string grain_on_wall_scene(const std::string& time) {
+  return R"([model]
+dimension = 2
+gravity = [0.0, -9.81]
+thickness = 0.05
+
+[[particles]]
+file = "grain.csv"
+density = 2000.0
+
+[[wall]]
+point = [0.0, 0.0]
+normal = [0.0, 1.0]
+
+[contact]
+normal_stiffness = 2e9
+shear_stiffness = 0.83e9
+friction_angle = 26.0
+damping_ratio = 0.5
+
+[time]
+)" + time;
+}
+
 inline std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);
   std::stringstream ss;

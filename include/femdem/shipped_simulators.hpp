@@ -6,6 +6,7 @@
 /// policies is compiled where it is used.
 #include "femdem/contact/laws/linear_spring_mohr_coulomb.hpp"
 #include "femdem/conversion/rules.hpp"
+#include "femdem/core/eigen_alignment.hpp"
 #include "femdem/material/linear_elastic.hpp"
 #include "femdem/material/mohr_coulomb_softening.hpp"
 #include "femdem/simulator.hpp"

@@ -108,6 +108,8 @@ class Simulator final : public SimulatorView<Dim> {
   [[nodiscard]] const contact::ContactDetector<Dim, Law>& contact_detector() const requires has_contact_law<ContactLaw> {
     return *dem_.detector;
   }
+  /// The face contacts (the detector's peer), or null when they are off.
+  [[nodiscard]] const auto* face_contact() const requires has_contact_law<ContactLaw> { return dem_.faces ? &*dem_.faces : nullptr; }
   /// Whether the damping model acts on the particles too (default) or on the nodes only (a
   /// dynamic scene whose falling particles must not be slowed).
   void damp_particles(bool on) requires has_contact_law<ContactLaw> { damp_particles_ = on; }
@@ -286,7 +288,7 @@ class Simulator final : public SimulatorView<Dim> {
     else return 0;
   }
   Index n_contacts() const override {
-    if constexpr (has_contact) return dem_.detector ? dem_.detector->size() : 0;
+    if constexpr (has_contact) return (dem_.detector ? dem_.detector->size() : 0) + (dem_.faces ? dem_.faces->size() : 0);
     else return 0;
   }
   /// Conversions whose particle had to be made smaller than its void, because a face or a
@@ -333,9 +335,10 @@ class Simulator final : public SimulatorView<Dim> {
     else return 0;
   }
   Real strain_energy_now() const { return solid_.strain_energy(mesh_, nodes_.x); }
-  /// The contact forces at the current positions: on the particles, and on the nodes as a part
-  /// of the internal force (so that reactions, the node update and the ledger see them).
+  /// The contact forces at the current positions: on the particles, and on the nodes as a part of
+  /// the internal force (reactions, the node update and the ledger see them); the lists (both kinds).
   contact::ContactPassResult contact_pass(Real dt, Real dt_velocity, bool with_stored_energy = true) requires has_contact_law<ContactLaw>;
+  contact::ContactPassResult update_contact_lists() requires has_contact_law<ContactLaw>;
   contact::NodeFields contact_nodes() requires has_contact_law<ContactLaw> {
     return {nodes_.x, nodes_.v, nodes_.inv_mass, dem_.node_force};
   }

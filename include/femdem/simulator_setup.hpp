@@ -29,7 +29,7 @@ void FEMDEM_SIMULATOR::set_contact_law(const Law& law, Real skin) requires has_c
   require_not_started("set_contact_law");
   dem_.detector.emplace(law, options_.thickness, skin);
   for (const auto& w : dem_.walls) dem_.detector->add_wall(w);
-  dem_.detector->enable_face_contact(dem_.face_contact);
+  if (dem_.face_contact) dem_.faces.emplace(options_.thickness);
   dem_.detector->set_steps_per_collision(dem_.steps_per_collision);
 }
 
@@ -46,7 +46,8 @@ FEMDEM_SIMULATOR_MEMBER
 void FEMDEM_SIMULATOR::set_face_contact(bool on) requires has_contact_law<ContactLaw> {
   require_not_started("set_face_contact");
   dem_.face_contact = on;
-  if (dem_.detector) dem_.detector->enable_face_contact(on);
+  if (!on) dem_.faces.reset();
+  else if (dem_.detector && !dem_.faces) dem_.faces.emplace(options_.thickness);
 }
 
 FEMDEM_SIMULATOR_MEMBER
@@ -229,6 +230,13 @@ void FEMDEM_SIMULATOR::serialize(Archive& ar) {
   ar(bound_);
   if constexpr (has_contact) {
     ar(dem_.particles, *dem_.detector, dem_.boundary, dem_.node_force);
+    std::uint8_t has_faces = dem_.faces.has_value();
+    ar(has_faces);
+    if constexpr (Archive::loading)
+      if (has_faces != std::uint8_t(dem_.faces.has_value()))
+        ar.fail(has_faces ? "it holds face contacts, which this model does not enable"
+                          : "it holds no face contacts, which this model enables");
+    if (dem_.faces) ar(*dem_.faces, dem_.node_lambda);
     if constexpr (Archive::loading) ar.expect_size("contact node forces", dem_.node_force.size(), nodes_.x.size());
   }
   ar(converter_, n_alive_, profile_, initial_overlap_, ledger_, checked_ledger_, failed_, ledger_step_,

@@ -4,6 +4,7 @@
 /// that takes the place of a law failing its concept check, and the DEM half that a Simulator
 /// with a contact law holds (an empty type without one).
 #include "femdem/contact/contact_detector.hpp"
+#include "femdem/contact/face_contact.hpp"
 #include "femdem/contact/plane_wall.hpp"
 #include "femdem/dem/particle_set.hpp"
 
@@ -39,9 +40,11 @@ template <int Dim, class Law>
 struct DemSlot<Dim, Law, true> {
   ParticleSet<Dim> particles;
   std::optional<contact::ContactDetector<Dim, Law>> detector;
+  std::optional<contact::FaceContact<Dim, contact::history_t<Law, Dim>>> faces;  ///< the detector's peer, when on
+  std::vector<Real> node_lambda;  ///< with faces: the stable-step node shares of both, summed
   contact::BlockBoundary<Dim> boundary;
   std::vector<contact::PlaneWall<Dim>> walls;  ///< handed to the detector when it is made
-  bool face_contact = false;                   ///< handed to the detector when it is made
+  bool face_contact = false;                   ///< made with the detector
   Real steps_per_collision = -1;               ///< handed to the detector (negative: its default)
   std::vector<Real> node_force;
 };

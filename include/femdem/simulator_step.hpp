@@ -39,8 +39,27 @@ void FEMDEM_SIMULATOR::run_until(Real t_end) {
 FEMDEM_SIMULATOR_MEMBER
 contact::ContactPassResult FEMDEM_SIMULATOR::contact_pass(Real dt, Real dt_velocity, bool with_stored_energy) requires has_contact_law<ContactLaw> {
   std::fill(dem_.node_force.begin(), dem_.node_force.end(), 0);
-  const auto r = dem_.detector->compute(dem_.particles, dem_.boundary, contact_nodes(), dt, with_stored_energy, dt_velocity);
+  const contact::NodeFields nodes = contact_nodes();
+  // the lists, the particles' pass, the face contacts' pass; their energies summed in that order
+  auto r = update_contact_lists();
+  const auto particles = dem_.detector->compute_forces(dem_.particles, dem_.boundary, nodes, {dt, dt_velocity < 0 ? dt : dt_velocity, with_stored_energy});
+  if (dem_.faces) dem_.faces->compute(dem_.detector->law(), dem_.boundary, nodes, particles.clock, r);
+  particles.add_to(r);
   for (std::size_t d = 0; d < dem_.node_force.size(); ++d) nodes_.f_int[d] -= dem_.node_force[d];
+  return r;
+}
+
+FEMDEM_SIMULATOR_MEMBER
+contact::ContactPassResult FEMDEM_SIMULATOR::update_contact_lists() requires has_contact_law<ContactLaw> {
+  const contact::NodeFields nodes = contact_nodes();
+  auto r = dem_.detector->update_lists(dem_.particles, dem_.boundary, nodes);
+  if (dem_.faces && dem_.faces->update_lists(dem_.detector->law(), dem_.boundary, nodes)) r.rebuilt = true;
+  if (dem_.faces && r.rebuilt) {  // the stable-step shares of both kinds of contact
+    dem_.node_lambda = dem_.detector->node_lambda();
+    const auto& faces = dem_.faces->node_lambda();
+    dem_.node_lambda.resize(std::max(dem_.node_lambda.size(), faces.size()), 0);
+    for (std::size_t n = 0; n < faces.size(); ++n) dem_.node_lambda[n] += faces[n];
+  }
   return r;
 }
 
@@ -49,7 +68,9 @@ std::optional<time::ContactStiffness> FEMDEM_SIMULATOR::contact_stiffness() cons
   if constexpr (has_contact)
     if (dem_.detector)
       return time::ContactStiffness{dem_.detector->particle_lambda(), dem_.detector->stiffest_particle(),
-                                    dem_.detector->node_lambda(), dem_.detector->collision_step(),
+                                    dem_.faces ? std::span<const Real>(dem_.node_lambda)
+                                               : std::span<const Real>(dem_.detector->node_lambda()),
+                                    dem_.detector->collision_step(),
                                     dem_.detector->dashpot_factor()};
   return std::nullopt;
 }
@@ -343,7 +364,7 @@ void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
     dem_.boundary.rebuild(mesh_);
     if constexpr (makes_particles) converter_.place(dem_.boundary.facets(), n.x, dem_.particles);
     // the new particles and faces join the candidate lists now, so that the step bound sees them
-    ledger_.friction += dem_.detector->update_lists(dem_.particles, dem_.boundary, contact_nodes()).slip_work;
+    ledger_.friction += update_contact_lists().slip_work;
   }
   // the kinetic energy afresh (the nodes and particles it now holds), not by the difference:
   // a model whose last elements left holds exactly its particles' then

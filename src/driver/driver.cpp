@@ -4,6 +4,7 @@
 
 #include "femdem/femdem.hpp"
 #include "femdem/io/atomic_file.hpp"
+#include "femdem/io/configure.hpp"
 #include "femdem/io/gmsh.hpp"
 #include "femdem/io/history.hpp"
 #include "femdem/io/input_file.hpp"
@@ -160,20 +161,9 @@ struct Arguments {
   bool profile = false;
 };
 
-/// Whether the block's faces touch each other: [contact] face_contact, by default on when the
-/// body can meet itself (a [[crack]], or a conversion rule that opens voids).
-bool face_contact_wanted(const io::Scene& sc) {
-  if (!sc.contact || !sc.mesh_file) return false;
-  return sc.contact->face_contact.value_or(!sc.cracks.empty() || sc.conversion_rule != "none");
-}
-
-/// [contact] steps_per_collision, or its default: a quasi-static scene whose particles local
-/// damping slows (restitution is not what it measures) bounds the step for stability only; any
-/// other resolves each collision with the law's default steps (a negative value).
-Real steps_per_collision(const io::Scene& sc) {
-  if (sc.contact->steps_per_collision >= 0) return sc.contact->steps_per_collision;
-  return sc.damping == "local" && sc.damp_particles ? 0 : -1;
-}
+using io::face_contact_wanted;
+using io::in_scene;
+using io::vec_of;
 
 /// Above this lower-quartile unbalanced-force ratio a quasi-static run is loaded too fast (the
 /// seed's compression test gives 2e-3 at its speed, 1e-3 at half of it, 7e-2 at twenty times it).
@@ -225,38 +215,6 @@ Arguments parse_arguments(const std::vector<std::string>& args) {
   return a;
 }
 
-/// Re-throws an InputError raised while applying a scene entry with the scene's file:line.
-template <class F>
-void in_scene(const io::Scene& sc, int line, const std::string& entry, F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    throw InputError(line > 0 ? fmt::format("{}:{}", sc.file.string(), line) : sc.file.string(),
-                     fmt::format("{}: {}", entry, e.where().empty() ? e.problem() : e.where() + ": " + e.problem()), e.fix());
-  }
-}
-
-template <int Dim>
-Mesh<Dim> load_mesh(const io::Scene& sc, const fs::path& work_dir) {
-  const fs::path& f = *sc.mesh_file;
-  if (f.extension() == ".geo") {
-    const fs::path msh = work_dir / (f.stem().string() + ".msh");
-    io::mesh_geo(f, msh, Dim);
-    std::ifstream in(msh);
-    std::stringstream text;
-    text << in.rdbuf();
-    return io::parse_gmsh<Dim>(text.str(), fmt::format("{} (meshed by gmsh)", f.filename().string()));
-  }
-  return io::read_gmsh<Dim>(f);
-}
-
-template <int Dim>
-Vec<Dim> vec_of(const std::array<Real, 3>& a) {
-  Vec<Dim> v;
-  for (int k = 0; k < Dim; ++k) v[k] = a[std::size_t(k)];
-  return v;
-}
-
 struct RunResult {
   int status = 0;
   std::string message;
@@ -284,43 +242,6 @@ class Progress {
   Clock::time_point last_ = Clock::now() - std::chrono::hours(1);
 };
 
-/// The particles of the scene's [[particles]] tables, added to the simulator.
-template <int Dim, class Sim>
-void add_scene_particles(const io::Scene& sc, Sim& sim) {
-  for (const auto& p : sc.particles)
-    in_scene(sc, p.line, "[[particles]]", [&] {
-      if (p.generated) {
-        PackingSpec spec;
-        spec.count = Index(p.count);
-        spec.min_radius = p.radius_min;
-        spec.max_radius = p.radius_max;
-        spec.density = p.density;
-        spec.seed = std::uint64_t(p.seed);
-        const auto set = random_packing<Dim>(vec_of<Dim>(p.box_min), vec_of<Dim>(p.box_max), spec, sim.thickness());
-        for (Index i = 0; i < set.size(); ++i)
-          sim.particles().add(set.position(ParticleId(i)), set.radius()[std::size_t(i)], p.density);
-      } else {
-        for (const auto& r : io::read_particles_csv<Dim>(p.file)) sim.particles().add(r.position, r.radius, p.density, r.velocity);
-      }
-    });
-  const io::SceneContact& c = *sc.contact;
-  in_scene(sc, c.line, "[contact]", [&] {
-    typename contact::LinearSpringMohrCoulomb<Dim>::Parameters prm;
-    prm.normal_stiffness = c.normal_stiffness;
-    prm.shear_stiffness = c.shear_stiffness;
-    prm.friction_angle = c.friction_angle;
-    prm.cohesion = c.cohesion;
-    prm.tensile_strength = c.tensile_strength;
-    prm.damping_ratio = c.damping_ratio;
-    prm.dashpot_may_pull = c.dashpot_may_pull;
-    sim.set_contact_law(contact::LinearSpringMohrCoulomb<Dim>(prm), c.skin);
-    sim.set_steps_per_collision(steps_per_collision(sc));
-    sim.set_face_contact(face_contact_wanted(sc));
-  });
-  for (const auto& w : sc.walls)
-    in_scene(sc, w.line, "[[wall]]", [&] { sim.add_wall(vec_of<Dim>(w.point), vec_of<Dim>(w.normal)); });
-}
-
 /// conversions.csv: one row per converted element, in the order they converted.
 template <int Dim, class Sim>
 void write_conversions(const fs::path& file, const Sim& sim) {
@@ -344,48 +265,8 @@ void write_conversions(const fs::path& file, const Sim& sim) {
 template <int Dim, class M, class Conversion, class ContactLaw = NoContact>
 RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> materials, const Arguments& args,
                     const fs::path& out_dir, std::ostream& out, std::ostream& err) {
-  SimulatorOptions<Dim> opt;
-  opt.plane = sc.plane;
-  opt.thickness = Dim == 2 ? sc.thickness : 1.0;
-  opt.gravity = vec_of<Dim>(sc.gravity);
-  opt.threads = args.threads;
-  Simulator<Dim, M, ContactLaw, Conversion> sim(std::move(mesh), opt);
-  if constexpr (!std::is_same_v<ContactLaw, NoContact>) {
-    add_scene_particles<Dim>(sc, sim);
-    sim.damp_particles(sc.damp_particles);
-  }
-  for (std::size_t i = 0; i < sc.materials.size(); ++i)
-    in_scene(sc, sc.materials[i].line, "[[material]]", [&] {
-      sim.set_material(sc.materials[i].group, materials[i]);
-      if (!sc.materials[i].gravity) sim.set_weightless(sc.materials[i].group);
-    });
-  for (const auto& b : sc.boundaries)
-    in_scene(sc, b.line, "[[boundary]]", [&] {
-      (void)sim.mesh().group(b.group);
-      for (int ax : b.fix) sim.fix(b.group, Axis(ax));
-      for (int k = 0; k < Dim; ++k)
-        if (b.velocity[std::size_t(k)]) sim.prescribe_velocity(b.group, Axis(k), *b.velocity[std::size_t(k)], b.ramp_time);
-      if (b.traction) sim.apply_traction(b.group, vec_of<Dim>(*b.traction), b.ramp_time);
-      if (b.pressure) sim.apply_pressure(b.group, *b.pressure, b.ramp_time);
-    });
-  for (const auto& is : sc.initial_stresses)
-    in_scene(sc, is.line, "[[initial_stress]]", [&] {
-      Voigt<Dim> s;
-      for (int k = 0; k < voigt_size<Dim>; ++k) s[k] = is.stress[std::size_t(k)];
-      sim.set_initial_stress(is.group, s);
-    });
-  if (sc.damping == "local") sim.set_damping(LocalDamping{sc.damping_alpha});
-  else if (sc.damping == "viscous")
-    sim.set_damping(ViscousDamping{2 * sc.damping_ratio * 2 * std::numbers::pi * sc.damping_frequency});
-  if constexpr (Conversion::removes_elements) sim.set_release_time(sc.release_time);
-  if (sc.dt) sim.set_time_step(*sc.dt);
-  else sim.use_automatic_time_step(sc.safety);
-  NumericalChecks checks;
-  checks.energy_tolerance = sc.energy_tolerance;
-  checks.energy_interval = Index(sc.energy_interval);
-  checks.time_step_interval = Index(sc.time_step_interval);
-  checks.enforce_stable_step = sc.enforce_stable_step;
-  sim.set_checks(checks);
+  Simulator<Dim, M, ContactLaw, Conversion> sim(std::move(mesh), io::simulator_options<Dim>(sc, args.threads));
+  io::configure(sim, sc, materials);
   std::vector<io::Probe<Dim>> probes;
   for (const auto& p : sc.probes)
     in_scene(sc, p.line, "[[probe]]", [&] { probes.emplace_back(sim.mesh(), p.name, p.group, p.quantity); });
@@ -648,10 +529,11 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   profile.set("steps_total", prof.total());
   summary.set("profile", profile).set("n_conversions", static_cast<long long>(sim.n_converted()));
   if (args.profile) fmt::print(out, "profile (wall s): {}; steps {:.3f} of {:.3f} s\n", profile_line, prof.total(), wall);
-  const contact::FaceContact<Dim>* faces = nullptr;
-  if constexpr (requires { sim.contact_detector(); }) faces = sim.contact_detector().face_contact();
-  summary.set("face_contact", faces != nullptr);
-  if (faces) summary.set("n_face_contacts", static_cast<long long>(faces->size()));
+  Index n_face_contacts = -1;  // -1: off
+  if constexpr (requires { sim.face_contact(); })
+    if (const auto* faces = sim.face_contact()) n_face_contacts = faces->size();
+  summary.set("face_contact", n_face_contacts >= 0);
+  if (n_face_contacts >= 0) summary.set("n_face_contacts", static_cast<long long>(n_face_contacts));
   if constexpr (creates_particles_v<Conversion>) {
     summary.set("n_conversions_limited", static_cast<long long>(sim.n_conversions_limited()));
     if (sim.n_conversions_limited() > 0 && !args.quiet)
@@ -659,7 +541,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
                  "femdem: note: {} of {} converted elements had a face or a particle reaching into their void; their "
                  "particles were made smaller to start without overlap{}\n",
                  sim.n_conversions_limited(), sim.n_converted(),
-                 faces ? "" : " (face contact is off: faces that slide into each other are not stopped)");
+                 n_face_contacts >= 0 ? "" : " (face contact is off: faces that slide into each other are not stopped)");
     write_conversions<Dim>(out_dir / "conversions.csv", sim);
   }
   try {
@@ -724,57 +606,22 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
   fs::path work = args.command == "check" ? fs::temp_directory_path() / fmt::format("femdem-check-{}", ::getpid()) : out_dir;
   Mesh<Dim> mesh = [&] {
     try {
-      return load_mesh<Dim>(sc, work);
+      Mesh<Dim> m = io::scene_mesh<Dim>(sc, work);
+      if (args.command == "check") fs::remove_all(work);
+      return m;
     } catch (...) {
       if (args.command == "check") fs::remove_all(work);
       throw;
     }
   }();
-  if (args.command == "check") fs::remove_all(work);
-  if (!sc.cracks.empty()) {
-    std::vector<CrackSegment<Dim>> cracks;
-    for (const auto& c : sc.cracks)
-      cracks.push_back({vec_of<Dim>(c.from), vec_of<Dim>(c.to), fmt::format("{}:{}", sc.file.string(), c.line)});
-    mesh = cut_along_cracks(mesh, cracks);
-  }
   // The policies, chosen once here: an all-elastic scene runs the LinearElastic kernel; a scene
   // with a softening material runs Mohr-Coulomb (its elastic regions as never-yielding MC).
   const bool all_elastic = std::all_of(sc.materials.begin(), sc.materials.end(),
                                        [](const io::SceneMaterial& m) { return m.model == "linear-elastic"; });
-  if (all_elastic) {
-    std::vector<LinearElastic> materials;
-    for (const auto& m : sc.materials)
-      in_scene(sc, m.line, "[[material]]", [&] { materials.emplace_back(m.density, m.young_modulus, m.poisson_ratio); });
-    return run_with_contacts<Dim, LinearElastic, NoConversion>(dem, sc, std::move(mesh), std::move(materials), args,
-                                                               out_dir, out, err);
-  }
-  std::vector<MohrCoulombSoftening> materials;
-  for (const auto& m : sc.materials)
-    in_scene(sc, m.line, "[[material]]", [&] {
-      if (m.model == "linear-elastic") {
-        materials.push_back(MohrCoulombSoftening::elastic(m.density, m.young_modulus, m.poisson_ratio));
-        return;
-      }
-      MohrCoulombSoftening::Parameters p;
-      p.density = m.density;
-      p.young_modulus = m.young_modulus;
-      p.poisson_ratio = m.poisson_ratio;
-      p.cohesion = m.cohesion;
-      p.tensile_strength = m.tensile_strength;
-      p.friction_angle = m.friction_angle;
-      p.dilation_angle = m.dilation_angle;
-      p.shear_strain_limit = m.shear_strain_limit;
-      p.tensile_strain_limit = m.tensile_strain_limit;
-      p.shear_fracture_energy = m.shear_fracture_energy;
-      p.tensile_fracture_energy = m.tensile_fracture_energy;
-      p.strength_weibull_modulus = m.strength_weibull_modulus;
-      p.strength_seed = m.strength_seed;
-      if (!m.cohesion_table.empty()) p.cohesion_table = PiecewiseLinear(m.cohesion_table, "cohesion_table");
-      if (!m.friction_table.empty()) p.friction_table = PiecewiseLinear(m.friction_table, "friction_table");
-      if (!m.dilation_table.empty()) p.dilation_table = PiecewiseLinear(m.dilation_table, "dilation_table");
-      if (!m.tension_table.empty()) p.tension_table = PiecewiseLinear(m.tension_table, "tension_table");
-      materials.emplace_back(p);
-    });
+  if (all_elastic)
+    return run_with_contacts<Dim, LinearElastic, NoConversion>(dem, sc, std::move(mesh), io::scene_materials<LinearElastic>(sc),
+                                                               args, out_dir, out, err);
+  std::vector<MohrCoulombSoftening> materials = io::scene_materials<MohrCoulombSoftening>(sc);
   if (sc.conversion_rule == "delete")
     return run_with_contacts<Dim, MohrCoulombSoftening, DeleteElement>(dem, sc, std::move(mesh), std::move(materials), args,
                                                                        out_dir, out, err);

@@ -218,31 +218,7 @@ TEST_CASE("a fixed step above the stable bound stops the run with exit 2 and a f
 TEST_CASE("femdem run: a particle settles on a [[wall]], and a bad wall is refused with its line", "[unit][cli]") {
   test::TempDir dir("wall");
   dir.write("grain.csv", "x,y,radius\n0.0,0.02,0.01\n");
-  const std::string scene = R"([model]
-dimension = 2
-gravity = [0.0, -9.81]
-thickness = 0.05
-
-[[particles]]
-file = "grain.csv"
-density = 2000.0
-
-[[wall]]
-point = [0.0, 0.0]
-normal = [0.0, 1.0]
-
-[contact]
-normal_stiffness = 2e9
-shear_stiffness = 0.83e9
-friction_angle = 26.0
-damping_ratio = 0.5
-
-[time]
-end_time = 0.2
-
-[output]
-history_interval = 0.01
-)";
+  const std::string scene = test::grain_on_wall_scene("end_time = 0.2\n\n[output]\nhistory_interval = 0.01\n");
   SECTION("runs, and ends at rest on the wall with one contact") {
     const auto r = test::run_femdem("run '" + dir.write("scene.toml", scene).string() + "' --quiet");
     INFO(r.output);

@@ -86,7 +86,7 @@ Vec<2> momentum(const Sim& sim, const std::vector<bool>& up, bool upper) {
 /// Brute force: every (boundary node, facet) pair whose node lies over the facet within half
 /// the skin of its plane is a candidate of the face contact's lists.
 bool close_pairs_are_candidates(const Sim& sim) {
-  const auto* faces = sim.contact_detector().face_contact();
+  const auto* faces = sim.face_contact();
   const auto& facets = sim.block_boundary().facets();
   std::vector<Real> x(std::size_t(sim.mesh().n_nodes()) * 2);
   for (Index n = 0; n < sim.mesh().n_nodes(); ++n)
@@ -145,12 +145,12 @@ TEST_CASE("face contact: a crack pressed shut carries the pressure with overlap 
     for (NodeId n : sim.mesh().group("bottom").nodes) reaction += sim.reaction(n).y();
     CHECK(reaction == Approx(p * width).epsilon(1e-3));
       // both faces' nodes but one at each end (the overhanging corner touches nothing)
-    CHECK(sim.contact_detector().face_contact()->size() == 2 * 11 - 2);
+    CHECK(sim.face_contact()->size() == 2 * 11 - 2);
     CHECK(sim.energy().balance_error() < 1e-2);
   });
   // without face contact the upper block falls through the lower one
   run(false, [&](const Sim& sim) {
-    CHECK(sim.contact_detector().face_contact() == nullptr);
+    CHECK(sim.face_contact() == nullptr);
     const auto [u, l] = crack_pairs(sim.mesh(), crack_y)[5];
     CHECK(sim.position(NodeId(l)).y() - sim.position(NodeId(u)).y() > 1000 * p / kn);
   });
@@ -179,7 +179,7 @@ TEST_CASE("face contact: a crack sticks with slip tau / k_s below mu p and slide
   // lag makes the slip larger mid-crack and smaller at the ends, about τ / k_s on the mean
   Real shear = 0;
   bool sticking = true;
-  for (const auto& c : sim.contact_detector().face_contact()->contacts()) {
+  for (const auto& c : sim.face_contact()->contacts()) {
     shear += (up[std::size_t(c.node)] ? 1 : -1) * c.force.x();
     sticking = sticking && std::abs(c.force.x()) < 0.99 * mu * std::abs(c.force.y());
   }
@@ -201,7 +201,7 @@ TEST_CASE("face contact: a crack sticks with slip tau / k_s below mu p and slide
   const Real rate = (momentum(sim, up, true).x() - p1) / (sim.time() - t1);
   CHECK(rate == Approx((tau_slide - mu * p) * width).epsilon(0.03));
   CHECK(lists_ok);
-  CHECK(sim.contact_detector().face_contact()->n_builds() > 2);  // it slid far enough to rebuild
+  CHECK(sim.face_contact()->n_builds() > 2);  // it slid far enough to rebuild
   CHECK(sim.energy().friction > 0);
   CHECK(sim.energy().balance_error() < 1e-2);
 }
@@ -262,7 +262,7 @@ TEST_CASE("face contact: a sharp wedge never touches itself", "[unit][face_conta
       positions[faces].push_back(sim.position(NodeId(n)));
       bent = std::max(bent, sim.displacement(NodeId(n)).norm());
     }
-    if (faces == 1) excluded = sim.contact_detector().face_contact()->n_excluded();
+    if (faces == 1) excluded = sim.face_contact()->n_excluded();
   }
   CHECK(touching[1] == 0);
   CHECK(touching[0] == 0);
@@ -301,7 +301,7 @@ TEST_CASE("face contact: two cubes pressed together in 3D (quadrilateral faces)"
   sim.apply_traction("top", Vec<3>(0, 0, -p), 2e-5);
   sim.set_damping(LocalDamping{0.8});
   sim.run_until(4e-4);
-  REQUIRE(sim.contact_detector().face_contact()->size() == 8);
+  REQUIRE(sim.face_contact()->size() == 8);
   for (int k = 0; k < 4; ++k) {  // lower block's top node 4 + k against the upper block's base node 8 + k
     const Real overlap = sim.position(n[std::size_t(4 + k)]).z() - sim.position(n[std::size_t(8 + k)]).z();
     CHECK(overlap == Approx(p / kn).epsilon(0.005));

@@ -20,9 +20,10 @@
 /// (rolling from an edge over a vertex onto the next edge) takes over the history of the contact
 /// it replaces when the two share a node, so that friction is not reset at every mesh node.
 ///
-/// Face contacts. When enabled (enable_face_contact()), the block's own faces touch each other
-/// with the same law (FaceContact, contact/face_contact.hpp): their lists are updated with the
-/// particles' and their forces follow the particles' in the same pass.
+/// Face contacts (the block's own faces touching each other, FaceContact in
+/// contact/face_contact.hpp) are a peer of this detector, not a part of it: the Simulator runs
+/// them with the same law after the particles' pass (compute_forces() returns that pass's sums
+/// so that the energies are summed in one fixed order).
 #include "femdem/contact/boundary.hpp"
 #include "femdem/contact/candidate_stiffness.hpp"
 #include "femdem/contact/broad_phase/broad_phase.hpp"
@@ -31,7 +32,6 @@
 #include "femdem/contact/concepts.hpp"
 #include "femdem/contact/contact_pass.hpp"
 #include "femdem/contact/contact_record.hpp"
-#include "femdem/contact/face_contact.hpp"
 #include "femdem/contact/node_fields.hpp"
 #include "femdem/contact/narrow_phase/particle_facet.hpp"
 #include "femdem/contact/narrow_phase/particle_particle.hpp"
@@ -47,7 +47,6 @@
 #include <vector>
 
 namespace femdem::contact {
-
 
 template <int Dim, class Law, class Broad = CellGrid<Dim>>
 class ContactDetector {
@@ -76,10 +75,9 @@ class ContactDetector {
     if (contacts_stale_) assemble_contacts();
     return contacts_;
   }
-  /// All contacts of the last pass: particle pairs, particle–wall, particle–block, and the face
-  /// contacts (contacts() lists the particles' ones; face_contact()->contacts() the others).
+  /// All contacts of the last pass: particle pairs, particle–wall and particle–block.
   [[nodiscard]] Index size() const {
-    return pair_state_.n_active + wall_state_.n_active + Index(block_contacts_.size()) + (faces_ ? faces_->size() : 0);
+    return pair_state_.n_active + wall_state_.n_active + Index(block_contacts_.size());
   }
 
   /// Adds a rigid plane wall (its contacts use the same law); returns its index.
@@ -105,7 +103,7 @@ class ContactDetector {
   [[nodiscard]] Real particle_lambda() const { return stiffness_.particle_lambda; }
   /// The particle whose candidate contacts give particle_lambda() (-1 without particles).
   [[nodiscard]] Index stiffest_particle() const { return stiffness_.stiffest_particle; }
-  [[nodiscard]] const std::vector<Real>& node_lambda() const { return faces_ ? combined_node_lambda_ : stiffness_.node_lambda; }
+  [[nodiscard]] const std::vector<Real>& node_lambda() const { return stiffness_.node_lambda; }
   /// The factor (√(1 + ζ²) − ζ) by which the law's normal dashpot (ratio ζ) lowers the stable
   /// step of central differences, 2/ω → (2/ω)(√(1 + ζ²) − ζ).
   [[nodiscard]] Real dashpot_factor() const {
@@ -159,27 +157,11 @@ class ContactDetector {
       });
       result.rebuilt = true;
     }
-    if (faces_ && faces_->update_lists(law_, boundary, nodes)) result.rebuilt = true;
     if (!result.rebuilt) return result;
-    if (faces_) {  // the stable-step shares of both kinds of contact
-      combined_node_lambda_ = stiffness_.node_lambda;
-      const auto& faces = faces_->node_lambda();
-      combined_node_lambda_.resize(std::max(combined_node_lambda_.size(), faces.size()), 0);
-      for (std::size_t n = 0; n < faces.size(); ++n) combined_node_lambda_[n] += faces[n];
-    }
     build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     return result;
   }
 
-  /// Contact between the block's own faces (crack faces, the sides of voids; see
-  /// contact/face_contact.hpp), with this detector's law. Off unless enabled: a scene whose body
-  /// cannot touch itself does not pay for it.
-  void enable_face_contact(bool on = true) {
-    if (on && !faces_) faces_.emplace(thickness_);
-    if (!on) faces_.reset();
-  }
-  /// The face contacts, or null when they are off.
-  [[nodiscard]] const FaceContact<Dim, History>* face_contact() const { return faces_ ? &*faces_ : nullptr; }
   /// Wall-clock seconds spent building candidate lists (the broad phase) so far.
   [[nodiscard]] double build_seconds() const { return build_seconds_; }
 
@@ -192,9 +174,15 @@ class ContactDetector {
   /// applied the last pass's forces (½(Δt_prev + Δt); the same as dt when negative).
   ContactPassResult compute(ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, Real dt,
                             bool with_stored_energy = true, Real dt_velocity = -1) {
-    if (dt_velocity < 0) dt_velocity = dt;
     ContactPassResult result = update_lists(p, boundary, nodes);
-    const PassClock clock{dt, dt_velocity, with_stored_energy};
+    compute_forces(p, boundary, nodes, {dt, dt_velocity < 0 ? dt : dt_velocity, with_stored_energy}).add_to(result);
+    return result;
+  }
+
+  /// The pass of compute() without the list update (call update_lists() first): the forces, and
+  /// the energies of the pass in the returned ContactPass (not yet added to a result).
+  ContactPass<Dim, Law> compute_forces(ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes,
+                                       const PassClock& clock) {
     ContactPass<Dim, Law> pass{law_, clock};
     const auto x = p.positions();
     const auto r = p.radius();
@@ -238,7 +226,7 @@ class ContactDetector {
         const Vec<Dim> xj = p.position(ParticleId(j));
         const Real rj = r[std::size_t(j)];
         std::uint8_t& active = pair_state_.active[pair];
-        if (!active && clearly_apart(xi, ri, xj, rj)) continue;  // and was: no square root
+        if (!active && clearly_apart<Dim>(xi, ri, xj, rj)) continue;  // and was: no square root
         const auto g = particle_pair_geometry<Dim>(xi, ri, xj, rj);
         if (!pair_state_.engage(pair, g.overlap > 0, bond_new)) continue;
         History& h = pair_state_.history[pair];
@@ -338,9 +326,7 @@ class ContactDetector {
           1 / (1 / m[i] + b.inverse_mass), r[i], infinity, contact_area<Dim>(r[i], thickness_), clock);
       pass.last_call(c.history, k);  // a bond whose feature is gone is broken
     }
-    if (faces_) faces_->compute(law_, boundary, nodes, clock, result);
-    pass.add_to(result);
-    return result;
+    return pass;
   }
 
  private:
@@ -368,12 +354,6 @@ class ContactDetector {
       return a.particle != b.particle ? a.particle < b.particle : a.kind() < b.kind();
     });
     contacts_stale_ = false;
-  }
-
-  /// Whether two spheres are apart by more than rounding (the exact test is the overlap's sign).
-  static bool clearly_apart(const Vec<Dim>& xi, Real ri, const Vec<Dim>& xj, Real rj) {
-    const Real reach = ri + rj;
-    return (xi - xj).squaredNorm() > reach * reach * (1 + 1e-12);
   }
 
   /// Books the energy of a vanished contact's shear spring as slip (it relaxes by sliding).
@@ -466,7 +446,6 @@ class ContactDetector {
     stiffness_.estimate(law_, thickness_, p, boundary, nodes, grid_->pairs(), grid_->facet_pairs(), wall_pairs_);
   }
 
-
  public:
   /// Every list, history and bound the detector carries from pass to pass, for checkpoints
   /// (core/checkpoint.hpp); the law, the thickness and the walls are the set-up's.
@@ -483,14 +462,7 @@ class ContactDetector {
     if (grid_) grid_->serialize(ar);
     ar(grid_lo_, grid_hi_, grid_skin_, pair_state_, wall_state_, old_pairs_, wall_pairs_, old_wall_pairs_, wall_force_,
        walls_changed_, block_contacts_, previous_, contacts_, contacts_stale_, matched_, node_x_at_build_, box_lo_,
-       box_hi_, stiffness_.lambda, stiffness_.node_lambda, combined_node_lambda_);
-    std::uint8_t has_faces = faces_.has_value();
-    ar(has_faces);
-    if constexpr (Archive::loading)
-      if (has_faces != std::uint8_t(faces_.has_value()))
-        ar.fail(has_faces ? "it holds face contacts, which this model does not enable"
-                          : "it holds no face contacts, which this model enables");
-    if (faces_) faces_->serialize(ar);
+       box_hi_, stiffness_.lambda, stiffness_.node_lambda);
     ar(stiffness_.particle_lambda, stiffness_.contact_omega2, stiffness_.stiffest_particle, build_seconds_, boundary_version_, built_particles_,
        first_pass_);
     if constexpr (Archive::loading) ar.expect_size("wall forces", wall_force_.size(), walls_.size());
@@ -516,8 +488,6 @@ class ContactDetector {
   std::vector<BlockPoint<Dim>> hits_, kept_;
   std::vector<Real> node_x_at_build_, box_lo_, box_hi_;
   CandidateStiffness stiffness_;
-  std::vector<Real> combined_node_lambda_;  ///< the candidates' node shares plus the face contacts'
-  std::optional<FaceContact<Dim, History>> faces_;
   Real steps_per_collision_ = -1;
   double build_seconds_ = 0;
   Index boundary_version_ = -1, built_particles_ = -1;

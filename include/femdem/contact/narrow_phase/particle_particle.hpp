@@ -28,4 +28,12 @@ template <int Dim>
   return g;
 }
 
+/// Whether two spheres are apart by more than rounding (the exact test is the overlap's sign): a
+/// pair that was not touching and is clearly apart needs no square root.
+template <int Dim>
+[[nodiscard]] inline bool clearly_apart(const Vec<Dim>& xi, Real ri, const Vec<Dim>& xj, Real rj) {
+  const Real reach = ri + rj;
+  return (xi - xj).squaredNorm() > reach * reach * (1 + 1e-12);
+}
+
 }  // namespace femdem::contact

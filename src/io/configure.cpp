@@ -1,0 +1,93 @@
+// The scene-to-Simulator pieces that do not depend on the Simulator's policies (io/configure.hpp).
+#include "femdem/io/configure.hpp"
+
+#include "femdem/io/gmsh.hpp"
+#include "femdem/material/linear_elastic.hpp"
+#include "femdem/material/mohr_coulomb_softening.hpp"
+#include "femdem/mesh/crack.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace femdem::io {
+
+bool face_contact_wanted(const Scene& sc) {
+  if (!sc.contact || !sc.mesh_file) return false;
+  return sc.contact->face_contact.value_or(!sc.cracks.empty() || sc.conversion_rule != "none");
+}
+
+Real steps_per_collision(const Scene& sc) {
+  if (sc.contact && sc.contact->steps_per_collision >= 0) return sc.contact->steps_per_collision;
+  return sc.damping == "local" && sc.damp_particles ? 0 : -1;
+}
+
+template <int Dim>
+Mesh<Dim> scene_mesh(const Scene& sc, const std::filesystem::path& work_dir) {
+  if (!sc.mesh_file) return MeshBuilder<Dim>().build();
+  const std::filesystem::path& f = *sc.mesh_file;
+  Mesh<Dim> mesh = [&] {
+    if (f.extension() != ".geo") return read_gmsh<Dim>(f);
+    const std::filesystem::path msh = work_dir / (f.stem().string() + ".msh");
+    mesh_geo(f, msh, Dim);
+    std::ifstream in(msh);
+    std::stringstream text;
+    text << in.rdbuf();
+    return parse_gmsh<Dim>(text.str(), fmt::format("{} (meshed by gmsh)", f.filename().string()));
+  }();
+  if (sc.cracks.empty()) return mesh;
+  std::vector<CrackSegment<Dim>> cracks;
+  for (const auto& c : sc.cracks)
+    cracks.push_back({vec_of<Dim>(c.from), vec_of<Dim>(c.to), fmt::format("{}:{}", sc.file.string(), c.line)});
+  return cut_along_cracks(mesh, cracks);
+}
+template Mesh<2> scene_mesh<2>(const Scene&, const std::filesystem::path&);
+template Mesh<3> scene_mesh<3>(const Scene&, const std::filesystem::path&);
+
+template <>
+std::vector<LinearElastic> scene_materials<LinearElastic>(const Scene& sc) {
+  std::vector<LinearElastic> materials;
+  for (const auto& m : sc.materials)
+    in_scene(sc, m.line, "[[material]]", [&] {
+      if (m.model != "linear-elastic")
+        throw InputError("model", fmt::format("\"{}\" is not linear-elastic", m.model),
+                         "read the scene's materials as MohrCoulombSoftening");
+      materials.emplace_back(m.density, m.young_modulus, m.poisson_ratio);
+    });
+  return materials;
+}
+
+template <>
+std::vector<MohrCoulombSoftening> scene_materials<MohrCoulombSoftening>(const Scene& sc) {
+  std::vector<MohrCoulombSoftening> materials;
+  for (const auto& m : sc.materials)
+    in_scene(sc, m.line, "[[material]]", [&] {
+      if (m.model == "linear-elastic") {
+        materials.push_back(MohrCoulombSoftening::elastic(m.density, m.young_modulus, m.poisson_ratio));
+        return;
+      }
+      MohrCoulombSoftening::Parameters p;
+      p.density = m.density;
+      p.young_modulus = m.young_modulus;
+      p.poisson_ratio = m.poisson_ratio;
+      p.cohesion = m.cohesion;
+      p.tensile_strength = m.tensile_strength;
+      p.friction_angle = m.friction_angle;
+      p.dilation_angle = m.dilation_angle;
+      p.shear_strain_limit = m.shear_strain_limit;
+      p.tensile_strain_limit = m.tensile_strain_limit;
+      p.shear_fracture_energy = m.shear_fracture_energy;
+      p.tensile_fracture_energy = m.tensile_fracture_energy;
+      p.strength_weibull_modulus = m.strength_weibull_modulus;
+      p.strength_seed = m.strength_seed;
+      if (!m.cohesion_table.empty()) p.cohesion_table = PiecewiseLinear(m.cohesion_table, "cohesion_table");
+      if (!m.friction_table.empty()) p.friction_table = PiecewiseLinear(m.friction_table, "friction_table");
+      if (!m.dilation_table.empty()) p.dilation_table = PiecewiseLinear(m.dilation_table, "dilation_table");
+      if (!m.tension_table.empty()) p.tension_table = PiecewiseLinear(m.tension_table, "tension_table");
+      materials.emplace_back(p);
+    });
+  return materials;
+}
+
+}  // namespace femdem::io
