@@ -326,7 +326,9 @@ class ContactDetector {
           1 / (1 / m[i] + b.inverse_mass), r[i], infinity, contact_area<Dim>(r[i], thickness_), clock);
       pass.last_call(c.history, k);  // a bond whose feature is gone is broken
     }
-    return pass;
+    // a copy, not the local itself: a returned local would live in the caller's frame, where the
+    // force spans' stores could alias its sums and keep them out of registers
+    return ContactPass<Dim, Law>{pass.law, pass.clock, pass.stored, pass.slip, pass.damping};
   }
 
  private:

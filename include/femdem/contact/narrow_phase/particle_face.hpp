@@ -24,8 +24,10 @@ inline BlockPoint<3> nearest_on_loop(const Vec<3>& x, const Vec<3>* c, const Ind
 using geometry::squared_distance_to_triangle;
 
 /// Nearest point of a boundary triangle (nodes in outward right-hand order) to x.
-[[nodiscard]] inline BlockPoint<3> nearest_on_triangle(const Vec<3>& x, const std::array<Vec<3>, 3>& c,
-                                                       const std::array<Index, 3>& nodes) {
+/// (always inlined: the detector's facet loop is the hot path, and the compiler's size limits
+/// would otherwise leave it a call there)
+[[nodiscard, gnu::always_inline]] inline BlockPoint<3> nearest_on_triangle(const Vec<3>& x, const std::array<Vec<3>, 3>& c,
+                                                                          const std::array<Index, 3>& nodes) {
   const Vec<3> n_raw = (c[1] - c[0]).cross(c[2] - c[0]);
   const Real twice_area = n_raw.norm();
   const Vec<3> normal = twice_area > 0 ? Vec<3>(n_raw / twice_area) : Vec<3>::Unit(2);
