@@ -103,6 +103,8 @@ femdem_compile_fail(material_without_update compile_fail/material_without_update
   "femdem::Material: the material lacks `Real update")
 femdem_compile_fail(material_without_moduli compile_fail/material_without_moduli.cpp
   "femdem::Material: the material lacks `ElasticModuli elastic_moduli")
+femdem_compile_fail(material_wrong_signature compile_fail/material_wrong_signature.cpp
+  "femdem::Material: the material's `density` has the wrong signature; it must be `Real density() const`")
 femdem_compile_fail(damping_without_update compile_fail/damping_without_update.cpp
   "femdem::Damping: the damping model lacks `DampedUpdate update")
 femdem_compile_fail(conversion_without_flag compile_fail/conversion_without_flag.cpp

@@ -106,35 +106,71 @@ consteval bool check_material() {
                   "femdem::Material: the material lacks `static constexpr std::array<std::string_view, "
                   "N> state_field_names` (the output names of its state). See docs/concepts/material.md");
   } else if constexpr (!requires(const M& m) { { m.density() } -> std::convertible_to<Real>; }) {
-    static_assert(detail::always_false<M>,
+    if constexpr (requires { &M::density; })
+      static_assert(detail::always_false<M>,
+                  "femdem::Material: the material's `density` has the wrong signature; it must be `Real density() const`. See "
+                  "docs/concepts/material.md");
+    else
+      static_assert(detail::always_false<M>,
                   "femdem::Material: the material lacks `Real density() const`. See "
                   "docs/concepts/material.md");
   } else if constexpr (!requires(const M& m) { { m.elastic_moduli() } -> std::same_as<ElasticModuli>; }) {
-    static_assert(detail::always_false<M>,
+    if constexpr (requires { &M::elastic_moduli; })
+      static_assert(detail::always_false<M>,
+                  "femdem::Material: the material's `elastic_moduli` has the wrong signature; it must be `ElasticModuli elastic_moduli() const` "
+                  "(used by the stable time step). See docs/concepts/material.md");
+    else
+      static_assert(detail::always_false<M>,
                   "femdem::Material: the material lacks `ElasticModuli elastic_moduli() const` "
                   "(used by the stable time step). See docs/concepts/material.md");
   } else if constexpr (!requires(const M& m) { { m.initial_state(PointInfo{}) } -> std::same_as<typename M::State>; }) {
-    static_assert(detail::always_false<M>,
+    if constexpr (requires { &M::initial_state; })
+      static_assert(detail::always_false<M>,
+                  "femdem::Material: the material's `initial_state` has the wrong signature; it must be `State initial_state(const PointInfo&) const`. See "
+                  "docs/concepts/material.md");
+    else
+      static_assert(detail::always_false<M>,
                   "femdem::Material: the material lacks `State initial_state(const PointInfo&) const`. See "
                   "docs/concepts/material.md");
   } else if constexpr (!requires(const M& m, typename M::State& s, V& sig, const V& de) {
                          { m.update(sig, de, s) } -> std::convertible_to<Real>; }) {
-    static_assert(detail::always_false<M>,
+    if constexpr (requires { &M::update; })
+      static_assert(detail::always_false<M>,
+                  "femdem::Material: the material's `update` has the wrong signature; it must be `Real update(Voigt<Dim>& stress, const "
+                  "Voigt<Dim>& dstrain, State&) const` (returns the plastic work per unit "
+                  "volume). See docs/concepts/material.md");
+    else
+      static_assert(detail::always_false<M>,
                   "femdem::Material: the material lacks `Real update(Voigt<Dim>& stress, const "
                   "Voigt<Dim>& dstrain, State&) const` (returns the plastic work per unit "
                   "volume). See docs/concepts/material.md");
   } else if constexpr (!requires(const M& m, const typename M::State& s, const V& sig) {
                          { m.strain_energy_density(sig, s) } -> std::convertible_to<Real>; }) {
-    static_assert(detail::always_false<M>,
+    if constexpr (requires { &M::strain_energy_density; })
+      static_assert(detail::always_false<M>,
+                  "femdem::Material: the material's `strain_energy_density` has the wrong signature; it must be `Real strain_energy_density(const "
+                  "Voigt<Dim>& stress, const State&) const`. See docs/concepts/material.md");
+    else
+      static_assert(detail::always_false<M>,
                   "femdem::Material: the material lacks `Real strain_energy_density(const "
                   "Voigt<Dim>& stress, const State&) const`. See docs/concepts/material.md");
   } else if constexpr (!requires(const M& m, const typename M::State& s) {
                          { m.state_field(s, 0) } -> std::convertible_to<Real>; }) {
-    static_assert(detail::always_false<M>,
+    if constexpr (requires { &M::state_field; })
+      static_assert(detail::always_false<M>,
+                  "femdem::Material: the material's `state_field` has the wrong signature; it must be `Real state_field(const State&, int k) "
+                  "const` (value of state_field_names[k]). See docs/concepts/material.md");
+    else
+      static_assert(detail::always_false<M>,
                   "femdem::Material: the material lacks `Real state_field(const State&, int k) "
                   "const` (value of state_field_names[k]). See docs/concepts/material.md");
   } else if constexpr (!requires(const M& m, const typename M::State& s) { { m.reached_limit(s) } -> std::convertible_to<bool>; }) {
-    static_assert(detail::always_false<M>,
+    if constexpr (requires { &M::reached_limit; })
+      static_assert(detail::always_false<M>,
+                  "femdem::Material: the material's `reached_limit` has the wrong signature; it must be `bool reached_limit(const State&) const` (true once "
+                  "the point reached its failure limit: the conversion trigger). See docs/concepts/material.md");
+    else
+      static_assert(detail::always_false<M>,
                   "femdem::Material: the material lacks `bool reached_limit(const State&) const` (true once "
                   "the point reached its failure limit: the conversion trigger). See docs/concepts/material.md");
   } else {
