@@ -112,7 +112,7 @@ TEST_CASE("Hertz-Mindlin: an undamped impact reaches the closed-form deepest ove
     for (Real steps : {200.0, -1.0}) {
       const Impact i = kind < 2 ? impact<2>(wall, 1, steps) : impact<3>(wall, 1, steps);
       const contact::HertzImpact closed = contact::hertz_impact(law.effective_modulus(), i.r_star, i.m_star, 1);
-      const Real tolerance = steps > 0 ? 2e-3 : 0.02;
+      const Real tolerance = steps > 0 ? 2e-3 : 5e-3;
       CHECK(i.max_overlap == Approx(closed.max_overlap).epsilon(tolerance));
       CHECK(i.duration == Approx(closed.duration).epsilon(tolerance));
       CHECK(i.restitution == Approx(1).epsilon(tolerance));

@@ -151,7 +151,7 @@ class HertzMindlin {
       const Real ft_norm = std::sqrt(ft2);
       const Real slip = (ft_norm - limit) / st;
       r.slip_dissipation = 0.5 * (std::min(ft_before.norm(), ft_norm) + limit) * slip;
-      ft *= ft_norm > 0 ? limit / ft_norm : 0;
+      ft *= limit / ft_norm;  // ft_norm > limit ≥ 0
     }
     h.shear_force = ft;
     h.shear_stiffness = st;
