@@ -107,6 +107,8 @@ femdem_compile_fail(material_wrong_signature compile_fail/material_wrong_signatu
   "femdem::Material: the material's `density` has the wrong signature; it must be `Real density() const`")
 femdem_compile_fail(damping_without_update compile_fail/damping_without_update.cpp
   "femdem::Damping: the damping model lacks `DampedUpdate update")
+femdem_compile_fail(damping_wrong_signature compile_fail/damping_wrong_signature.cpp
+  "femdem::Damping: the damping model's `update` has the wrong signature; it must be `DampedUpdate update(")
 femdem_compile_fail(conversion_without_flag compile_fail/conversion_without_flag.cpp
   "femdem::Simulator: the conversion rule must model femdem::ConversionRule")
 femdem_compile_fail(contact_law_without_stiffness compile_fail/contact_law_without_stiffness.cpp

@@ -56,9 +56,15 @@ consteval bool check_shape() {
                                           "`weights` (its Gauss rule). See docs/concepts/element_shape.md");
   } else if constexpr (!requires { { S::shape_value(0, S::points[0]) } -> std::convertible_to<Real>;
                                    { S::shape_gradient(0, 0, S::points[0]) } -> std::convertible_to<Real>; }) {
-    static_assert(detail::shape_false<S>, "femdem::ElementShape: the shape lacks `static constexpr Real "
-                                          "shape_value(int a, Point)` or `shape_gradient(int a, int k, Point)`. See "
-                                          "docs/concepts/element_shape.md");
+    if constexpr (requires { &S::shape_value; &S::shape_gradient; })
+      static_assert(detail::shape_false<S>, "femdem::ElementShape: the shape's `shape_value` or `shape_gradient` has "
+                                            "the wrong signature; they must be `static constexpr Real shape_value(int a, "
+                                            "Point)` and `shape_gradient(int a, int k, Point)`. See "
+                                            "docs/concepts/element_shape.md");
+    else
+      static_assert(detail::shape_false<S>, "femdem::ElementShape: the shape lacks `static constexpr Real "
+                                            "shape_value(int a, Point)` or `shape_gradient(int a, int k, Point)`. See "
+                                            "docs/concepts/element_shape.md");
   } else if constexpr (!ElementShape<S>) {
     static_assert(detail::shape_false<S>, "femdem::ElementShape: the shape lacks `name`, `vtk_type` or `gmsh_type`. "
                                           "See docs/concepts/element_shape.md");

@@ -84,14 +84,24 @@ consteval bool check_damping() {
   if constexpr (is_shipped_damping<D>) {
     return true;
   } else if constexpr (!requires(const D& d, Real v, Real F, Real inv_m, Real m, Real dt) { d.update(v, F, inv_m, m, dt); }) {
-    static_assert(detail_damping::always_false<D>,
-                  "femdem::Damping: the damping model lacks `DampedUpdate update(Real v, Real F, Real "
-                  "inverse_mass, Real mass, Real dt) const`. See docs/concepts/damping.md");
+    if constexpr (requires { &D::update; })
+      static_assert(detail_damping::always_false<D>,
+                    "femdem::Damping: the damping model's `update` has the wrong signature; it must be `DampedUpdate "
+                    "update(Real v, Real F, Real inverse_mass, Real mass, Real dt) const`. See docs/concepts/damping.md");
+    else
+      static_assert(detail_damping::always_false<D>,
+                    "femdem::Damping: the damping model lacks `DampedUpdate update(Real v, Real F, Real "
+                    "inverse_mass, Real mass, Real dt) const`. See docs/concepts/damping.md");
     return false;
   } else if constexpr (!requires(const D& d) { { d.time_step_factor() } -> std::convertible_to<Real>; }) {
-    static_assert(detail_damping::always_false<D>,
-                  "femdem::Damping: the damping model lacks `Real time_step_factor() const` (how much it "
-                  "lowers the critical step; 1 when it does not). See docs/concepts/damping.md");
+    if constexpr (requires { &D::time_step_factor; })
+      static_assert(detail_damping::always_false<D>,
+                    "femdem::Damping: the damping model's `time_step_factor` has the wrong signature; it must be "
+                    "`Real time_step_factor() const`. See docs/concepts/damping.md");
+    else
+      static_assert(detail_damping::always_false<D>,
+                    "femdem::Damping: the damping model lacks `Real time_step_factor() const` (how much it "
+                    "lowers the critical step; 1 when it does not). See docs/concepts/damping.md");
     return false;
   } else if constexpr (!Damping<D>) {
     static_assert(detail_damping::always_false<D>,
