@@ -33,7 +33,7 @@ LinearSpringMohrCoulomb<Dim> law() {
 
 struct NoNodes {
   std::vector<Real> x, v, inv, f;
-  NodeFields fields() { return NodeFields{x, v, inv, f}; }
+  NodeView fields() { return NodeView::for_contact(x, v, inv, f); }
 };
 
 template <int Dim>

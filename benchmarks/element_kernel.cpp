@@ -144,8 +144,8 @@ void run_bare(benchmark::State& state, const Mesh<S::dim>& mesh) {
       }
     }
   }
-  const time::NodeArrays na{mass.data(), inv_mass.data(), f_ext.data(), f_int.data(), v.data(), x.data(), u.data()};
-  const fem::NodeArrays ea{x.data(), v.data(), f_int.data()};
+  const NodeView na{x, u, v, f_int, f_ext, mass, inv_mass};
+  const NodeView& ea = na;
   Real plastic_work = 0;
   for (auto _ : state) {
     const auto sums = time::update_nodes<Dim>(mesh.n_nodes(), na, dt, dt, NoDamping{}, 1);

@@ -339,9 +339,7 @@ class Simulator final : public SimulatorView<Dim> {
   /// the internal force (reactions, the node update and the ledger see them); the lists (both kinds).
   contact::ContactPassResult contact_pass(Real dt, Real dt_velocity, bool with_stored_energy = true) requires has_contact_law<ContactLaw>;
   contact::ContactPassResult update_contact_lists() requires has_contact_law<ContactLaw>;
-  contact::NodeFields contact_nodes() requires has_contact_law<ContactLaw> {
-    return {nodes_.x, nodes_.v, nodes_.inv_mass, dem_.node_force};
-  }
+  NodeView contact_nodes() requires has_contact_law<ContactLaw> { return nodes_.view(dem_.node_force); }
 
   /// The internal forces (element stresses and contact springs) and velocities before the first
   /// update, which starts the velocities with half a step.

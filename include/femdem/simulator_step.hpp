@@ -39,7 +39,7 @@ void FEMDEM_SIMULATOR::run_until(Real t_end) {
 FEMDEM_SIMULATOR_MEMBER
 contact::ContactPassResult FEMDEM_SIMULATOR::contact_pass(Real dt, Real dt_velocity, bool with_stored_energy) requires has_contact_law<ContactLaw> {
   std::fill(dem_.node_force.begin(), dem_.node_force.end(), 0);
-  const contact::NodeFields nodes = contact_nodes();
+  const NodeView nodes = contact_nodes();
   // the lists, the particles' pass, the face contacts' pass; their energies summed in that order
   auto r = update_contact_lists();
   const auto particles = dem_.detector->compute_forces(dem_.particles, dem_.boundary, nodes, {dt, dt_velocity < 0 ? dt : dt_velocity, with_stored_energy});
@@ -51,7 +51,7 @@ contact::ContactPassResult FEMDEM_SIMULATOR::contact_pass(Real dt, Real dt_veloc
 
 FEMDEM_SIMULATOR_MEMBER
 contact::ContactPassResult FEMDEM_SIMULATOR::update_contact_lists() requires has_contact_law<ContactLaw> {
-  const contact::NodeFields nodes = contact_nodes();
+  const NodeView nodes = contact_nodes();
   auto r = dem_.detector->update_lists(dem_.particles, dem_.boundary, nodes);
   if (dem_.faces && dem_.faces->update_lists(dem_.detector->law(), dem_.boundary, nodes)) r.rebuilt = true;
   if (dem_.faces && r.rebuilt) {  // the stable-step shares of both kinds of contact
@@ -144,7 +144,7 @@ void FEMDEM_SIMULATOR::step() {
   // the first step starts the velocities with half a step: record what it needs (below)
   std::optional<StartUp> start_up;
   if (step_ == 0) start_up = record_start_up();
-  time::NodeArrays na{n.mass.data(), n.inv_mass.data(), n.f_ext.data(), n.f_int.data(), n.v.data(), n.x.data(), n.u.data()};
+  const NodeView na = n.view();
   time::NodeStepSums sums;
   if constexpr (is_shipped_damping<Damp>)
     sums = std::visit([&](const auto& d) { return time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, d, options_.threads); },

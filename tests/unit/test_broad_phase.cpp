@@ -218,7 +218,7 @@ std::pair<std::vector<Real>, std::vector<CandidatePair>> packing_forces(int pass
     auto f = p.forces();
     std::fill(f.begin(), f.end(), 0);
     std::fill(p.moments().begin(), p.moments().end(), 0);
-    det.compute(p, boundary, NodeFields{X, V, inv, F}, dt);
+    det.compute(p, boundary, NodeView::for_contact(X, V, inv, F), dt);
     auto xs = p.positions();
     auto vs = p.velocities();
     for (std::size_t i = 0; i < p.radius().size(); ++i)

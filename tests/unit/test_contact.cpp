@@ -240,7 +240,7 @@ std::vector<Contact<2>> touch_edges(const Vec<2>& x, const std::vector<Vec<2>>& 
   boundary.set(edges);
   std::vector<Real> X, V(nodes.size() * 2, 0), inv(nodes.size() * 2, 1), F(nodes.size() * 2, 0);
   for (const auto& n : nodes) X.insert(X.end(), {n[0], n[1]});
-  det.compute(p, boundary, NodeFields{X, V, inv, F}, 1e-6);
+  det.compute(p, boundary, NodeView::for_contact(X, V, inv, F), 1e-6);
   if (node_force_sum) {
     *node_force_sum = Vec<2>::Zero();
     for (std::size_t n = 0; n < nodes.size(); ++n) *node_force_sum += Vec<2>(F[2 * n], F[2 * n + 1]);
@@ -309,7 +309,7 @@ TEST_CASE("pairs, plane walls and block facets together: each contact once, in k
   boundary.set({floor});
   const Index wall = det.add_wall(PlaneWall<2>(Vec<2>(-0.09, 5), Vec<2>(3, 0)));
   std::vector<Real> X{1, 0, -1, 0}, V(4, 0), inv(4, 1), F(4, 0);
-  det.compute(p, boundary, NodeFields{X, V, inv, F}, 1e-6);
+  det.compute(p, boundary, NodeView::for_contact(X, V, inv, F), 1e-6);
   const auto& c = det.contacts();
   REQUIRE(c.size() == 4);
   REQUIRE(det.size() == 4);

@@ -28,7 +28,7 @@ struct CandidateStiffness {
   /// the candidate lists (particle pairs, particle–facet, particle–wall).
   template <int Dim, class Law>
   void estimate(const Law& law, Real thickness, const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary,
-                const NodeFields& nodes, const std::vector<CandidatePair>& pairs,
+                const NodeView& nodes, const std::vector<CandidatePair>& pairs,
                 const std::vector<CandidatePair>& facet_pairs, const std::vector<CandidatePair>& wall_pairs) {
     const auto r = p.radius();
     const auto m = p.mass();

@@ -131,7 +131,7 @@ class ContactDetector {
   /// beyond half the skin (compute() calls it; call it yourself to see new particles or faces
   /// in the stable-step data before the next pass). A bonded contact that is no longer a
   /// candidate is released: its spring energy is returned as slip work.
-  ContactPassResult update_lists(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) {
+  ContactPassResult update_lists(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeView& nodes) {
     ContactPassResult result;
     if (skin_ == 0 && p.size() > 0) {
       Real mean = 0;
@@ -172,7 +172,7 @@ class ContactDetector {
   ///
   /// dt: the position step just taken; dt_velocity: the velocity step of that update, which
   /// applied the last pass's forces (½(Δt_prev + Δt); the same as dt when negative).
-  ContactPassResult compute(ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, Real dt,
+  ContactPassResult compute(ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeView& nodes, Real dt,
                             bool with_stored_energy = true, Real dt_velocity = -1) {
     ContactPassResult result = update_lists(p, boundary, nodes);
     compute_forces(p, boundary, nodes, {dt, dt_velocity < 0 ? dt : dt_velocity, with_stored_energy}).add_to(result);
@@ -181,7 +181,7 @@ class ContactDetector {
 
   /// The pass of compute() without the list update (call update_lists() first): the forces, and
   /// the energies of the pass in the returned ContactPass (not yet added to a result).
-  ContactPass<Dim, Law> compute_forces(ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes,
+  ContactPass<Dim, Law> compute_forces(ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeView& nodes,
                                        const PassClock& clock) {
     ContactPass<Dim, Law> pass{law_, clock};
     const auto x = p.positions();
@@ -403,13 +403,13 @@ class ContactDetector {
     return h;
   }
 
-  bool needs_rebuild(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) const {
+  bool needs_rebuild(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeView& nodes) const {
     if (!grid_ || walls_changed_ || boundary.version() != boundary_version_ || p.size() != built_particles_) return true;
     if (grid_->needs_rebuild(p.positions())) return true;
     return moved_beyond<Dim>(boundary.nodes(), nodes.position, node_x_at_build_, 0.5 * skin_);
   }
 
-  void rebuild(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) {
+  void rebuild(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeView& nodes) {
     const auto x = p.positions();
     const auto r = p.radius();
     // the nodes that particles can touch (where they are now), and the facets' boxes

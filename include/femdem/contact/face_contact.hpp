@@ -175,7 +175,7 @@ class FaceContact {
   /// Rebuilds the candidate lists when the boundary changed or a boundary node moved more than
   /// skin/2 since the last build; returns whether it did.
   template <class Law>
-  bool update_lists(const Law& law, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) {
+  bool update_lists(const Law& law, const BlockBoundary<Dim>& boundary, const NodeView& nodes) {
     if (!needs_rebuild(boundary, nodes)) return false;
     rebuild(boundary, nodes);
     estimate_stiffness(law, boundary, nodes);
@@ -187,7 +187,7 @@ class FaceContact {
   /// clock: the position step just taken, the velocity step of that update, whether the stored
   /// energy is wanted.
   template <class Law>
-  void compute(const Law& law, const BlockBoundary<Dim>& boundary, const NodeFields& nodes, const PassClock& clock,
+  void compute(const Law& law, const BlockBoundary<Dim>& boundary, const NodeView& nodes, const PassClock& clock,
                ContactPassResult& result) {
     static_assert(std::is_same_v<history_t<Law, Dim>, History>, "femdem::contact::FaceContact: keep the law's History");
     // the sums go on from the particles' (their order of the calls kept)
@@ -269,13 +269,13 @@ class FaceContact {
     auto operator<=>(const Key&) const = default;
   };
 
-  static Real mean_inverse_mass(const NodeFields& nodes, std::size_t n) { return nodes.mean_inverse_mass<Dim>(n); }
+  static Real mean_inverse_mass(const NodeView& nodes, std::size_t n) { return nodes.mean_inverse_mass<Dim>(n); }
 
   /// A contact that ended (the node left the facet, or found another surface): the law sees it
   /// once more, apart, with the node's and the facet's velocities now, so that it books the last
   /// step of its dashpot and releases its shear spring (as slip).
   template <class Pass>
-  void last_call(Pass& pass, std::size_t s, const Record& c, const NodeFields& nodes) const {
+  void last_call(Pass& pass, std::size_t s, const Record& c, const NodeView& nodes) const {
     const CarriedPoint<Dim> on_facet = carried_point<Dim>(nodes, c.facet.nodes, c.weights, c.facet.size);
     const Real inv = mean_inverse_mass(nodes, std::size_t(c.node)) + on_facet.inverse_mass;
     const auto k = make_kinematics<Dim>(
@@ -309,12 +309,12 @@ class FaceContact {
     return 0.5 * area;
   }
 
-  bool needs_rebuild(const BlockBoundary<Dim>& boundary, const NodeFields& nodes) const {
+  bool needs_rebuild(const BlockBoundary<Dim>& boundary, const NodeView& nodes) const {
     if (boundary.version() != boundary_version_ || n_builds_ == 0) return true;
     return moved_beyond<Dim>(slot_node_, nodes.position, x_at_build_, 0.5 * skin_);
   }
 
-  void rebuild(const BlockBoundary<Dim>& boundary, const NodeFields& nodes) {
+  void rebuild(const BlockBoundary<Dim>& boundary, const NodeView& nodes) {
     const auto& facets = boundary.facets();
     const std::size_t n_nodes = nodes.position.size() / Dim;
     if (boundary.version() != boundary_version_) {
@@ -428,7 +428,7 @@ class FaceContact {
   /// A Gershgorin share per node, as if each node touched one of its candidate facets: the node
   /// gets k (1/m_n + 1/m_b,max), each facet node b it may touch k (1/m_b + 1/m_n).
   template <class Law>
-  void estimate_stiffness(const Law& law, const BlockBoundary<Dim>& boundary, const NodeFields& nodes) {
+  void estimate_stiffness(const Law& law, const BlockBoundary<Dim>& boundary, const NodeView& nodes) {
     node_lambda_.assign(nodes.position.size() / Dim, 0);
     std::vector<Index> touched;
     std::size_t q = 0;

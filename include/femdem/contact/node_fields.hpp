@@ -1,6 +1,7 @@
 #pragma once
 /// \file contact/node_fields.hpp
 /// What the contact passes see of the block's nodes, and what one pass returns.
+#include "femdem/core/node_view.hpp"
 #include "femdem/core/types.hpp"
 
 #include <array>
@@ -8,22 +9,9 @@
 
 namespace femdem::contact {
 
-/// The block's nodes as the detector sees them (n_nodes × Dim, node-major); `force` receives the
-/// contact forces on the nodes (added).
-struct NodeFields {
-  std::span<const Real> position;
-  std::span<const Real> velocity;
-  std::span<const Real> inverse_mass;  ///< per dof, 0 where constrained
-  std::span<Real> force;
-
-  /// The mean over node n's dofs of the inverse mass (a contact's effective mass).
-  template <int Dim>
-  [[nodiscard]] Real mean_inverse_mass(std::size_t n) const {
-    Real s = 0;
-    for (int d = 0; d < Dim; ++d) s += inverse_mass[n * Dim + d];
-    return s / Dim;
-  }
-};
+/// The block's nodes as the detector sees them: position, velocity, inverse_mass, and `force`,
+/// which receives the contact forces on the nodes (added).
+using femdem::NodeView;
 
 /// A point of the block carried by some of its nodes with weights (a facet's, an edge's or a
 /// vertex's point): where it is, how fast it moves and the inverse mass it presents, Σ w_a² / m_a.
@@ -36,7 +24,7 @@ struct CarriedPoint {
 
 /// The carried point of the first n of these nodes and weights (the position only when asked).
 template <int Dim>
-[[nodiscard, gnu::always_inline]] inline CarriedPoint<Dim> carried_point(const NodeFields& nodes,
+[[nodiscard, gnu::always_inline]] inline CarriedPoint<Dim> carried_point(const NodeView& nodes,
                                                                        const std::array<Index, 4>& ids,
                                                                        const std::array<Real, 4>& weights, int n,
                                                                        bool with_position = false) {

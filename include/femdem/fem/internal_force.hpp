@@ -11,6 +11,7 @@
 /// Forces leave the kernel in one of two ways with the same bits: with one thread they are
 /// added to the nodes element by element (ascending element id); with several, each element
 /// writes its own forces and gather_forces() adds them per node in ascending element id.
+#include "femdem/core/node_view.hpp"
 #include "femdem/core/parallel.hpp"
 #include "femdem/fem/rotation.hpp"
 #include "femdem/mesh/shapes.hpp"
@@ -47,12 +48,8 @@ struct BlockState {
   }
 };
 
-/// Node arrays the kernel reads (x^{n+1}, v^{n+½}) and writes (internal forces).
-struct NodeArrays {
-  const Real* position = nullptr;
-  const Real* velocity = nullptr;
-  Real* internal_force = nullptr;
-};
+// the nodes: NodeView (core/node_view.hpp): the kernel reads position (x^{n+1}) and velocity
+// (v^{n+½}) and adds the internal forces into force
 
 struct ElementPassResult {
   std::vector<Index> reached_limit;  ///< elements whose points reached their limit in this pass (ascending id)
@@ -248,7 +245,7 @@ inline Eigen::Matrix<Real, Dim, S::n_nodes> element_force(const Eigen::Matrix<Re
 template <ElementShape S, int Dim, PlaneMode P, bool Energy, class M>
 ElementPassResult element_pass(Index first, Index size, const Index* connectivity,
                                const std::uint8_t* alive, BlockState<S, M>& bs, const M* materials,
-                               const NodeArrays& nodes, Real dt, Real thickness, int threads,
+                               const NodeView& nodes, Real dt, Real thickness, int threads,
                                Real* element_forces) {
   static_assert(S::dim == Dim, "femdem: element shape and model dimension differ");
   using Grad = Eigen::Matrix<Real, Dim, S::n_nodes>;
@@ -284,7 +281,7 @@ ElementPassResult element_pass(Index first, Index size, const Index* connectivit
           for (int k = 0; k < Dim; ++k) out[a * Dim + k] = f(k, a);
       } else {
         for (int a = 0; a < S::n_nodes; ++a)
-          for (int k = 0; k < Dim; ++k) nodes.internal_force[std::size_t(en[a]) * Dim + k] += f(k, a);
+          for (int k = 0; k < Dim; ++k) nodes.force[std::size_t(en[a]) * Dim + k] += f(k, a);
       }
     }
     return r;

@@ -1,8 +1,9 @@
 #pragma once
 /// \file fem/node_set.hpp
 /// NodeSet<Dim>: the state of a mesh's nodes as struct-of-arrays — what ParticleSet is for the
-/// particles. Vector fields are n × Dim, node-major; the kernels see them through raw views
-/// (fem::NodeArrays, time::NodeArrays, contact::NodeFields) built from these arrays.
+/// particles. Vector fields are n × Dim, node-major; every kernel sees them through one NodeView
+/// (core/node_view.hpp) made by view().
+#include "femdem/core/node_view.hpp"
 #include "femdem/core/types.hpp"
 
 #include <cmath>
@@ -26,6 +27,11 @@ struct NodeSet {
   std::vector<std::int32_t> n_elements;  ///< per node: alive elements that hold it
 
   [[nodiscard]] Index size() const { return Index(mass.size()); }
+
+  /// Every field, `force` the internal forces (the element pass, the node update).
+  [[nodiscard]] NodeView view() { return view(f_int); }
+  /// Every field, `force` another accumulator (the contact forces on the nodes).
+  [[nodiscard]] NodeView view(std::span<Real> force) { return {x, u, v, force, f_ext, mass, inv_mass}; }
 
   /// Every field zero, positions at the reference ones (n_nodes × Dim).
   void reset(std::span<const Real> reference_positions) {

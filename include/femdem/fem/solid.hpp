@@ -204,7 +204,7 @@ class Solid {
   template <bool Energy>
   fem::ElementPassResult element_pass(const Mesh<Dim>& mesh, NodeSet<Dim>& n, Real dt) {
     fem::ElementPassResult total;
-    fem::NodeArrays nodes{n.x.data(), n.v.data(), n.f_int.data()};
+    const NodeView nodes = n.view();
     std::size_t offset = 0;
     const bool buffered = settings_.threads > 1;
     for_each_block_mut(mesh, [&](const auto& b, auto& bs) {

@@ -9,6 +9,7 @@
 /// zeroes f_int for the next element pass and sums the energy terms of the step:
 /// the work of a force F^n over the step is Δt_n F^n · v^n, v^n = ½(v^{n-½} + v^{n+½}), which
 /// makes Σ works = ΔKE exactly (kinetic energy at half steps).
+#include "femdem/core/node_view.hpp"
 #include "femdem/core/parallel.hpp"
 #include "femdem/time/damping.hpp"
 
@@ -16,15 +17,8 @@
 
 namespace femdem::time {
 
-struct NodeArrays {
-  const Real* mass = nullptr;            ///< n
-  const Real* inverse_mass = nullptr;    ///< n × Dim; 0 on constrained dofs
-  const Real* external_force = nullptr;  ///< n × Dim
-  Real* internal_force = nullptr;        ///< n × Dim; read, then zeroed
-  Real* velocity = nullptr;              ///< n × Dim: v^{n-½} in, v^{n+½} out
-  Real* position = nullptr;              ///< n × Dim
-  Real* displacement = nullptr;          ///< n × Dim
-};
+// the nodes: NodeView (core/node_view.hpp): mass, inverse_mass, external_force, force (the
+// internal forces: read, then zeroed), velocity (v^{n-½} in, v^{n+½} out), position, displacement
 
 struct NodeStepSums {
   Real kinetic = 0;        ///< ½ Σ m |v^{n+½}|² (at the half step, where Σ works = ΔKE exactly)
@@ -34,7 +28,7 @@ struct NodeStepSums {
 };
 
 template <int Dim, Damping D>
-NodeStepSums update_nodes(Index n_nodes, const NodeArrays& a, Real dt_velocity, Real dt_position,
+NodeStepSums update_nodes(Index n_nodes, const NodeView& a, Real dt_velocity, Real dt_position,
                           const D& damping, int threads) {
   const auto s = parallel::sum_chunks<4>(n_nodes, threads, [&](Index lo, Index hi) {
     std::array<Real, 4> acc{};
@@ -42,7 +36,7 @@ NodeStepSums update_nodes(Index n_nodes, const NodeArrays& a, Real dt_velocity, 
       const Real m = a.mass[i];
       for (int k = 0; k < Dim; ++k) {
         const std::size_t d = std::size_t(i) * Dim + k;
-        const Real fe = a.external_force[d], fi = a.internal_force[d];
+        const Real fe = a.external_force[d], fi = a.force[d];
         const Real v0 = a.velocity[d];
         const DampedUpdate u = damping.update(v0, fe - fi, a.inverse_mass[d], m, dt_velocity);
         const Real vn = 0.5 * (v0 + u.velocity);
@@ -50,7 +44,7 @@ NodeStepSums update_nodes(Index n_nodes, const NodeArrays& a, Real dt_velocity, 
         const Real dx = dt_position * u.velocity;
         a.position[d] += dx;
         a.displacement[d] += dx;
-        a.internal_force[d] = 0;
+        a.force[d] = 0;
         acc[0] += m * u.velocity * u.velocity;
         acc[1] += fe * vn;
         acc[2] += fi * vn;
