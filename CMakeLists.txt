@@ -83,8 +83,12 @@ add_library(femdem
   src/io/probes.cpp
   src/io/particles_csv.cpp
   src/io/scene.cpp
+  src/io/scene_solid.cpp
+  src/io/scene_dem.cpp
+  src/io/scene_run.cpp
   src/io/configure.cpp
   src/driver/driver.cpp
+  src/driver/output_directory.cpp
   src/instantiations/simulator_2d_fem.cpp
   src/instantiations/simulator_2d_contact.cpp
   src/instantiations/simulator_2d_particles.cpp

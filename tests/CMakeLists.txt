@@ -29,6 +29,7 @@ set(femdem_unit_sources
   unit/test_checkpoint.cpp
   unit/test_parts.cpp
   unit/test_configure.cpp
+  unit/test_parameters.cpp
   unit/test_fuzz_regressions.cpp)
 set(femdem_validation_sources
   validation/test_patch.cpp

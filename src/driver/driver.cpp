@@ -2,6 +2,10 @@
 // chosen here, once, never inside the step), runs it and writes the outputs of the contract.
 #include "femdem/cli.hpp"
 
+#include "check_report.hpp"
+#include "output_directory.hpp"
+#include "run_summary.hpp"
+
 #include "femdem/femdem.hpp"
 #include "femdem/io/atomic_file.hpp"
 #include "femdem/io/configure.hpp"
@@ -63,93 +67,6 @@ class StopOnSignals {
   void (*previous_term_)(int) = SIG_DFL;
 };
 
-/// Contacts may start overlapping by this share of the smaller radius without
-/// [contact] allow_initial_overlap: a generated packing's round-off, not a misplaced particle.
-constexpr Real initial_overlap_limit = 0.05;
-
-/// The files a run writes into its output directory (the contract's and femdem's additions).
-bool is_run_output(const fs::path& file) {
-  const std::string name = file.filename().string();
-  if (name == "summary.json" || name == "history.csv" || name == "conversions.csv" || name == "blocks.pvd" ||
-      name == "particles.pvd")
-    return true;
-  // a temporary of an atomic write that a killed run left behind: NAME.tmpPID
-  const auto tmp = name.rfind(".tmp");
-  return tmp != std::string::npos && tmp + 4 < name.size() &&
-         std::all_of(name.begin() + std::ptrdiff_t(tmp + 4), name.end(), [](char c) { return c >= '0' && c <= '9'; });
-}
-
-/// checkpoints/checkpoint_NNNNNN.femdem: the step number, or -1 for another file.
-long checkpoint_step(const fs::path& file) {
-  const std::string name = file.filename().string();
-  constexpr std::string_view prefix = "checkpoint_", suffix = ".femdem";
-  if (!name.starts_with(prefix) || !name.ends_with(suffix) || name.size() <= prefix.size() + suffix.size()) return -1;
-  const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
-  if (digits.size() > 15 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) return -1;
-  return std::stol(digits);
-}
-
-/// Makes the output directory ready for a new run: creates it (a bad path is bad input, exit
-/// 1), and removes what an earlier run left there — its summary, history, collection files, VTU
-/// series, checkpoints and stray temporaries — so that no old file stands beside the new ones.
-/// A restart keeps the VTU series (the restored series keeps its files up to the checkpoint and
-/// removes the later ones) and the checkpoints (it may be restarting from one of them).
-void prepare_output_directory(const fs::path& dir, bool restarting) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir))
-    throw InputError(dir.string(), "cannot create the output directory" + (ec ? ": " + ec.message() : std::string()),
-                     "choose a writable directory with --out or [output] directory");
-  const fs::path probe = dir / fmt::format(".femdem-probe.tmp{}", ::getpid());
-  {
-    std::ofstream out(probe);
-    if (!out)
-      throw InputError(dir.string(), "the output directory is not writable", "choose another with --out or [output] directory");
-  }
-  fs::remove(probe, ec);
-  auto clean = [&](const fs::path& d, auto&& is_old) {
-    if (!fs::is_directory(d, ec)) return;
-    std::vector<fs::path> old;
-    for (const auto& entry : fs::directory_iterator(d, ec))
-      if (entry.is_regular_file(ec) && is_old(entry.path())) old.push_back(entry.path());
-    for (const auto& f : old) fs::remove(f, ec);
-  };
-  clean(dir, is_run_output);
-  clean(dir / "vtk", [&](const fs::path& f) {
-    const std::string name = f.filename().string();
-    return is_run_output(f) ||
-           (!restarting && (name.starts_with("blocks_") || name.starts_with("particles_")) && f.extension() == ".vtu");
-  });
-  clean(dir / "checkpoints", [&](const fs::path& f) { return is_run_output(f) || (!restarting && checkpoint_step(f) >= 0); });
-}
-
-/// What a checkpoint of this scene is labelled with (and a restart compares): a digest of each
-/// table of the scene (io::Scene::table_digests) and of the bytes of its mesh and particle files.
-CheckpointLabels checkpoint_labels(const io::Scene& sc) {
-  CheckpointLabels labels = sc.table_digests;
-  auto file_digest = [](const fs::path& f, const io::InputKind& kind) {
-    return fmt::format("{:016x}", detail::fnv1a(io::read_input_file(f, kind)));
-  };
-  if (sc.mesh_file) labels.emplace_back(fmt::format("the mesh file {}", sc.mesh_file->string()), file_digest(*sc.mesh_file, io::mesh_file));
-  for (const auto& p : sc.particles)
-    if (!p.generated)
-      labels.emplace_back(fmt::format("the particle file {}", p.file.string()), file_digest(p.file, io::particle_file));
-  return labels;
-}
-
-/// Writes DIR/checkpoints/checkpoint_NNNNNN.femdem (atomically) and removes the oldest beyond `keep`.
-fs::path write_checkpoint(const fs::path& dir, Index step, const std::string& bytes, long keep) {
-  const fs::path folder = dir / "checkpoints";
-  const fs::path file = folder / fmt::format("checkpoint_{:06d}.femdem", step);
-  io::write_file_atomically(file, bytes);
-  std::vector<std::pair<long, fs::path>> existing;
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(folder, ec))
-    if (const long s = checkpoint_step(entry.path()); s >= 0 && entry.is_regular_file(ec)) existing.emplace_back(s, entry.path());
-  std::sort(existing.begin(), existing.end());
-  for (std::size_t i = 0; i + std::size_t(keep) < existing.size(); ++i) fs::remove(existing[i].second, ec);
-  return file;
-}
 
 struct Arguments {
   std::string command;
@@ -242,25 +159,6 @@ class Progress {
   Clock::time_point last_ = Clock::now() - std::chrono::hours(1);
 };
 
-/// conversions.csv: one row per converted element, in the order they converted.
-template <int Dim, class Sim>
-void write_conversions(const fs::path& file, const Sim& sim) {
-  std::string text = "step,time,element,element_tag,first_particle,n_particles,x,y";
-  if (Dim == 3) text += ",z";
-  text += ",mass,radius";
-  for (std::string_view name : sim.state_field_names()) text += fmt::format(",{}", name);
-  text += "\n";
-  const auto radius = sim.particles().radius();
-  for (const auto& c : sim.conversions()) {
-    text += fmt::format("{},{:.9g},{},{},{},{}", c.step, c.time, c.element.value, sim.mesh().element_tag(c.element),
-                        c.first_particle, c.n_particles);
-    for (int k = 0; k < Dim; ++k) text += fmt::format(",{:.9g}", c.centre[k]);
-    text += fmt::format(",{:.9g},{:.9g}", c.mass, radius[std::size_t(c.first_particle)]);
-    for (Real v : c.state) text += fmt::format(",{:.9g}", v);
-    text += "\n";
-  }
-  io::write_file_atomically(file, text);
-}
 
 template <int Dim, class M, class Conversion, class ContactLaw = NoContact>
 RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> materials, const Arguments& args,
@@ -295,80 +193,12 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     throw InputError(sc.file.string(), "the model has nothing to simulate: no elements and no particles",
                      "give a [mesh] with element groups, or [[particles]]");
   std::string overlap_note;  // the deepest initial overlap, when particles start overlapping
-  if constexpr (!std::is_same_v<ContactLaw, NoContact>) if (!restarting) {
-    const InitialOverlap& o = sim.initial_overlap();
-    if (o.n_overlaps > 0) {
-      const auto at = [&](Index i) {
-        const Vec<Dim> x = sim.particles().position(ParticleId(i));
-        return Dim == 2 ? fmt::format("({:.4g}, {:.4g})", x[0], x[1]) : fmt::format("({:.4g}, {:.4g}, {:.4g})", x[0], x[1], x[Dim - 1]);
-      };
-      std::string pair = fmt::format("particle {} at {}", o.particle, at(o.particle));
-      if (o.with == InitialOverlap::With::particle) pair = fmt::format("particles {} at {} and {} at {}", o.particle, at(o.particle), o.other, at(o.other));
-      else if (o.with == InitialOverlap::With::wall) pair += fmt::format(" and wall {}", o.other);
-      else pair += " and a face of the block";
-      overlap_note = fmt::format("{} start{} overlapping, storing {:.4g} J; the deepest: {} by {:.4g} m ({:.3g} % of the {} radius)",
-                                 o.n_overlaps == 1 ? std::string("1 contact") : fmt::format("{} contacts", o.n_overlaps),
-                                 o.n_overlaps == 1 ? "s" : "", o.total_energy, pair, o.overlap, 100 * o.relative(),
-                                 o.with == InitialOverlap::With::particle ? "smaller" : "particle's");
-      if (o.relative() > initial_overlap_limit && !sc.contact->allow_initial_overlap)
-        throw InputError(fmt::format("{}:{}", sc.file.string(), sc.contact->line),
-                         fmt::format("{}, beyond {:.0f} % of the radius: their springs would throw them apart at the first step",
-                                     overlap_note, 100 * initial_overlap_limit),
-                         "place the particles apart (or give smaller radii), or set [contact] allow_initial_overlap = true "
-                         "to let the stored energy act");
-    }
-  }
+  if constexpr (!std::is_same_v<ContactLaw, NoContact>)
+    if (!restarting) overlap_note = initial_overlap_note<Dim>(sc, sim);
 
-  const auto stable = sim.stable_time_step();
-  const Real dt = sim.time_step();
-  const double n_steps = sc.steps ? double(*sc.steps) : std::ceil(*sc.end_time / dt);
+  const double n_steps = sc.steps ? double(*sc.steps) : std::ceil(*sc.end_time / sim.time_step());
   if (args.command == "check") {
-    const Mesh<Dim>& m = sim.mesh();
-    std::string shapes;
-    m.for_each_block([&](const auto& b) {
-      using S = typename std::decay_t<decltype(b)>::Shape;
-      if (b.size()) shapes += fmt::format("{}{} {}", shapes.empty() ? "" : ", ", b.size(), S::name);
-    });
-    std::string groups;
-    for (const auto& g : m.groups()) groups += (groups.empty() ? "" : ", ") + g.name;
-    fmt::print(out, "femdem check: {}\n", sc.file.string());
-    fmt::print(out, "  model      {}D{}\n", Dim,
-               Dim == 2 ? fmt::format(" plane {}, thickness {} m", sc.plane == Plane::strain ? "strain" : "stress", sc.thickness)
-                        : std::string{});
-    if (m.n_elements() > 0)
-      fmt::print(out, "  mesh       {}: {} nodes, {} elements ({})\n", m.source(), m.n_nodes(), m.n_elements(), shapes);
-    if (sim.n_particles() > 0) fmt::print(out, "  particles  {}\n", sim.n_particles());
-    fmt::print(out, "  groups     {}\n", groups);
-    fmt::print(out, "  materials  {}\n", sc.materials.size());
-    if constexpr (Solid<Dim, M>::state_field_index("cohesion") >= 0) {
-      constexpr int cohesion_field = Solid<Dim, M>::state_field_index("cohesion");  // (looked up by name)
-      for (const auto& mat : sc.materials) {
-        if (mat.strength_weibull_modulus == 0 || !(mat.cohesion > 0) || !m.has_group(mat.group)) continue;
-        // read back from the elements' states, so that the line shows what the model holds
-        Real lo = infinity, hi = 0, sum = 0;
-        const auto& elements = m.group(mat.group).elements;
-        for (const ElementId e : elements) {
-          const Real w = sim.element_state_field(e, cohesion_field) / mat.cohesion;
-          lo = std::min(lo, w);
-          hi = std::max(hi, w);
-          sum += w;
-        }
-        fmt::print(out, "  strength   {}: Weibull modulus {}, seed {}: factors {:.3f} to {:.3f}, mean {:.4f} over {} elements\n",
-                   mat.group, mat.strength_weibull_modulus, mat.strength_seed, lo, hi, sum / Real(elements.size()),
-                   elements.size());
-      }
-    }
-    if (face_contact_wanted(sc)) fmt::print(out, "  contact    the block's faces touch each other (face contact)\n");
-    if (!overlap_note.empty()) fmt::print(out, "  overlap    {}\n", overlap_note);
-    if (std::isfinite(stable.dt)) fmt::print(out, "  stable Δt  {:.6g} s (set by {})\n", stable.dt, sim.stable_step_cause());
-    fmt::print(out, "  Δt         {:.6g} s ({})\n", dt, sc.dt ? "fixed" : fmt::format("auto, safety {}", sc.safety));
-    if constexpr (Conversion::removes_elements)
-      fmt::print(out, "  conversion {}{}\n", sc.conversion_rule,
-                 sim.release_time() > 0 ? fmt::format(", a converted element's forces fall to zero over {:.6g} s (~{:.0f} steps)",
-                                                      sim.release_time(), sim.release_time() / dt)
-                                        : std::string(", a converted element's forces vanish at once"));
-    fmt::print(out, "  run        {:.0f} steps{}\n", n_steps, sc.end_time ? fmt::format(" to t = {:.6g} s", *sc.end_time) : "");
-    fmt::print(out, "OK\n");
+    print_check_report<Dim, Conversion>(out, sc, sim, overlap_note, n_steps);
     return {0, ""};
   }
 
@@ -487,61 +317,20 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     }
   }
 
-  const EnergyLedger e = sim.energy();
-  io::JsonObject energy;
-  energy.set("external_work", e.external_work).set("kinetic", e.kinetic).set("strain", e.strain).set("plastic", e.plastic);
-  energy.set("damping", e.damping).set("contact", e.contact).set("friction", e.friction).set("conversion", e.conversion);
-  energy.set("balance_error", e.balance_error()).set("initial", e.initial).set("internal_work", e.internal_work);
-  io::JsonObject probe_values;
-  for (const auto& [name, value] : history.last_probe_values()) probe_values.set(name, value);
-  io::JsonObject summary;
-  summary.set("status", status).set("message", result.message);
-  summary.set("steps", static_cast<long long>(sim.step_count())).set("time", sim.time()).set("wall_seconds", wall);
-  summary.set("dt", sim.time_step()).set("n_nodes", static_cast<long long>(sim.mesh().n_nodes()));
-  summary.set("n_elements", static_cast<long long>(sim.mesh().n_elements()));
-  summary.set("n_elements_deleted", static_cast<long long>(sim.mesh().n_elements() - sim.n_elements_alive()));
-  summary.set("n_particles", static_cast<long long>(sim.n_particles()));
-  if constexpr (!std::is_same_v<ContactLaw, NoContact>) {
-    Real mass = 0;
-    for (Real m : sim.particles().mass()) mass += m;
-    summary.set("particle_mass", mass);  // their weight, with [model] gravity, is what supports carry at rest
-  }
-  summary.set("n_contacts", static_cast<long long>(sim.n_contacts()));
-  summary.set("element_steps_per_second", wall > 0 ? double(sim.mesh().n_elements()) * double(sim.step_count()) / wall : 0.0);
-  summary.set("particle_steps_per_second", wall > 0 ? double(sim.n_particles()) * double(sim.step_count()) / wall : 0.0);
-  summary.set("energy", energy).set("probes", probe_values);
-  if (std::isfinite(sim.stable_time_step().dt)) summary.set("stable_dt", sim.stable_time_step().dt);
-  summary.set("unbalanced_force_ratio", sim.failed() ? last_ratio : sim.unbalanced_force_ratio());
-  summary.set("energy_step", static_cast<long long>(sim.energy_step()));
-  summary.set("unbalanced_force_ratio_lower_quartile", ratio_lower_quartile);
-  summary.set("threads", args.threads).set("femdem_version", FEMDEM_VERSION_STRING).set("warnings", warnings);
-  summary.set("restarted_from", restarting ? fs::absolute(*args.restart).string() : std::string());
-  summary.set("n_checkpoints", static_cast<long long>(n_checkpoints));
-  summary.set("last_checkpoint", last_checkpoint.string());
-  const StepProfile& prof = sim.profile();
-  io::JsonObject profile;
-  std::string profile_line;
-  for (const auto& [name, seconds] : prof.parts()) {
-    profile.set(std::string(name), seconds);
-    profile_line += fmt::format("{}{} {:.3f} ({:.1f} %)", profile_line.empty() ? "" : ", ", name, seconds,
-                                wall > 0 ? 100 * seconds / wall : 0.0);
-  }
-  profile.set("steps_total", prof.total());
-  summary.set("profile", profile).set("n_conversions", static_cast<long long>(sim.n_converted()));
-  if (args.profile) fmt::print(out, "profile (wall s): {}; steps {:.3f} of {:.3f} s\n", profile_line, prof.total(), wall);
-  Index n_face_contacts = -1;  // -1: off
-  if constexpr (requires { sim.face_contact(); })
-    if (const auto* faces = sim.face_contact()) n_face_contacts = faces->size();
-  summary.set("face_contact", n_face_contacts >= 0);
-  if (n_face_contacts >= 0) summary.set("n_face_contacts", static_cast<long long>(n_face_contacts));
+  RunFacts facts{status, result.message, wall, args.threads, warnings,
+                 restarting ? fs::absolute(*args.restart).string() : std::string(), n_checkpoints, last_checkpoint.string(),
+                 last_ratio, ratio_lower_quartile, {}};
+  for (const auto& [name, value] : history.last_probe_values()) facts.probe_values.set(name, value);
+  const io::JsonObject summary = run_summary<Conversion>(sim, facts);
+  if (args.profile)
+    fmt::print(out, "profile (wall s): {}; steps {:.3f} of {:.3f} s\n", profile_line(sim.profile(), wall), sim.profile().total(), wall);
   if constexpr (creates_particles_v<Conversion>) {
-    summary.set("n_conversions_limited", static_cast<long long>(sim.n_conversions_limited()));
     if (sim.n_conversions_limited() > 0 && !args.quiet)
       fmt::print(err,
                  "femdem: note: {} of {} converted elements had a face or a particle reaching into their void; their "
                  "particles were made smaller to start without overlap{}\n",
                  sim.n_conversions_limited(), sim.n_converted(),
-                 n_face_contacts >= 0 ? "" : " (face contact is off: faces that slide into each other are not stopped)");
+                 face_contact_count(sim) >= 0 ? "" : " (face contact is off: faces that slide into each other are not stopped)");
     write_conversions<Dim>(out_dir / "conversions.csv", sim);
   }
   try {
@@ -552,7 +341,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   }
   if (!args.quiet && status == "finished")
     fmt::print(out, "finished {} steps to t = {:.6g} s in {:.2f} s; energy balance error {:.2e}; outputs in {}\n",
-               sim.step_count(), sim.time(), wall, e.balance_error(), out_dir.string());
+               sim.step_count(), sim.time(), wall, sim.energy().balance_error(), out_dir.string());
   return result;
 }
 

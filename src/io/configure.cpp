@@ -53,7 +53,7 @@ std::vector<LinearElastic> scene_materials<LinearElastic>(const Scene& sc) {
       if (m.model != "linear-elastic")
         throw InputError("model", fmt::format("\"{}\" is not linear-elastic", m.model),
                          "read the scene's materials as MohrCoulombSoftening");
-      materials.emplace_back(m.density, m.young_modulus, m.poisson_ratio);
+      materials.emplace_back(m.parameters.density, m.parameters.young_modulus, m.parameters.poisson_ratio);
     });
   return materials;
 }
@@ -64,28 +64,10 @@ std::vector<MohrCoulombSoftening> scene_materials<MohrCoulombSoftening>(const Sc
   for (const auto& m : sc.materials)
     in_scene(sc, m.line, "[[material]]", [&] {
       if (m.model == "linear-elastic") {
-        materials.push_back(MohrCoulombSoftening::elastic(m.density, m.young_modulus, m.poisson_ratio));
+        materials.push_back(MohrCoulombSoftening::elastic(m.parameters.density, m.parameters.young_modulus, m.parameters.poisson_ratio));
         return;
       }
-      MohrCoulombSoftening::Parameters p;
-      p.density = m.density;
-      p.young_modulus = m.young_modulus;
-      p.poisson_ratio = m.poisson_ratio;
-      p.cohesion = m.cohesion;
-      p.tensile_strength = m.tensile_strength;
-      p.friction_angle = m.friction_angle;
-      p.dilation_angle = m.dilation_angle;
-      p.shear_strain_limit = m.shear_strain_limit;
-      p.tensile_strain_limit = m.tensile_strain_limit;
-      p.shear_fracture_energy = m.shear_fracture_energy;
-      p.tensile_fracture_energy = m.tensile_fracture_energy;
-      p.strength_weibull_modulus = m.strength_weibull_modulus;
-      p.strength_seed = m.strength_seed;
-      if (!m.cohesion_table.empty()) p.cohesion_table = PiecewiseLinear(m.cohesion_table, "cohesion_table");
-      if (!m.friction_table.empty()) p.friction_table = PiecewiseLinear(m.friction_table, "friction_table");
-      if (!m.dilation_table.empty()) p.dilation_table = PiecewiseLinear(m.dilation_table, "dilation_table");
-      if (!m.tension_table.empty()) p.tension_table = PiecewiseLinear(m.tension_table, "tension_table");
-      materials.emplace_back(p);
+      materials.emplace_back(m.parameters);
     });
   return materials;
 }

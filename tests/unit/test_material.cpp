@@ -34,8 +34,8 @@ TEST_CASE("LinearElastic adds λ tr(Δε) I + 2G Δε and stores ½ σ:C⁻¹:σ
 }
 
 TEST_CASE("LinearElastic rejects non-physical parameters with the fix", "[unit][material][errors]") {
-  REQUIRE_THROWS_WITH(LinearElastic(-1, 1e9, 0.2), Contains("density must be positive"));
-  REQUIRE_THROWS_WITH(LinearElastic(1000, 0, 0.2), Contains("Young's modulus must be positive"));
-  REQUIRE_THROWS_WITH(LinearElastic(1000, 1e9, 0.5), Contains("Poisson's ratio must lie in (-1, 0.5)") && Contains("0.49"));
+  REQUIRE_THROWS_WITH(LinearElastic(-1, 1e9, 0.2), Contains("LinearElastic density: must be positive (got -1)"));
+  REQUIRE_THROWS_WITH(LinearElastic(1000, 0, 0.2), Contains("LinearElastic young_modulus: must be positive (got 0)"));
+  REQUIRE_THROWS_WITH(LinearElastic(1000, 1e9, 0.5), Contains("LinearElastic poisson_ratio: must lie in (-1, 0.5) (got 0.5)") && Contains("0.49"));
   REQUIRE_THROWS_AS(LinearElastic(1000, 1e9, -1.0), InputError);
 }

@@ -313,7 +313,7 @@ TEST_CASE("heterogeneity: a Simulator gives each element its own draw (Tri3, Qua
 TEST_CASE("heterogeneity: a Weibull modulus below 1 is refused", "[unit][mohr_coulomb]") {
   auto p = seed_rock();
   p.strength_weibull_modulus = 0.5;
-  REQUIRE_THROWS_WITH(MohrCoulombSoftening(p), Catch::Matchers::Contains("Weibull modulus") && Catch::Matchers::Contains("at least 1"));
+  REQUIRE_THROWS_WITH(MohrCoulombSoftening(p), Catch::Matchers::Contains("strength_weibull_modulus") && Catch::Matchers::Contains("at least 1"));
   p.strength_weibull_modulus = infinity;
-  REQUIRE_THROWS_WITH(MohrCoulombSoftening(p), Catch::Matchers::Contains("Weibull modulus"));
+  REQUIRE_THROWS_WITH(MohrCoulombSoftening(p), Catch::Matchers::Contains("strength_weibull_modulus"));
 }

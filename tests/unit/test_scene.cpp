@@ -88,7 +88,7 @@ TEST_CASE("the scene-format contract's example parses into the values it states"
   CHECK(sc.gravity[1] == -9.81);
   CHECK(sc.mesh_file->string() == "/data/case/sample.msh");
   REQUIRE(sc.materials.size() == 1);
-  CHECK(sc.materials[0].young_modulus == 30e9);
+  CHECK(sc.materials[0].parameters.young_modulus == 30e9);
   CHECK(sc.materials[0].line == 11);  // the line of its group key
   REQUIRE(sc.boundaries.size() == 4);
   CHECK(sc.boundaries[0].fix == std::vector<int>{1});
@@ -97,7 +97,7 @@ TEST_CASE("the scene-format contract's example parses into the values it states"
   CHECK(sc.boundaries[1].ramp_time == 1e-4);
   CHECK((*sc.boundaries[2].traction)[0] == 1e6);
   CHECK(*sc.boundaries[3].pressure == 2e5);
-  CHECK(sc.contact->shear_stiffness == 0.83e9);
+  CHECK(sc.contact->law.shear_stiffness == 0.83e9);
   CHECK(sc.conversion_rule == "inscribed-particle");
   CHECK(sc.damping == "local");
   CHECK(*sc.end_time == 0.004);
@@ -146,12 +146,12 @@ TEST_CASE("[[material]] strength_weibull_modulus and strength_seed: heterogeneit
                                  "model = \"mohr-coulomb-softening\"\ncohesion = 3e6\ntensile_strength = 1e6\n"
                                  "friction_angle = 40.0\nshear_strain_limit = 0.01\ntensile_strain_limit = 0.001");
   const auto uniform = io::parse_scene(mc, "scene.toml").materials.at(0);
-  CHECK(uniform.strength_weibull_modulus == 0);
-  CHECK(uniform.strength_seed == 1);
+  CHECK(uniform.parameters.strength_weibull_modulus == 0);
+  CHECK(uniform.parameters.strength_seed == 1);
   const std::string het = replace(mc, "tensile_strain_limit = 0.001", "tensile_strain_limit = 0.001\nstrength_weibull_modulus = 4\nstrength_seed = 12");
   const auto m = io::parse_scene(het, "scene.toml").materials.at(0);
-  CHECK(m.strength_weibull_modulus == 4);
-  CHECK(m.strength_seed == 12);
+  CHECK(m.parameters.strength_weibull_modulus == 4);
+  CHECK(m.parameters.strength_seed == 12);
   REQUIRE_THROWS_WITH(io::parse_scene(replace(het, "strength_weibull_modulus = 4", "strength_weibull_modulus = 0.5"), "scene.toml"),
                       Contains("scene.toml:18:") && Contains("strength_weibull_modulus: must be 0 (a uniform material) or at least 1"));
   REQUIRE_THROWS_WITH(io::parse_scene(replace(het, "strength_seed = 12", "strength_seed = -3"), "scene.toml"),

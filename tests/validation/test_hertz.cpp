@@ -165,5 +165,5 @@ TEST_CASE("Hertz-Mindlin: the stable step's springs are the tangent ones at the 
   CHECK(g.reduced_radius() == 0.01);
   CHECK(contact::normal_spring_energy<3>(law, g, 1e-5) ==
         Approx(8.0 / 15.0 * law.effective_modulus() * std::sqrt(0.01) * std::pow(1e-5, 2.5)));
-  CHECK_THROWS_WITH(HertzMindlin<3>({6e10, 0.25, 1.5}), Catch::Contains("restitution = 1.5 is out of range"));
+  CHECK_THROWS_WITH(HertzMindlin<3>({6e10, 0.25, 1.5}), Catch::Contains("contact law restitution: must lie in (0, 1] (got 1.5)"));
 }

@@ -120,14 +120,7 @@ void configure_contacts(Sim& sim, const Scene& sc, bool with_law) {
     const SceneContact& c = *sc.contact;
     in_scene(sc, c.line, "[contact]", [&] {
       if (with_law) {
-        typename contact::LinearSpringMohrCoulomb<Dim>::Parameters prm;
-        prm.normal_stiffness = c.normal_stiffness;
-        prm.shear_stiffness = c.shear_stiffness;
-        prm.friction_angle = c.friction_angle;
-        prm.cohesion = c.cohesion;
-        prm.tensile_strength = c.tensile_strength;
-        prm.damping_ratio = c.damping_ratio;
-        prm.dashpot_may_pull = c.dashpot_may_pull;
+        const contact::LinearSpringParameters& prm = c.law;
         if constexpr (requires { sim.set_contact_law(contact::LinearSpringMohrCoulomb<Dim>(prm), c.skin); })
           sim.set_contact_law(contact::LinearSpringMohrCoulomb<Dim>(prm), c.skin);
       }

@@ -3,7 +3,9 @@
 /// Scene files (TOML): the contract of docs/scene-format.md, parsed and validated. Every
 /// error names the file, the line and the key, and suggests the fix (a misspelt key gets the
 /// nearest known one).
+#include "femdem/contact/laws/linear_spring_parameters.hpp"
 #include "femdem/core/types.hpp"
+#include "femdem/material/mohr_coulomb_softening.hpp"
 
 #include <array>
 #include <filesystem>
@@ -14,17 +16,12 @@
 
 namespace femdem::io {
 
+/// A [[material]]: its group, its model (the scene_model of LinearElastic or
+/// MohrCoulombSoftening) and the model's keys, read into the Parameters of the model they
+/// belong to (linear-elastic fills density, young_modulus and poisson_ratio only).
 struct SceneMaterial {
   std::string group, model;
-  Real density = 0, young_modulus = 0, poisson_ratio = 0;
-  // mohr-coulomb-softening
-  Real cohesion = 0, tensile_strength = 0, friction_angle = 0, dilation_angle = 0;
-  Real shear_strain_limit = 0, tensile_strain_limit = 0;
-  // femdem's additions: crack band and softening tables (x, y) points
-  Real shear_fracture_energy = 0, tensile_fracture_energy = 0;
-  std::vector<std::pair<Real, Real>> cohesion_table, friction_table, dilation_table, tension_table;
-  Real strength_weibull_modulus = 0;  ///< heterogeneity: 0 uniform
-  std::uint64_t strength_seed = 1;
+  MohrCoulombSoftening::Parameters parameters;
   bool gravity = true;  ///< [model] gravity acts on the group's elements (false: weightless)
   int line = 0;
 };
@@ -55,11 +52,10 @@ struct SceneParticles {
   int line = 0;
 };
 
+/// [contact]: the contact law's parameters (its keys) and the detector's options.
 struct SceneContact {
-  Real normal_stiffness = 0, shear_stiffness = 0, friction_angle = 0, cohesion = 0, tensile_strength = 0,
-       damping_ratio = 0;
+  contact::LinearSpringParameters law;
   Real skin = 0;                  ///< Verlet margin of the broad phase, m (0: a quarter of the mean radius)
-  bool dashpot_may_pull = false;  ///< let the normal dashpot pull (the total force is clipped at 0 otherwise)
   /// the block's faces touch each other (crack faces, voids' sides); unset: on when the scene has
   /// [[crack]]s or a [conversion] rule that removes elements
   std::optional<bool> face_contact;

@@ -3,6 +3,7 @@
 /// Isotropic linear elasticity (incremental Hooke's law on the objective stress rate).
 #include "femdem/core/error.hpp"
 #include "femdem/material/concepts.hpp"
+#include "femdem/material/elastic_parameters.hpp"
 
 #include <array>
 #include <cmath>
@@ -16,21 +17,21 @@ class LinearElastic {
   static constexpr bool is_elastic = true;
   static constexpr std::array<std::string_view, 0> state_field_names{};
 
-  /// Throws InputError for ρ ≤ 0, E ≤ 0 or ν outside (-1, 0.5).
+  struct Parameters {
+    Real density = 0, young_modulus = 0, poisson_ratio = 0;
+  };
+  /// The keys of a scene's `model = "linear-elastic"` table (core/parameters.hpp).
+  static constexpr std::string_view scene_model = "linear-elastic";
+  static constexpr auto parameter_keys() { return elastic_parameter_keys<Parameters>(); }
+  /// Throws ParameterError for a density, modulus or P-wave speed outside the range of solids,
+  /// or ν outside (-1, 0.5).
+  static void validate(const Parameters& p) { check_elastic_parameters(p, parameter_keys(), "LinearElastic"); }
+
+  explicit LinearElastic(const Parameters& p) : LinearElastic(p.density, p.young_modulus, p.poisson_ratio) {}
+  /// Throws ParameterError as validate() does.
   LinearElastic(Real density, Real young_modulus, Real poisson_ratio)
       : density_(density), young_(young_modulus), poisson_(poisson_ratio) {
-    if (!(density > 0) || !std::isfinite(density))
-      throw InputError("LinearElastic", "density must be positive (got " + std::to_string(density) + ")",
-                       "give the mass density in kg/m^3, e.g. 2700 for rock");
-    if (!(young_modulus > 0) || !std::isfinite(young_modulus))
-      throw InputError("LinearElastic",
-                       "Young's modulus must be positive (got " + std::to_string(young_modulus) + ")",
-                       "give E in Pa, e.g. 30e9 for rock");
-    if (!(poisson_ratio > -1.0 && poisson_ratio < 0.5))
-      throw InputError("LinearElastic",
-                       "Poisson's ratio must lie in (-1, 0.5) (got " + std::to_string(poisson_ratio) + ")",
-                       "0.5 is incompressible, which explicit elements cannot represent; use e.g. 0.49 "
-                       "at most (and expect a small time step and volumetric locking)");
+    validate({density, young_modulus, poisson_ratio});
     moduli_ = ElasticModuli::from_young_poisson(young_modulus, poisson_ratio);
     lambda_ = moduli_.lame();
     two_mu_ = 2 * moduli_.shear;

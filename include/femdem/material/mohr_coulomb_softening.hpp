@@ -28,7 +28,8 @@
 #include "femdem/core/error.hpp"
 #include "femdem/core/random.hpp"
 #include "femdem/material/concepts.hpp"
-#include "femdem/material/piecewise_linear.hpp"
+#include "femdem/material/elastic_parameters.hpp"
+#include "femdem/core/piecewise_linear.hpp"
 #include "femdem/material/principal_stress.hpp"
 
 #include <fmt/format.h>
@@ -81,30 +82,55 @@ class MohrCoulombSoftening {
   static constexpr std::array<std::string_view, 5> state_field_names{
       "plastic_shear_strain", "plastic_tensile_strain", "cohesion", "tensile_strength", "failure_mode"};
 
+  /// The keys of a scene's `model = "mohr-coulomb-softening"` table (core/parameters.hpp).
+  static constexpr std::string_view scene_model = "mohr-coulomb-softening";
+  static constexpr auto parameter_keys() {
+    using K = ParameterKey<Parameters>;
+    using P = Parameters;
+    return concat(elastic_parameter_keys<P>(), std::array{
+        K::number("cohesion", &P::cohesion, optional_key, at_least(0), "give the cohesion in Pa"),
+        K::number("tensile_strength", &P::tensile_strength, optional_key, at_least(0), "give the tensile strength in Pa"),
+        K::number("friction_angle", &P::friction_angle, required, from_below(0, 90), "give the friction angle in degrees"),
+        K::number("dilation_angle", &P::dilation_angle, optional_key, from_below(0, 90),
+                  "give the angle in degrees, at most friction_angle (ψ > φ creates energy)"),
+        K::number("shear_strain_limit", &P::shear_strain_limit, optional_key, at_least(0), "give the limit of e^ps (e.g. 0.01)"),
+        K::number("tensile_strain_limit", &P::tensile_strain_limit, optional_key, at_least(0), "give the limit of e^pt (e.g. 0.001)"),
+        K::number("shear_fracture_energy", &P::shear_fracture_energy, optional_key, at_least(0),
+                  "give the shear fracture energy in J/m^2"),
+        K::number("tensile_fracture_energy", &P::tensile_fracture_energy, optional_key, at_least(0),
+                  "give the tensile fracture energy in J/m^2"),
+        K::table("cohesion_table", &P::cohesion_table, "(plastic shear strain, cohesion in Pa) pairs"),
+        K::table("friction_table", &P::friction_table, "(plastic shear strain, friction angle in degrees) pairs"),
+        K::table("dilation_table", &P::dilation_table, "(plastic shear strain, dilation angle in degrees) pairs"),
+        K::table("tension_table", &P::tension_table, "(plastic tensile strain, tensile strength in Pa) pairs"),
+        K::number("strength_weibull_modulus", &P::strength_weibull_modulus, optional_key, at_least(0),
+                  "give the Weibull modulus m, e.g. 4"),
+        K::count("strength_seed", &P::strength_seed, "give e.g. 1")});
+  }
+  /// The keys' ranges, and the rules between them: ψ ≤ φ; a strain limit where no fracture
+  /// energy sets it; a Weibull modulus of 0 (uniform) or at least 1. Throws ParameterError.
+  static void validate(const Parameters& p) {
+    constexpr std::string_view name = "MohrCoulombSoftening";
+    check_elastic_parameters(p, parameter_keys(), name);
+    if (!(p.dilation_angle <= p.friction_angle))
+      throw ParameterError(name, "dilation_angle", fmt::format("must lie in [0, friction_angle] (got {})", p.dilation_angle),
+                           "give degrees: ψ > φ creates energy, usually ψ is well below φ");
+    if (p.shear_fracture_energy == 0 && !(p.shear_strain_limit > 0))
+      throw ParameterError(name, "shear_strain_limit",
+                           fmt::format("must be positive where no shear_fracture_energy sets it (got {})", p.shear_strain_limit),
+                           "give the limit of e^ps (e.g. 0.01)");
+    if (p.tensile_fracture_energy == 0 && !(p.tensile_strain_limit > 0))
+      throw ParameterError(name, "tensile_strain_limit",
+                           fmt::format("must be positive where no tensile_fracture_energy sets it (got {})", p.tensile_strain_limit),
+                           "give the limit of e^pt (e.g. 0.001)");
+    if (!(p.strength_weibull_modulus == 0 || (p.strength_weibull_modulus >= 1 && std::isfinite(p.strength_weibull_modulus))))
+      throw ParameterError(name, "strength_weibull_modulus",
+                           fmt::format("must be 0 (a uniform material) or at least 1 (got {})", p.strength_weibull_modulus),
+                           "below 1 the most likely strength is zero; rock is usually modelled with m between 2 and 10");
+  }
+
   explicit MohrCoulombSoftening(Parameters p) : p_(std::move(p)) {
-    const auto bad = [](const std::string& what, const std::string& fix) {
-      throw InputError("MohrCoulombSoftening", what, fix);
-    };
-    if (!(p_.density > 0)) bad(fmt::format("density must be positive (got {})", p_.density), "give kg/m^3, e.g. 2700");
-    if (!(p_.young_modulus > 0)) bad(fmt::format("Young's modulus must be positive (got {})", p_.young_modulus), "give Pa, e.g. 30e9");
-    if (!(p_.poisson_ratio > -1 && p_.poisson_ratio < 0.5))
-      bad(fmt::format("Poisson's ratio must lie in (-1, 0.5) (got {})", p_.poisson_ratio), "use at most 0.49");
-    if (!(p_.cohesion >= 0) || !(p_.tensile_strength >= 0))
-      bad("cohesion and tensile strength must not be negative", "give them in Pa");
-    if (!(p_.friction_angle >= 0 && p_.friction_angle < 90))
-      bad(fmt::format("the friction angle must lie in [0, 90) degrees (got {})", p_.friction_angle), "give degrees");
-    if (!(p_.dilation_angle >= 0 && p_.dilation_angle <= p_.friction_angle))
-      bad(fmt::format("the dilation angle must lie in [0, φ] (got {})", p_.dilation_angle),
-          "ψ > φ creates energy; give degrees, usually ψ well below φ");
-    if (!(p_.shear_fracture_energy >= 0) || !(p_.tensile_fracture_energy >= 0))
-      bad("fracture energies must not be negative", "give J/m^2, or leave them out");
-    if (p_.shear_fracture_energy == 0 && !(p_.shear_strain_limit > 0))
-      bad(fmt::format("the shear strain limit must be positive (got {})", p_.shear_strain_limit), "e.g. 0.01");
-    if (p_.tensile_fracture_energy == 0 && !(p_.tensile_strain_limit > 0))
-      bad(fmt::format("the tensile strain limit must be positive (got {})", p_.tensile_strain_limit), "e.g. 0.001");
-    if (!(p_.strength_weibull_modulus == 0 || (p_.strength_weibull_modulus >= 1 && std::isfinite(p_.strength_weibull_modulus))))
-      bad(fmt::format("the strength's Weibull modulus must be 0 (uniform) or at least 1 (got {})", p_.strength_weibull_modulus),
-          "below 1 the most likely strength is zero; rock is usually modelled with m between 2 and 10");
+    validate(p_);
     moduli_ = ElasticModuli::from_young_poisson(p_.young_modulus, p_.poisson_ratio);
     a1_ = moduli_.p_wave();
     a2_ = moduli_.lame();

@@ -27,6 +27,8 @@
 /// detector's steps per collision, and a faster one with fewer ((v_c / v)^{1/5} as many).
 #include "femdem/contact/concepts.hpp"
 #include "femdem/core/error.hpp"
+#include "femdem/core/parameters.hpp"
+#include "femdem/material/elastic_parameters.hpp"
 
 #include <fmt/format.h>
 
@@ -70,22 +72,25 @@ class HertzMindlin {
     Real spring_work = 0;   ///< done on the normal spring since the contact began
   };
 
+  /// Its keys (core/parameters.hpp): what a [contact] table of this law would give.
+  static constexpr auto parameter_keys() {
+    using K = ParameterKey<Parameters>;
+    using P = Parameters;
+    return std::array{
+        K::number("young_modulus", &P::young_modulus, required, solid_modulus, "give the particles' Young's modulus in Pa, e.g. 7e10"),
+        K::number("poisson_ratio", &P::poisson_ratio, optional_key, poisson_ratio_range, "give a Poisson's ratio in (-1, 0.5)"),
+        K::number("restitution", &P::restitution, optional_key, {0, 1, true, false, {}},
+                  "give a coefficient of restitution in (0, 1] (1: no damping)"),
+        K::number("friction_angle", &P::friction_angle, optional_key, from_below(0, 90), "give the friction angle in degrees"),
+        K::number("characteristic_velocity", &P::characteristic_velocity, optional_key, {0, 1e5, true, false, {}},
+                  "give the fastest impact speed the scene expects, in m/s (the stable step resolves it)")};
+  }
+  /// Throws ParameterError for a value outside its key's range.
+  static void validate(const Parameters& p) { check_parameter_ranges(p, parameter_keys(), "contact law"); }
+
   HertzMindlin() = default;
   explicit HertzMindlin(const Parameters& p) : parameters_(p) {
-    auto bad = [](const char* what, Real v, const char* fix) {
-      throw InputError("contact law", fmt::format("{} = {} is out of range", what, v), fix);
-    };
-    if (!(p.young_modulus > 0) || !std::isfinite(p.young_modulus))
-      bad("young_modulus", p.young_modulus, "give the particles' Young's modulus in Pa, e.g. 7e10");
-    if (!(p.poisson_ratio > -1 && p.poisson_ratio < 0.5))
-      bad("poisson_ratio", p.poisson_ratio, "give a Poisson's ratio in (-1, 0.5)");
-    if (!(p.restitution > 0 && p.restitution <= 1))
-      bad("restitution", p.restitution, "give a coefficient of restitution in (0, 1] (1: no damping)");
-    if (!(p.friction_angle >= 0 && p.friction_angle < 90))
-      bad("friction_angle", p.friction_angle, "give the contact friction angle in degrees, in [0, 90)");
-    if (!(p.characteristic_velocity > 0) || !std::isfinite(p.characteristic_velocity))
-      bad("characteristic_velocity", p.characteristic_velocity,
-          "give the fastest impact speed the scene expects, in m/s (the stable step resolves it)");
+    validate(p);
     const Real nu = p.poisson_ratio;
     e_star_ = p.young_modulus / (2 * (1 - nu * nu));
     g_star_ = p.young_modulus / (4 * (2 - nu) * (1 + nu));

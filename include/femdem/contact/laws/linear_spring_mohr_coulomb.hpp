@@ -10,6 +10,7 @@
 /// A bond (cohesion c, tensile strength T, both per area) holds until f_n < −T A or the shear
 /// limit is exceeded; then it is gone for good and the contact is frictional.
 #include "femdem/contact/concepts.hpp"
+#include "femdem/contact/laws/linear_spring_parameters.hpp"
 #include "femdem/core/error.hpp"
 
 #include <fmt/format.h>
@@ -84,32 +85,14 @@ struct CoulombShearSpring {
 template <int Dim>
 class LinearSpringMohrCoulomb {
  public:
-  struct Parameters {
-    Real normal_stiffness = 0;  ///< Pa/m (force per overlap per contact area)
-    Real shear_stiffness = 0;   ///< Pa/m
-    Real friction_angle = 0;    ///< degrees
-    Real cohesion = 0;          ///< Pa, of a bonded contact
-    Real tensile_strength = 0;  ///< Pa, of a bonded contact
-    Real damping_ratio = 0;     ///< normal dashpot, fraction of critical
-    bool dashpot_may_pull = false;
-  };
+  using Parameters = LinearSpringParameters;
+  static constexpr auto parameter_keys() { return linear_spring_parameter_keys(); }
+  static void validate(const Parameters& p) { validate_linear_spring(p); }
 
   LinearSpringMohrCoulomb() = default;
+  /// Throws ParameterError for a value outside its key's range.
   explicit LinearSpringMohrCoulomb(const Parameters& p) : parameters_(p) {
-    auto bad = [](const char* what, Real v, const char* fix) {
-      throw InputError("contact law", fmt::format("{} = {} is out of range", what, v), fix);
-    };
-    if (!(p.normal_stiffness > 0) || !std::isfinite(p.normal_stiffness))
-      bad("normal_stiffness", p.normal_stiffness, "give the normal stiffness per contact area in Pa/m, e.g. 2e9");
-    if (!(p.shear_stiffness >= 0) || !std::isfinite(p.shear_stiffness))
-      bad("shear_stiffness", p.shear_stiffness, "give the shear stiffness per contact area in Pa/m (0 = frictionless)");
-    if (!(p.friction_angle >= 0 && p.friction_angle < 90))
-      bad("friction_angle", p.friction_angle, "give the contact friction angle in degrees, in [0, 90)");
-    if (!(p.cohesion >= 0) || !std::isfinite(p.cohesion)) bad("cohesion", p.cohesion, "give it in Pa (0 = none)");
-    if (!(p.tensile_strength >= 0) || !std::isfinite(p.tensile_strength))
-      bad("tensile_strength", p.tensile_strength, "give it in Pa (0 = none)");
-    if (!(p.damping_ratio >= 0 && p.damping_ratio < 1))
-      bad("damping_ratio", p.damping_ratio, "give a fraction of critical damping in [0, 1)");
+    validate(p);
     normal_ = {p.normal_stiffness};
     dashpot_ = {p.damping_ratio, p.dashpot_may_pull};
     shear_ = {p.shear_stiffness, std::tan(p.friction_angle * std::numbers::pi / 180)};
