@@ -9,6 +9,7 @@
 #include "femdem/core/eigen_alignment.hpp"
 #include "femdem/material/linear_elastic.hpp"
 #include "femdem/material/mohr_coulomb_softening.hpp"
+#include "femdem/particle_simulator.hpp"
 #include "femdem/simulator.hpp"
 
 /// Whether the shipped Simulators are explicitly instantiated. clang before 16 instantiates the
@@ -31,6 +32,7 @@ extern template class Simulator<2, MohrCoulombSoftening, contact::LinearSpringMo
 extern template class Simulator<2, MohrCoulombSoftening, contact::LinearSpringMohrCoulomb<2>, DeleteElement>;
 extern template class Simulator<2, MohrCoulombSoftening, contact::LinearSpringMohrCoulomb<2>, InscribedParticle>;
 extern template class Simulator<2, MohrCoulombSoftening, contact::LinearSpringMohrCoulomb<2>, ParticleCluster>;
+extern template class Simulator<2, NoMaterial, contact::LinearSpringMohrCoulomb<2>>;  // particles only
 // 3D
 extern template class Simulator<3, LinearElastic>;
 extern template class Simulator<3, MohrCoulombSoftening>;
@@ -40,5 +42,6 @@ extern template class Simulator<3, MohrCoulombSoftening, contact::LinearSpringMo
 extern template class Simulator<3, MohrCoulombSoftening, contact::LinearSpringMohrCoulomb<3>, DeleteElement>;
 extern template class Simulator<3, MohrCoulombSoftening, contact::LinearSpringMohrCoulomb<3>, InscribedParticle>;
 extern template class Simulator<3, MohrCoulombSoftening, contact::LinearSpringMohrCoulomb<3>, ParticleCluster>;
+extern template class Simulator<3, NoMaterial, contact::LinearSpringMohrCoulomb<3>>;  // particles only
 }  // namespace femdem
 #endif

@@ -85,6 +85,8 @@ class Simulator final : public SimulatorView<Dim> {
   /// A model of this mesh; 3D ignores options.thickness. Throws InputError for a thickness that
   /// is not positive or a gravity that is not finite.
   explicit Simulator(Mesh<Dim> mesh, Options options = {});
+  /// A Simulator of particles only (M = NoMaterial: ParticleSimulator<Dim, Law>).
+  explicit Simulator(Options options = {}) requires std::is_same_v<M, NoMaterial> : Simulator(MeshBuilder<Dim>().build(), options) {}
 
   // ------------------------------------------------------------- particles, contacts --------
   /// The particles (add them before the first step; later additions are picked up by the
@@ -98,9 +100,9 @@ class Simulator final : public SimulatorView<Dim> {
   /// ContactDetector::steps_per_collision(); negative: the law's default, 0: stability only —
   /// a quasi-static run whose particles' restitution does not matter).
   void set_steps_per_collision(Real n) requires has_contact_law<ContactLaw>;
-  /// Contact between the block's own faces — the two faces of a [[crack]], the sides of the
-  /// voids that conversion leaves — with the contact law (contact/face_contact.hpp). Off by
-  /// default: a body that cannot touch itself need not look.
+  /// Contact between the block's own faces — the two faces of a crack, the sides of the voids
+  /// that conversion leaves — with the contact law (contact/face_contact.hpp). Default: on where
+  /// the body can touch itself (face_contact_by_default), as in scenes; off otherwise.
   void set_face_contact(bool on) requires has_contact_law<ContactLaw>;
   /// Adds a rigid, fixed plane wall (any point of it, its normal towards the particles); its
   /// contacts use the contact law. Returns its index (contact_detector().wall_force(index)).
@@ -125,7 +127,7 @@ class Simulator final : public SimulatorView<Dim> {
 
   // ------------------------------------------------------------------------- set-up --------
   /// Gives the elements of a group this material (a later call on an element overrides).
-  void set_material(std::string_view group, const MaterialModel& material) {
+  void set_material(std::string_view group, const MaterialModel& material) requires (!std::is_same_v<M, NoMaterial>) {
     require_not_started("set_material");
     solid_.set_material(mesh_, group, material);
   }
@@ -138,14 +140,11 @@ class Simulator final : public SimulatorView<Dim> {
   }
 
   void fix(std::string_view group, Axis axis) { bcs_.fix(std::string(group), axis); }
-  void fix(std::string_view group, std::initializer_list<Axis> axes) {
-    for (Axis a : axes) fix(group, a);
-  }
+  void fix(std::string_view group, std::initializer_list<Axis> axes) { for (Axis a : axes) fix(group, a); }
   void prescribe_velocity(std::string_view group, Axis axis, Real v, Real ramp_time = 0) {
     bcs_.prescribe_velocity(std::string(group), axis, v, ramp_time);
   }
-  void prescribe_velocity(std::string_view group, Axis axis,
-                          typename BoundaryConditions<Dim>::VelocityFunction v) {
+  void prescribe_velocity(std::string_view group, Axis axis, typename BoundaryConditions<Dim>::VelocityFunction v) {
     bcs_.prescribe_velocity(std::string(group), axis, std::move(v));
   }
   void apply_traction(std::string_view group, const Vec<Dim>& t, Real ramp_time = 0) {

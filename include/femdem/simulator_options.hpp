@@ -22,4 +22,11 @@ struct NumericalChecks {
   bool enforce_stable_step = true;  ///< a fixed Δt above the stable bound stops the run
 };
 
+/// Face contact's default, the same in the API (Simulator::set_face_contact) and in scenes
+/// ([contact] face_contact): on where the body can touch itself — a mesh with elements that a
+/// crack cut, or a conversion rule that removes elements (the sides of their voids meet).
+[[nodiscard]] constexpr bool face_contact_by_default(bool has_elements, bool has_cracks, bool conversion_removes_elements) {
+  return has_elements && (has_cracks || conversion_removes_elements);
+}
+
 }  // namespace femdem

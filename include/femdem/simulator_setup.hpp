@@ -21,7 +21,15 @@ FEMDEM_SIMULATOR::Simulator(Mesh<Dim> mesh, Options options)
   if (!options_.gravity.allFinite())
     throw InputError("Simulator options", "gravity is not finite", "give gravity in m/s^2");
   for (auto a : mesh_.alive_flags()) n_alive_ += a;
-  if constexpr (has_contact) dem_.particles = ParticleSet<Dim>(options_.thickness);
+  if constexpr (has_contact) {
+    dem_.particles = ParticleSet<Dim>(options_.thickness);
+    dem_.face_contact = face_contact_by_default(mesh_.n_elements() > 0, mesh_.n_crack_faces() > 0, ConversionRule::removes_elements);
+  }
+  if constexpr (std::is_same_v<M, NoMaterial>)
+    if (mesh_.n_elements() > 0)
+      throw InputError("Simulator<Dim, NoMaterial>", fmt::format("the mesh has {} elements and no material for them", mesh_.n_elements()),
+                       "give the Simulator a Material (LinearElastic, MohrCoulombSoftening) for a mesh with elements; "
+                       "NoMaterial (ParticleSimulator) is for particles only");
 }
 
 FEMDEM_SIMULATOR_MEMBER

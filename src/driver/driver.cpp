@@ -379,7 +379,7 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
     if (!sc.materials.empty())
       throw InputError(fmt::format("{}:{}", sc.file.string(), sc.materials.front().line),
                        "[[material]] without a [mesh]: there are no elements to take it", "add a [mesh] or remove the material");
-    return run_with_contacts<Dim, LinearElastic, NoConversion>(true, sc, MeshBuilder<Dim>().build(), {}, args, out_dir,
+    return run_with_contacts<Dim, NoMaterial, NoConversion>(true, sc, MeshBuilder<Dim>().build(), {}, args, out_dir,
                                                                out, err);
   }
   if (sc.materials.empty())

@@ -5,6 +5,7 @@
 #include "femdem/material/linear_elastic.hpp"
 #include "femdem/material/mohr_coulomb_softening.hpp"
 #include "femdem/mesh/crack.hpp"
+#include "femdem/simulator_options.hpp"
 
 #include <fmt/format.h>
 
@@ -14,8 +15,9 @@
 namespace femdem::io {
 
 bool face_contact_wanted(const Scene& sc) {
-  if (!sc.contact || !sc.mesh_file) return false;
-  return sc.contact->face_contact.value_or(!sc.cracks.empty() || sc.conversion_rule != "none");
+  if (!sc.contact) return false;
+  return sc.contact->face_contact.value_or(
+      face_contact_by_default(sc.mesh_file.has_value(), !sc.cracks.empty(), sc.conversion_rule != "none"));
 }
 
 Real steps_per_collision(const Scene& sc) {

@@ -166,6 +166,7 @@ Mesh<2> cut_along_cracks(const Mesh<2>& mesh, const std::vector<CrackSegment<2>>
     }
   }
   if (report) *report = {Index(cut.size()), Index(X.size()) - mesh.n_nodes()};
+  b.set_crack_faces(mesh.n_crack_faces() + Index(cut.size()));
   return b.build(false);
 }
 

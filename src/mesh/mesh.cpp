@@ -311,6 +311,7 @@ Mesh<Dim> MeshBuilder<Dim>::build(bool spatial_order) const {
 
   Mesh<Dim> mesh;
   mesh.source_ = source_;
+  mesh.crack_faces_ = crack_faces_;
   // --- node order
   std::vector<Index> node_order = spatial_order ? morton_order<Dim>(X_) : [&] {
     std::vector<Index> o(static_cast<std::size_t>(nn));

@@ -24,6 +24,8 @@ TEST_CASE("crack: the mesh is cut along the edges on the segment", "[unit][crack
   CrackCut cut;
   const Mesh<2> m = cut_along_cracks(before, {{Vec<2>(0, 0.25), Vec<2>(0.5, 0.25), "test"}}, &cut);
   CHECK(cut.edges == 2);
+  CHECK(before.n_crack_faces() == 0);
+  CHECK(m.n_crack_faces() == 2);  // recorded in the mesh: its faces may touch (face contact's default)
   // the mouth (on the left edge) and the middle node are split; the tip (inside the body) is not
   CHECK(cut.new_nodes == 2);
   CHECK(m.n_nodes() == before.n_nodes() + 2);

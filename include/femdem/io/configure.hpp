@@ -147,11 +147,12 @@ void configure(Simulator<Dim, M, ContactLaw, ConversionRule, DampingPolicy>& sim
                      "pass io::scene_materials<M>(scene)");
   if constexpr (has_contact_law<ContactLaw>)
     configure_contacts<Dim>(sim, sc, std::is_same_v<ContactLaw, contact::LinearSpringMohrCoulomb<Dim>>);
-  for (std::size_t i = 0; i < sc.materials.size(); ++i)
-    in_scene(sc, sc.materials[i].line, "[[material]]", [&] {
-      sim.set_material(sc.materials[i].group, materials[i]);
-      if (!sc.materials[i].gravity) sim.set_weightless(sc.materials[i].group);
-    });
+  if constexpr (!std::is_same_v<M, NoMaterial>)  // (a particles-only Simulator: the scene has no materials)
+    for (std::size_t i = 0; i < sc.materials.size(); ++i)
+      in_scene(sc, sc.materials[i].line, "[[material]]", [&] {
+        sim.set_material(sc.materials[i].group, materials[i]);
+        if (!sc.materials[i].gravity) sim.set_weightless(sc.materials[i].group);
+      });
   for (const auto& b : sc.boundaries)
     in_scene(sc, b.line, "[[boundary]]", [&] {
       (void)sim.mesh().group(b.group);

@@ -62,13 +62,10 @@ concept Material = requires(const M& m, typename M::State& state, Voigt<Dim>& st
   { m.reached_limit(std::as_const(state)) } -> std::convertible_to<bool>;
 };
 
-namespace detail {
-template <class>
-inline constexpr bool always_false = false;
-
-/// Stands in for a material that failed check_material(), so that the class using it compiles
-/// on and the user sees the one message of the check, not a cascade.
-struct StandInMaterial {
+/// The material slot of a Simulator without elements (particles only: ParticleSimulator<Dim,
+/// Law> in particle_simulator.hpp): a model of Material that no element ever uses; a Simulator
+/// of it refuses a mesh with elements and has no set_material().
+struct NoMaterial {
   struct State {};
   static constexpr bool is_elastic = true;
   static constexpr std::array<std::string_view, 0> state_field_names{};
@@ -82,6 +79,14 @@ struct StandInMaterial {
   [[nodiscard]] Real state_field(const State&, int) const { return 0; }
   [[nodiscard]] bool reached_limit(const State&) const { return false; }
 };
+
+namespace detail {
+template <class>
+inline constexpr bool always_false = false;
+
+/// Stands in for a material that failed check_material(), so that the class using it compiles
+/// on and the user sees the one message of the check, not a cascade.
+using StandInMaterial = NoMaterial;
 }  // namespace detail
 
 /// Checks M against Material<M, Dim> one requirement at a time, so that a type that misses a

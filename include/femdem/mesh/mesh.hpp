@@ -108,6 +108,9 @@ class Mesh {
 
   /// Where the mesh came from ("sample.msh", or "(built in code)"), for messages.
   [[nodiscard]] const std::string& source() const { return source_; }
+  /// The element faces (edges in 2D) a crack cut (cut_along_cracks): both sides of each are
+  /// faces of the body that may touch each other. 0 for an uncut mesh.
+  [[nodiscard]] Index n_crack_faces() const { return crack_faces_; }
 
   /// "element 40 (Tri3, tag 40)" — how messages name an element.
   [[nodiscard]] std::string describe(ElementId e) const;
@@ -142,6 +145,7 @@ class Mesh {
   typename BlocksOf<Shapes>::type blocks_;
   std::vector<Group> groups_;
   std::string source_ = "(built in code)";
+  Index crack_faces_ = 0;
 };
 
 /// Collects nodes, elements and groups in any order, then validates them and builds a Mesh.
@@ -150,6 +154,8 @@ class MeshBuilder {
  public:
   /// Where the data come from, named in every error message ("sample.msh").
   void set_source(std::string source) { source_ = std::move(source); }
+  /// The faces a crack cut (Mesh::n_crack_faces; what cut_along_cracks records).
+  void set_crack_faces(Index n) { crack_faces_ = n; }
 
   /// tag: the user's number for the node (Gmsh tag); -1 numbers nodes 1, 2, ... in order.
   NodeId add_node(const Vec<Dim>& X, long tag = -1);
@@ -193,6 +199,7 @@ class MeshBuilder {
   PendingGroup& group_named(std::string_view name);
 
   std::string source_ = "(built in code)";
+  Index crack_faces_ = 0;
   std::vector<Real> X_;
   std::vector<long> tags_;
   std::vector<PendingElement> elements_;
