@@ -68,10 +68,12 @@ int axis_of(const std::string& s) { return s == "x" ? 0 : (s == "y" ? 1 : (s == 
 void read_materials(const SceneSource& src, Scene& sc) {
   // the table knows every model's keys, so that one of another model is named as such
   std::vector<std::string> keys{"group", "model", "gravity"}, models;
+  std::vector<std::pair<std::string, std::vector<std::string>>> keys_of_model;
   for_each_model([&]<class M>(M*) {
     models.emplace_back(M::scene_model);
-    for (auto& k : parameter_names<M>())
-      if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(std::move(k));
+    keys_of_model.emplace_back(M::scene_model, parameter_names<M>());
+    for (const auto& k : keys_of_model.back().second)
+      if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
   });
   for (const toml::table* t : src.tables("material")) {
     Section s(*t, "[[material]]", src.file, keys);
@@ -80,17 +82,11 @@ void read_materials(const SceneSource& src, Scene& sc) {
     m.group = s.required_string("group", "name the physical group of elements this material fills");
     m.model = s.choice("model", std::string(LinearElastic::scene_model), models);
     m.gravity = s.boolean("gravity").value_or(true);
-    for_each_model([&]<class M>(M*) {  // a key of another model only
-      if (m.model == M::scene_model) return;
-      for (const auto& k : parameter_names<M>()) {
-        bool ours = false;
-        for_each_model([&]<class N>(N*) {
-          if (m.model == N::scene_model) ours = ours || std::ranges::count(parameter_names<N>(), k) > 0;
-        });
-        if (s.has(k) && !ours)
-          s.fail(s.node(k), k, fmt::format("belongs to model = \"{}\"", M::scene_model), "remove it, or set that model");
-      }
-    });
+    const auto& ours = std::find_if(keys_of_model.begin(), keys_of_model.end(), [&](const auto& e) { return e.first == m.model; })->second;
+    for (const auto& [model, their_keys] : keys_of_model)  // a key that only another model takes
+      for (const auto& k : their_keys)
+        if (s.has(k) && std::find(ours.begin(), ours.end(), k) == ours.end())
+          s.fail(s.node(k), k, fmt::format("belongs to model = \"{}\"", model), "remove it, or set that model");
     read_model_parameters(s, m.model, m.parameters);
     if (s.has("strength_seed") && m.parameters.strength_weibull_modulus == 0)
       s.fail(s.node("strength_seed"), "strength_seed", "draws nothing without strength_weibull_modulus",
