@@ -53,7 +53,7 @@ int main() {
   spring.shear_stiffness = 4e12;
   spring.friction_angle = 40;
   sim.set_contact_law(Law(spring));
-  sim.set_face_contact(true);
+  sim.set_face_contact(true);  // (the default where conversion opens voids; said for the reader)
 
   // ---- 5. Loading: frictionless platens (normal motion only) moving at 2.5 mm/s each, ramped
   // in over 0.2 ms; one corner held sideways so that the sample cannot drift. Local damping
