@@ -15,9 +15,8 @@
 namespace femdem::io {
 
 bool face_contact_wanted(const Scene& sc) {
-  if (!sc.contact) return false;
-  return sc.contact->face_contact.value_or(
-      face_contact_by_default(sc.mesh_file.has_value(), !sc.cracks.empty(), sc.conversion_rule != "none"));
+  if (!sc.contact || !sc.mesh_file) return false;  // (a block of no elements has no faces to touch)
+  return sc.contact->face_contact.value_or(face_contact_by_default(true, !sc.cracks.empty(), sc.conversion_rule != "none"));
 }
 
 Real steps_per_collision(const Scene& sc) {

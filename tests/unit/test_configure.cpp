@@ -106,6 +106,11 @@ TEST_CASE("Face contact: the same default in the API and in scenes", "[unit][con
   CHECK(scene("delete", false));
   CHECK(api(plate, static_cast<InscribedParticle*>(nullptr)));
   CHECK(scene("inscribed-particle", false));
+  // a scene without a mesh has no faces, whatever [contact] face_contact says
+  CHECK_FALSE(io::face_contact_wanted(io::parse_scene(
+      "[[particles]]\ndensity = 2000.0\ngenerate = { box_min = [0.0, 0.0], box_max = [1.0, 1.0], radius_min = 0.1, "
+      "radius_max = 0.1, count = 4 }\n[contact]\nnormal_stiffness = 1e9\nface_contact = true\n[time]\nsteps = 1\n",
+      "scene.toml")));
   // and set_face_contact() overrides the default both ways
   Simulator<2, MohrCoulombSoftening, Law, DeleteElement> off(plate);
   off.set_face_contact(false);
