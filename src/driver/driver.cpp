@@ -379,8 +379,10 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
     if (!sc.materials.empty())
       throw InputError(fmt::format("{}:{}", sc.file.string(), sc.materials.front().line),
                        "[[material]] without a [mesh]: there are no elements to take it", "add a [mesh] or remove the material");
-    return run_with_contacts<Dim, NoMaterial, NoConversion>(true, sc, MeshBuilder<Dim>().build(), {}, args, out_dir,
-                                                               out, err);
+    // (run_model, not run_with_contacts: its no-contact branch would compile a Simulator of NoMaterial
+    // without contacts, which nothing runs and the library does not ship)
+    return run_model<Dim, NoMaterial, NoConversion, contact::LinearSpringMohrCoulomb<Dim>>(sc, MeshBuilder<Dim>().build(), {},
+                                                                                         args, out_dir, out, err);
   }
   if (sc.materials.empty())
     throw InputError(sc.file.string(), "the scene has no [[material]]", "give each element group a [[material]]");
