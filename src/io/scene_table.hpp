@@ -84,17 +84,13 @@ class Section {
     if (!v) throw InputError(where(), fmt::format("{} lacks the key '{}'", name_, key), fix);
     return *v;
   }
-  Real positive(std::string_view key, const std::string& fix) {
-    const Real v = required_number(key, fix);
-    if (!(v > 0)) fail(node(key), key, fmt::format("must be positive (got {})", v), fix);
-    return v;
-  }
   /// A required number within a range (core/parameters.hpp), with the range's complaint.
   Real required_in(std::string_view key, const ParameterRange& range, const std::string& fix) {
     const Real v = required_number(key, fix);
     if (!range.contains(v)) fail(node(key), key, range.complaint(v), fix);
     return v;
   }
+  Real positive(std::string_view key, const std::string& fix) { return required_in(key, above(0), fix); }
   Real non_negative(std::string_view key, Real fallback, const std::string& fix) {
     const auto v = number(key);
     if (v && *v < 0) fail(node(key), key, fmt::format("must not be negative (got {})", *v), fix);

@@ -34,7 +34,7 @@ struct CandidateStiffness {
     const auto m = p.mass();
     const auto I = p.inertia();
     lambda.assign(std::size_t(p.size()), 0);
-    node_lambda.assign(nodes.position.size() / Dim, 0);
+    node_lambda.assign(nodes.n_nodes<Dim>(), 0);
     contact_omega2 = 0;  // the fastest single contact among the candidates: its duration sets the resolution
     for (const auto& [i, j] : pairs) {
       const Real inv = 1 / m[std::size_t(i)] + 1 / m[std::size_t(j)];

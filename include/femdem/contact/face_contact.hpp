@@ -316,7 +316,7 @@ class FaceContact {
 
   void rebuild(const BlockBoundary<Dim>& boundary, const NodeView& nodes) {
     const auto& facets = boundary.facets();
-    const std::size_t n_nodes = nodes.position.size() / Dim;
+    const std::size_t n_nodes = nodes.n_nodes<Dim>();
     if (boundary.version() != boundary_version_) {
       // the boundary nodes (slots, ascending) and the contacts they keep
       std::vector<Index> old_nodes = slot_node_;
@@ -429,7 +429,7 @@ class FaceContact {
   /// gets k (1/m_n + 1/m_b,max), each facet node b it may touch k (1/m_b + 1/m_n).
   template <class Law>
   void estimate_stiffness(const Law& law, const BlockBoundary<Dim>& boundary, const NodeView& nodes) {
-    node_lambda_.assign(nodes.position.size() / Dim, 0);
+    node_lambda_.assign(nodes.n_nodes<Dim>(), 0);
     std::vector<Index> touched;
     std::size_t q = 0;
     for (std::size_t s = 0; s < slot_node_.size(); ++s) {

@@ -26,6 +26,7 @@
 #include <cmath>
 #include <concepts>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -47,6 +48,7 @@ class ParameterError : public InputError {
 /// The values a number may take: [lo, hi], either end open. `what` names the range in words
 /// when it is one of plausibility (the densities of solids), not of definition.
 struct ParameterRange {
+  static constexpr Real largest = std::numeric_limits<Real>::max();
   Real lo = -infinity, hi = infinity;
   bool lo_open = false, hi_open = false;
   std::string_view what = {};
@@ -58,7 +60,8 @@ struct ParameterRange {
   [[nodiscard]] std::string complaint(Real v) const {
     if (!what.empty() && lo > 0 && !(v > 0)) return fmt::format("must be positive (got {:g})", v);
     if (!what.empty()) return fmt::format("= {:g} lies outside {} ({:g} to {:g})", v, what, lo, hi);
-    if (lo == 0 && hi == infinity) return fmt::format("must {} (got {:g})", lo_open ? "be positive" : "not be negative", v);
+    if (lo == 0 && (hi == infinity || hi == largest))
+      return fmt::format("must {}{} (got {:g})", lo_open ? "be positive" : "not be negative", hi == largest ? " and finite" : "", v);
     return fmt::format("must lie in {}{:g}, {:g}{} (got {:g})", lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']', v);
   }
 };
@@ -66,6 +69,8 @@ inline constexpr ParameterRange any_value{};
 /// (lo, ∞) and [lo, ∞).
 [[nodiscard]] constexpr ParameterRange above(Real lo) { return {lo, infinity, true, false, {}}; }
 [[nodiscard]] constexpr ParameterRange at_least(Real lo) { return {lo, infinity, false, false, {}}; }
+/// [lo, ∞) without ∞ itself.
+[[nodiscard]] constexpr ParameterRange finite_at_least(Real lo) { return {lo, ParameterRange::largest, false, false, {}}; }
 /// [lo, hi) and [lo, hi].
 [[nodiscard]] constexpr ParameterRange from_below(Real lo, Real hi) { return {lo, hi, false, true, {}}; }
 [[nodiscard]] constexpr ParameterRange between(Real lo, Real hi, std::string_view what = {}) { return {lo, hi, false, false, what}; }

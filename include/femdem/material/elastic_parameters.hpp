@@ -26,10 +26,9 @@ template <class P>
                     "0.5 is incompressible, which explicit elements cannot represent: use at most 0.49")};
 }
 
-/// The elastic keys' ranges and the P-wave speed √(E(1−ν)/((1+ν)(1−2ν))/ρ).
-template <class P, std::size_t N>
-void check_elastic_parameters(const P& p, const std::array<ParameterKey<P>, N>& keys, std::string_view policy) {
-  check_parameter_ranges(p, keys, policy);
+/// The P-wave speed √(E(1−ν)/((1+ν)(1−2ν))/ρ) within the range of solids (after the keys' ranges).
+template <class P>
+void check_wave_speed(const P& p, std::string_view policy) {
   const Real nu = p.poisson_ratio;
   const Real cp = std::sqrt(p.young_modulus * (1 - nu) / ((1 + nu) * (1 - 2 * nu)) / p.density);
   if (!(cp >= min_wave_speed && cp <= max_wave_speed))

@@ -25,7 +25,10 @@ class LinearElastic {
   static constexpr auto parameter_keys() { return elastic_parameter_keys<Parameters>(); }
   /// Throws ParameterError for a density, modulus or P-wave speed outside the range of solids,
   /// or ν outside (-1, 0.5).
-  static void validate(const Parameters& p) { check_elastic_parameters(p, parameter_keys(), "LinearElastic"); }
+  static void validate(const Parameters& p) {
+    check_parameter_ranges(p, parameter_keys(), "LinearElastic");
+    check_wave_speed(p, "LinearElastic");
+  }
 
   explicit LinearElastic(const Parameters& p) : LinearElastic(p.density, p.young_modulus, p.poisson_ratio) {}
   /// Throws ParameterError as validate() does.

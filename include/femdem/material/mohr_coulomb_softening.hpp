@@ -103,7 +103,7 @@ class MohrCoulombSoftening {
         K::table("friction_table", &P::friction_table, "(plastic shear strain, friction angle in degrees) pairs"),
         K::table("dilation_table", &P::dilation_table, "(plastic shear strain, dilation angle in degrees) pairs"),
         K::table("tension_table", &P::tension_table, "(plastic tensile strain, tensile strength in Pa) pairs"),
-        K::number("strength_weibull_modulus", &P::strength_weibull_modulus, optional_key, at_least(0),
+        K::number("strength_weibull_modulus", &P::strength_weibull_modulus, optional_key, finite_at_least(0),
                   "give the Weibull modulus m, e.g. 4"),
         K::count("strength_seed", &P::strength_seed, "give e.g. 1")});
   }
@@ -111,7 +111,8 @@ class MohrCoulombSoftening {
   /// energy sets it; a Weibull modulus of 0 (uniform) or at least 1. Throws ParameterError.
   static void validate(const Parameters& p) {
     constexpr std::string_view name = "MohrCoulombSoftening";
-    check_elastic_parameters(p, parameter_keys(), name);
+    check_parameter_ranges(p, parameter_keys(), name);
+    check_wave_speed(p, name);
     if (!(p.dilation_angle <= p.friction_angle))
       throw ParameterError(name, "dilation_angle", fmt::format("must lie in [0, friction_angle] (got {})", p.dilation_angle),
                            "give degrees: ψ > φ creates energy, usually ψ is well below φ");
@@ -123,7 +124,7 @@ class MohrCoulombSoftening {
       throw ParameterError(name, "tensile_strain_limit",
                            fmt::format("must be positive where no tensile_fracture_energy sets it (got {})", p.tensile_strain_limit),
                            "give the limit of e^pt (e.g. 0.001)");
-    if (!(p.strength_weibull_modulus == 0 || (p.strength_weibull_modulus >= 1 && std::isfinite(p.strength_weibull_modulus))))
+    if (!(p.strength_weibull_modulus == 0 || p.strength_weibull_modulus >= 1))
       throw ParameterError(name, "strength_weibull_modulus",
                            fmt::format("must be 0 (a uniform material) or at least 1 (got {})", p.strength_weibull_modulus),
                            "below 1 the most likely strength is zero; rock is usually modelled with m between 2 and 10");

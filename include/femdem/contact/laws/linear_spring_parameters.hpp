@@ -30,20 +30,17 @@ inline constexpr ParameterRange contact_stiffness_range =
                 {0, contact_stiffness_range.hi, false, false, {}},
                 "give the shear stiffness per unit area in Pa/m, of the order of the normal one (0: frictionless)"),
       K::number("friction_angle", &P::friction_angle, optional_key, from_below(0, 90), "give the friction angle in degrees"),
-      K::number("cohesion", &P::cohesion, optional_key, at_least(0), "give the cohesion of a bonded contact in Pa (0: none)"),
-      K::number("tensile_strength", &P::tensile_strength, optional_key, at_least(0),
+      K::number("cohesion", &P::cohesion, optional_key, finite_at_least(0), "give the cohesion of a bonded contact in Pa (0: none)"),
+      K::number("tensile_strength", &P::tensile_strength, optional_key, finite_at_least(0),
                 "give the tensile strength of a bonded contact in Pa (0: none)"),
       K::number("damping_ratio", &P::damping_ratio, optional_key, from_below(0, 1),
                 "give the fraction of critical damping of the normal dashpot, in [0, 1)"),
       K::flag("dashpot_may_pull", &P::dashpot_may_pull, "let the normal dashpot pull (true) or clip the force at 0")};
 }
 
-/// The ranges of linear_spring_parameter_keys() (cohesion and strength finite). Throws ParameterError.
+/// The ranges of linear_spring_parameter_keys(). Throws ParameterError.
 inline void validate_linear_spring(const LinearSpringParameters& p) {
   check_parameter_ranges(p, linear_spring_parameter_keys(), "contact law");
-  if (!std::isfinite(p.cohesion)) throw ParameterError("contact law", "cohesion", "must be finite", "give it in Pa (0 = none)");
-  if (!std::isfinite(p.tensile_strength))
-    throw ParameterError("contact law", "tensile_strength", "must be finite", "give it in Pa (0 = none)");
 }
 
 }  // namespace femdem::contact
