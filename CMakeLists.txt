@@ -33,7 +33,7 @@ include(GNUInstallDirs)
 # Dependencies: Debian 12 packages only (tools/install-dependencies.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt 9 REQUIRED)
-find_package(OpenMP COMPONENTS CXX)
+find_package(Threads REQUIRED)
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL 5.5 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
@@ -47,10 +47,8 @@ target_include_directories(femdem_headers INTERFACE
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(femdem_headers INTERFACE cxx_std_20)
-target_link_libraries(femdem_headers INTERFACE Eigen3::Eigen fmt::fmt)
-if(OpenMP_CXX_FOUND)
-  target_link_libraries(femdem_headers INTERFACE OpenMP::OpenMP_CXX)
-endif()
+# the parallel loops' thread pool (core/thread_pool.hpp) is std::thread: no OpenMP runtime
+target_link_libraries(femdem_headers INTERFACE Eigen3::Eigen fmt::fmt Threads::Threads)
 if(FEMDEM_NATIVE)
   target_compile_options(femdem_headers INTERFACE $<BUILD_INTERFACE:-march=native>)
 endif()

@@ -23,6 +23,7 @@ set(femdem_unit_sources
   unit/test_boundary.cpp
   unit/test_stable_step.cpp
   unit/test_determinism.cpp
+  unit/test_parallel.cpp
   unit/test_output.cpp
   unit/test_cli.cpp
   unit/test_hostile.cpp

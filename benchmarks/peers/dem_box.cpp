@@ -2,10 +2,11 @@
 // walls: rigid planes as in the peers, or with --mesh-walls fixed hexahedral slabs whose faces
 // the particles touch), Hooke contact with history, gravity, a fixed step.
 //
-//   femdem_dem_box PARTICLES.csv BOX_SIDE KN_PER_AREA KS_PER_AREA FRICTION_DEG DT STEPS [--mesh-walls]
+//   femdem_dem_box PARTICLES.csv BOX_SIDE KN_PER_AREA KS_PER_AREA FRICTION_DEG DT STEPS [--mesh-walls] [--threads N]
 //
-// PARTICLES.csv: x,y,z,radius,vx,vy,vz (density 2500). Prints one line:
-//   femdem: N particles, S steps, W s, T s per particle-step, C contacts
+// PARTICLES.csv: x,y,z,radius,vx,vy,vz (density 2500). --threads: of every phase (default 1).
+// Prints one line:
+//   femdem: N particles, S steps, W s, T s per particle-step, C contacts, B list builds, H threads
 #include <femdem/femdem.hpp>
 #include <femdem/io/particles_csv.hpp>
 
@@ -40,9 +41,17 @@ Mesh<3> open_box(Real L, Real height) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool mesh_walls = argc == 9 && std::string(argv[8]) == "--mesh-walls";
-  if (argc != 8 && !mesh_walls) {
-    fmt::print(stderr, "usage: femdem_dem_box PARTICLES.csv BOX_SIDE KN_PER_AREA KS_PER_AREA FRICTION_DEG DT STEPS [--mesh-walls]\n");
+  bool mesh_walls = false, options_ok = argc >= 8;
+  int threads = 1;
+  for (int a = 8; a < argc && options_ok; ++a) {
+    const std::string s = argv[a];
+    if (s == "--mesh-walls") mesh_walls = true;
+    else if (s == "--threads" && a + 1 < argc && std::atoi(argv[a + 1]) >= 1) threads = std::atoi(argv[++a]);
+    else options_ok = false;
+  }
+  if (!options_ok) {
+    fmt::print(stderr, "usage: femdem_dem_box PARTICLES.csv BOX_SIDE KN_PER_AREA KS_PER_AREA FRICTION_DEG DT STEPS "
+                       "[--mesh-walls] [--threads N]\n");
     return 1;
   }
   try {
@@ -53,6 +62,7 @@ int main(int argc, char** argv) {
     Real top = 0;
     for (const auto& p : particles) top = std::max(top, p.position[2] + p.radius);
     SimulatorOptions<3> o;
+    o.threads = threads;
     o.gravity = Vec<3>(0, 0, -9.81);
     // the peers' walls are planes; --mesh-walls makes them a block's faces (particle–face contact)
     Simulator<3, LinearElastic, contact::LinearSpringMohrCoulomb<3>> sim(mesh_walls ? open_box(L, 1.2 * top)
@@ -81,9 +91,9 @@ int main(int argc, char** argv) {
     const auto start = std::chrono::steady_clock::now();
     for (long s = 0; s < steps; ++s) sim.step();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    fmt::print("femdem: {} particles, {} steps, {:.3f} s, {:.4e} s per particle-step, {} contacts, {} list builds\n",
+    fmt::print("femdem: {} particles, {} steps, {:.3f} s, {:.4e} s per particle-step, {} contacts, {} list builds, {} threads\n",
                particles.size(), steps, wall, wall / (double(particles.size()) * double(steps)), sim.n_contacts(),
-               sim.contact_detector().n_builds());
+               sim.contact_detector().n_builds(), threads);
   } catch (const Error& e) {
     fmt::print(stderr, "femdem_dem_box: {}\n", e.what());
     return 1;

@@ -36,8 +36,9 @@ FEMDEM_SIMULATOR_MEMBER
 void FEMDEM_SIMULATOR::set_contact_law(const Law& law, Real skin) requires has_contact_law<ContactLaw> {
   require_not_started("set_contact_law");
   dem_.detector.emplace(law, options_.thickness, skin);
+  dem_.detector->set_threads(options_.threads);
   for (const auto& w : dem_.walls) dem_.detector->add_wall(w);
-  if (dem_.face_contact) dem_.faces.emplace(options_.thickness);
+  if (dem_.face_contact) dem_.faces.emplace(options_.thickness).set_threads(options_.threads);
   dem_.detector->set_steps_per_collision(dem_.steps_per_collision);
 }
 
@@ -55,7 +56,7 @@ void FEMDEM_SIMULATOR::set_face_contact(bool on) requires has_contact_law<Contac
   require_not_started("set_face_contact");
   dem_.face_contact = on;
   if (!on) dem_.faces.reset();
-  else if (dem_.detector && !dem_.faces) dem_.faces.emplace(options_.thickness);
+  else if (dem_.detector && !dem_.faces) dem_.faces.emplace(options_.thickness).set_threads(options_.threads);
 }
 
 FEMDEM_SIMULATOR_MEMBER

@@ -159,12 +159,12 @@ void FEMDEM_SIMULATOR::step() {
   if constexpr (has_contact) {
     lap(profile_.fem);
     if (!damp_particles_)
-      ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, NoDamping{});
+      ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, NoDamping{}, options_.threads);
     else if constexpr (is_shipped_damping<Damp>)
-      ps = std::visit([&](const auto& d) { return dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, d); },
+      ps = std::visit([&](const auto& d) { return dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, d, options_.threads); },
                       damping_);
     else
-      ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, damping_);
+      ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, damping_, options_.threads);
     lap(profile_.particles);
   }
   if (start_up) ledger_.initial -= start_up_offset(*start_up);

@@ -73,7 +73,7 @@ struct Arguments {
   fs::path scene;
   std::optional<fs::path> out;
   std::optional<fs::path> restart;  ///< a checkpoint to continue from
-  int threads = 1;
+  int threads = parallel::available_cores();  ///< by default, every core the process may use
   bool quiet = false;
   bool profile = false;
 };
@@ -302,6 +302,10 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
                      "other where they close; ") +
          (sc.contact ? "set [contact] face_contact = true"
                      : "add [contact] (its normal_stiffness, shear_stiffness and friction_angle act between the faces)"));
+  if (const int cores = parallel::available_cores(); args.threads > cores)
+    warn(fmt::format("--threads {} is more than the {} core{} this process may use: threads share cores (the results are "
+                     "the same bits; the run is slower than with --threads {})",
+                     args.threads, cores, cores == 1 ? "" : "s", cores));
   Real ratio_lower_quartile = 0;
   if (ratios.size() >= 10) {
     std::vector<Real> r = ratios;

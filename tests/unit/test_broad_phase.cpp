@@ -32,8 +32,9 @@ std::pair<std::vector<Real>, std::vector<Real>> random_scene(Index n, unsigned s
 }
 
 template <int Dim>
-void check_against_brute_force(const std::vector<Real>& x, const std::vector<Real>& r, Real skin) {
+void check_against_brute_force(const std::vector<Real>& x, const std::vector<Real>& r, Real skin, int threads = 1) {
   auto grid = CellGrid<Dim>::around(x, r, skin);
+  grid.set_threads(threads);
   grid.build(x, r);
   const auto expected = brute_force_pairs<Dim>(x, r, skin);
   CHECK(grid.pairs().size() == expected.size());
@@ -47,6 +48,7 @@ TEMPLATE_TEST_CASE_SIG("cell grid equals brute force on random scenes", "[unit][
     const auto [x, r] = random_scene<Dim>(n, unsigned(n + Dim));
     check_against_brute_force<Dim>(x, r, 0.001);
     check_against_brute_force<Dim>(x, r, 0.0);
+    check_against_brute_force<Dim>(x, r, 0.001, 3);  // chunks of particles on three threads: the same list
   }
 }
 
@@ -152,7 +154,7 @@ std::pair<std::vector<Real>, std::vector<Real>> random_facet_boxes(Index n, unsi
 }
 
 template <int Dim>
-void check_facets_against_brute_force(Index n, Index n_facets, unsigned seed) {
+void check_facets_against_brute_force(Index n, Index n_facets, unsigned seed, int threads = 1) {
   auto [x, r] = random_scene<Dim>(n, seed);
   Real side = 0;
   for (Real v : x) side = std::max(side, v);
@@ -160,6 +162,7 @@ void check_facets_against_brute_force(Index n, Index n_facets, unsigned seed) {
   auto [lo, hi] = random_facet_boxes<Dim>(n_facets, seed + 1, 1.2 * side, 0.2);
   const Real skin = 0.002;
   auto grid = CellGrid<Dim>::around(x, r, skin);
+  grid.set_threads(threads);
   grid.build(x, r);
   grid.build_facets(x, r, lo, hi);
   const auto expected = brute_force_facet_pairs<Dim>(x, r, lo, hi, skin);
@@ -174,6 +177,7 @@ TEST_CASE("particle-facet candidates of the cell grid equal brute force", "[unit
   check_facets_against_brute_force<3>(1000, 300, 12);
   check_facets_against_brute_force<2>(5000, 2000, 13);
   check_facets_against_brute_force<3>(5000, 2000, 14);
+  check_facets_against_brute_force<3>(5000, 2000, 14, 3);
 }
 
 namespace {

@@ -4,7 +4,7 @@
 // and 2 threads; damaged, truncated and foreign checkpoints are refused, naming what differs.
 #include "femdem/femdem.hpp"
 #include "support.hpp"
-#include "support_rock.hpp"
+#include "support_burst.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -12,77 +12,13 @@
 #include <filesystem>
 
 using namespace femdem;
+using femdem::test::RockSim;
+using femdem::test::block;
+using femdem::test::fingerprint;
+using femdem::test::same_bits;
+using femdem::test::set_up;
 
 namespace {
-
-template <int Dim>
-using Law = contact::LinearSpringMohrCoulomb<Dim>;
-template <int Dim, class Rule>
-using RockSim = Simulator<Dim, MohrCoulombSoftening, Law<Dim>, Rule>;
-
-/// A brittle rock block compressed fast between platens: its elements convert within a few
-/// hundred steps, and the particles touch each other, the faces and a wall.
-template <int Dim, class Rule>
-void set_up(RockSim<Dim, Rule>& sim) {
-  auto rock = test::seed_rock();
-  rock.shear_strain_limit = 2e-4;
-  rock.tensile_strain_limit = 5e-5;
-  sim.set_material("body", MohrCoulombSoftening(rock));
-  typename Law<Dim>::Parameters prm;
-  prm.normal_stiffness = 2e13;
-  prm.shear_stiffness = 8e12;
-  prm.friction_angle = 40;
-  prm.damping_ratio = 0.1;
-  sim.set_contact_law(Law<Dim>(prm));
-  sim.set_face_contact(true);
-  const char* top = Dim == 2 ? "top" : "zmax";
-  const char* bottom = Dim == 2 ? "bottom" : "zmin";
-  sim.prescribe_velocity(top, Axis(Dim - 1), -0.5, 2e-5);
-  sim.prescribe_velocity(bottom, Axis(Dim - 1), 0.5, 2e-5);
-  sim.fix(bottom, Axis::x);
-  Vec<Dim> wall_point = Vec<Dim>::Zero(), wall_normal = Vec<Dim>::Zero();
-  wall_point[0] = -0.002;
-  wall_normal[0] = 1;
-  sim.add_wall(wall_point, wall_normal);
-  sim.set_damping(LocalDamping{0.7});
-  sim.set_release_time(2e-6);
-  sim.set_checks({.energy_interval = 13});
-}
-
-template <int Dim>
-Mesh<Dim> block() {
-  if constexpr (Dim == 2) return structured_rectangle({0.02, 0.04}, 6, 12, CellShape::triangle);
-  else return structured_box({0.02, 0.02, 0.04}, 3, 3, 6, CellShape::tet);
-}
-
-template <class T>
-bool same_bits(std::span<const T> a, std::span<const T> b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
-
-/// Everything the comparison looks at, as bytes.
-template <int Dim, class Rule>
-std::vector<Real> fingerprint(const RockSim<Dim, Rule>& sim) {
-  std::vector<Real> f(sim.positions().begin(), sim.positions().end());
-  f.insert(f.end(), sim.velocities().begin(), sim.velocities().end());
-  for (Index e = 0; e < sim.mesh().n_elements(); ++e) {
-    const auto s = sim.element_stress(ElementId(e));
-    f.insert(f.end(), s.data(), s.data() + s.size());
-    f.push_back(sim.element_state_field(ElementId(e), 0));
-  }
-  const auto& p = sim.particles();
-  f.insert(f.end(), p.positions().begin(), p.positions().end());
-  f.insert(f.end(), p.velocities().begin(), p.velocities().end());
-  f.insert(f.end(), p.angular_velocities().begin(), p.angular_velocities().end());
-  f.insert(f.end(), p.forces().begin(), p.forces().end());
-  for (const auto& c : sim.contact_detector().contacts()) f.insert(f.end(), c.force.data(), c.force.data() + Dim);
-  const EnergyLedger e = sim.energy();
-  for (Real v : {e.initial, e.external_work, e.kinetic, e.strain, e.plastic, e.damping, e.contact, e.friction, e.conversion,
-                 e.internal_work, sim.time(), sim.time_step(), Real(sim.step_count()), Real(sim.n_converted()),
-                 Real(sim.n_contacts()), Real(sim.n_particles())})
-    f.push_back(v);
-  return f;
-}
 
 template <int Dim, class Rule>
 void check_restart_bits(int threads, Index steps, Index checkpoint_at) {

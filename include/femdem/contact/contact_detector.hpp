@@ -33,9 +33,11 @@
 #include "femdem/contact/contact_pass.hpp"
 #include "femdem/contact/contact_record.hpp"
 #include "femdem/contact/node_fields.hpp"
+#include "femdem/contact/partner_index.hpp"
 #include "femdem/contact/narrow_phase/particle_facet.hpp"
 #include "femdem/contact/narrow_phase/particle_particle.hpp"
 #include "femdem/contact/plane_wall.hpp"
+#include "femdem/core/parallel.hpp"
 #include "femdem/dem/particle_set.hpp"
 
 #include <algorithm>
@@ -180,139 +182,47 @@ class ContactDetector {
   }
 
   /// The pass of compute() without the list update (call update_lists() first): the forces, and
-  /// the energies of the pass in the returned ContactPass (not yet added to a result).
+  /// the energies of the pass in the returned ContactPass (not yet added to a result). Chunks of
+  /// particles run on set_threads() threads; the forces come out the same bits for any number.
   ContactPass<Dim, Law> compute_forces(ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeView& nodes,
                                        const PassClock& clock) {
-    ContactPass<Dim, Law> pass{law_, clock};
-    const auto x = p.positions();
-    const auto r = p.radius();
-    const auto w = p.angular_velocities();
-    const auto m = p.mass();
-    auto f = p.forces();
-    auto moment = p.moments();
-    const auto& pairs = grid_->pairs();
-    const auto& facet_pairs = grid_->facet_pairs();
     previous_.swap(block_contacts_);
     block_contacts_.clear();
     matched_.assign(previous_.size(), 0);
     contacts_stale_ = true;
-    pair_state_.n_active = wall_state_.n_active = 0;
-    for (auto& fw : wall_force_) fw.setZero();
-    std::size_t wall_pair = 0;
-    std::size_t old = 0, pair = 0, facet = 0;
     const bool bond_new = first_pass_ && law_.bonds_initial_contacts();
     first_pass_ = false;
-
-    auto find_old = [&](const Record& c) -> History* {
-      while (old < previous_.size() && detail::compare_keys(previous_[old], c) < 0) ++old;
-      if (old < previous_.size() && detail::compare_keys(previous_[old], c) == 0) {
-        matched_[old] = 1;
-        return &previous_[old].history;
-      }
-      return nullptr;
-    };
-
-    for (Index i = 0; i < p.size(); ++i) {
-      const Vec<Dim> xi = p.position(ParticleId(i));
-      const Vec<Dim> vi = p.velocity(ParticleId(i));
-      const Real ri = r[std::size_t(i)], mi = m[std::size_t(i)];
-      const detail::Spin<Dim> wi = detail::spin_of<Dim>(w, i);
-      // particle i's pair and wall forces are summed here, then added once
-      Vec<Dim> force_i = Vec<Dim>::Zero();
-      detail::Spin<Dim> moment_i = detail::zero_spin<Dim>();
-      // particle pairs (i, j > i), ascending j; the state of candidate q is pair_*_[q]
-      for (; pair < pairs.size() && pairs[pair].first == i; ++pair) {
-        const Index j = pairs[pair].second;
-        const Vec<Dim> xj = p.position(ParticleId(j));
-        const Real rj = r[std::size_t(j)];
-        std::uint8_t& active = pair_state_.active[pair];
-        if (!active && clearly_apart<Dim>(xi, ri, xj, rj)) continue;  // and was: no square root
-        const auto g = particle_pair_geometry<Dim>(xi, ri, xj, rj);
-        if (!pair_state_.engage(pair, g.overlap > 0, bond_new)) continue;
-        History& h = pair_state_.history[pair];
-        const Real li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;
-        // v_i + ω_i × (−l_i n) − v_j − ω_j × (l_j n)
-        const auto k = make_kinematics<Dim>(
-            ContactKind::particle_pair, g.normal, g.overlap, xi - li * g.normal,
-            vi - p.velocity(ParticleId(j)) - detail::spin_cross<Dim>(li * wi + lj * detail::spin_of<Dim>(w, j), g.normal),
-            mi * m[std::size_t(j)] / (mi + m[std::size_t(j)]), ri, rj, contact_area<Dim>(std::min(ri, rj), thickness_), clock);
-        Vec<Dim> force;
-        active = pass.respond(h, k, force);
-        if (!active) continue;  // the law separated it (and emptied its history)
-        ++pair_state_.n_active;
-        pair_state_.output[pair] = {g.normal, force, g.overlap};
-        force_i += force;
-        for (int d = 0; d < Dim; ++d) f[std::size_t(j) * Dim + d] -= force[d];
-        // moments (−l_i n) × F on i and (l_j n) × (−F) on j
-        const detail::Spin<Dim> nf = detail::moment_of<Dim>(g.normal, force);
-        moment_i -= li * nf;
-        detail::add_spin<Dim>(moment, j, detail::Spin<Dim>(-lj * nf));
-      }
-      // plane walls, ascending wall
-      for (; wall_pair < wall_pairs_.size() && wall_pairs_[wall_pair].first == i; ++wall_pair) {
-        const Index wall_id = wall_pairs_[wall_pair].second;
-        const PlaneWall<Dim>& wall = walls_[std::size_t(wall_id)];
-        const Real d = wall.distance(xi);
-        if (!wall_state_.engage(wall_pair, d < ri, bond_new)) continue;
-        History& h = wall_state_.history[wall_pair];
-        std::uint8_t& active = wall_state_.active[wall_pair];
-        const auto k = make_kinematics<Dim>(ContactKind::particle_wall, wall.normal(), ri - d, xi - d * wall.normal(),
-                                            vi - d * detail::spin_cross<Dim>(wi, wall.normal()), mi, ri, infinity,
-                                            contact_area<Dim>(ri, thickness_), clock);
-        Vec<Dim> force;
-        active = pass.respond(h, k, force);
-        if (!active) continue;
-        ++wall_state_.n_active;
-        wall_state_.output[wall_pair] = {wall.normal(), force, k.overlap};
-        force_i += force;
-        moment_i -= d * detail::moment_of<Dim>(wall.normal(), force);
-        wall_force_[std::size_t(wall_id)] -= force;
-      }
-      for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += force_i[d];
-      detail::add_spin<Dim>(moment, i, moment_i);
-      // block contacts: the nearest point of every candidate facet, one contact per feature
-      if (facet == facet_pairs.size() || facet_pairs[facet].first != i) continue;
-      hits_.clear();
-      for (; facet < facet_pairs.size() && facet_pairs[facet].first == i; ++facet) {
-        // the facet lies within its box of the last build grown by skin/2 (its nodes moved less):
-        // a particle farther than r from that is not touching it
-        const Index fi = facet_pairs[facet].second;
-        if (!box_within_skin<Dim>(x, r, i, box_lo_, box_hi_, fi, 0.5 * skin_)) continue;
-        const Facet& facet_i = boundary.facets()[std::size_t(fi)];
-        if (beyond_reach<Dim>(facet_i, xi, ri, nodes.position)) continue;
-        const BlockPoint<Dim> bp = nearest_point<Dim>(facet_i, xi, nodes.position);
-        if (const Real d = bp.distance; d < ri && d > -ri) hits_.push_back(bp);
-      }
-      select_features();
-      const std::size_t old_begin = old;
-      for (const BlockPoint<Dim>& bp : hits_) {
-        Record c;
-        c.particle = i;
-        c.block = bp;
-        const History* h = find_old(c);
-        if (h) c.history = *h;
-        else c.history = inherited(i, old_begin, bp, bond_new);
-        const Real lever = bp.distance;
-        const CarriedPoint<Dim> b = carried_point<Dim>(nodes, bp.nodes, bp.weights, bp.n_nodes);
-        const auto k = make_kinematics<Dim>(ContactKind::particle_facet, bp.normal, ri - bp.distance, bp.point,
-                                            vi - lever * detail::spin_cross<Dim>(wi, bp.normal) - b.velocity,
-                                            1 / (1 / mi + b.inverse_mass), ri, infinity, contact_area<Dim>(ri, thickness_),
-                                            clock);
-        if (!pass.respond(c.history, k, c.force)) continue;
-        c.normal = bp.normal;
-        c.overlap = k.overlap;
-        for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += c.force[d];
-        detail::add_spin<Dim>(moment, i, detail::Spin<Dim>(-lever * detail::moment_of<Dim>(bp.normal, c.force)));
-        for (int a = 0; a < bp.n_nodes; ++a) {
-          const std::size_t n = std::size_t(bp.nodes[std::size_t(a)]);
-          for (int d = 0; d < Dim; ++d) nodes.force[n * Dim + d] -= bp.weights[std::size_t(a)] * c.force[d];
-        }
-        block_contacts_.push_back(c);
-      }
+    own_force_.resize(threads_ > 1 ? std::size_t(p.size()) : 0);
+    own_moment_.resize(threads_ > 1 ? std::size_t(p.size()) : 0);
+    parts_.resize(std::size_t(parallel::chunk_count(p.size())));
+    parallel::for_each_chunk(p.size(), threads_, [&](Index c, Index lo, Index hi) {
+      pass_chunk(parts_[std::size_t(c)], lo, hi, p, boundary, nodes, clock, bond_new);
+    });
+    // the chunks' sums and block contacts in chunk order
+    ContactPass<Dim, Law> pass{law_, clock};
+    pair_state_.n_active = wall_state_.n_active = 0;
+    for (const ChunkPart& part : parts_) {
+      pass.stored += part.stored, pass.slip += part.slip, pass.damping += part.damping;
+      pair_state_.n_active += part.n_pairs;
+      wall_state_.n_active += part.n_walls;
+      block_contacts_.insert(block_contacts_.end(), part.blocks.begin(), part.blocks.end());
     }
+    if (threads_ > 1) gather_particle_forces(p);  // (one thread: added in the pass)
+    // the walls' and the nodes' forces: few, in contact order
+    for (auto& fw : wall_force_) fw.setZero();
+    for (std::size_t q = 0; q < wall_pairs_.size(); ++q)
+      if (wall_state_.active[q]) wall_force_[std::size_t(wall_pairs_[q].second)] -= wall_state_.output[q].force;
+    for (const Record& c : block_contacts_)
+      for (int a = 0; a < c.block.n_nodes; ++a) {
+        const std::size_t n = std::size_t(c.block.nodes[std::size_t(a)]);
+        for (int d = 0; d < Dim; ++d) nodes.force[n * Dim + d] -= c.block.weights[std::size_t(a)] * c.force[d];
+      }
     // block contacts whose feature the particle left (or that a conversion took away): one last
     // call of the law, apart, at the feature's points now, so that it books the last step of the
     // dashpot and releases the shear spring
+    const auto r = p.radius();
+    const auto w = p.angular_velocities();
+    const auto m = p.mass();
     for (std::size_t o = 0; o < previous_.size(); ++o) {
       if (matched_[o]) continue;
       Record& c = previous_[o];
@@ -330,6 +240,10 @@ class ContactDetector {
     // force spans' stores could alias its sums and keep them out of registers
     return ContactPass<Dim, Law>{pass.law, pass.clock, pass.stored, pass.slip, pass.damping};
   }
+
+  /// The threads of the passes (at least 1).
+  void set_threads(int threads) { threads_ = std::max(1, threads); }
+  [[nodiscard]] int threads() const { return threads_; }
 
  private:
   /// contacts(): the active pairs and wall contacts, and the block contacts, in key order.
@@ -363,27 +277,28 @@ class ContactDetector {
     result.slip_work += shear_spring_energy<Dim>(law_, h, g);
   }
 
-  /// One contact per feature: drop edge and vertex points held by a touched facet's interior
-  /// (or, for a vertex, by a kept edge), merge repeats, and sort by the feature's nodes.
-  void select_features() {
-    auto held = [&](const BlockPoint<Dim>& bp) {
-      for (const auto& o : hits_)
-        if (int(o.feature) < int(bp.feature) && nodes_within(bp, o)) return true;
-      return false;
-    };
-    kept_.clear();
-    for (const auto& bp : hits_)
-      if (bp.feature == Feature::facet || !held(bp)) kept_.push_back(bp);
-    std::sort(kept_.begin(), kept_.end(), [](const BlockPoint<Dim>& a, const BlockPoint<Dim>& b) { return a.nodes < b.nodes; });
-    kept_.erase(std::unique(kept_.begin(), kept_.end(),
-                            [](const BlockPoint<Dim>& a, const BlockPoint<Dim>& b) { return a.nodes == b.nodes; }),
-                kept_.end());
-    hits_.swap(kept_);
-  }
+  /// What one chunk of particles' pass produced, combined in chunk order.
+  struct ChunkPart {
+    Real stored = 0, slip = 0, damping = 0;
+    Index n_pairs = 0, n_walls = 0;
+    std::vector<Record> blocks;
+    std::vector<BlockPoint<Dim>> hits, kept;  ///< a particle's candidate block points (scratch)
+  };
+
+  /// The contacts of particles [lo, hi): each pair (i, j > i) on i's side, with its walls and
+  /// block contacts; the force on i is kept in own_force_ (the reactions wait for the gather).
+  void pass_chunk(ChunkPart& part, Index lo, Index hi, ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary,
+                  const NodeView& nodes, const PassClock& clock, bool bond_new);
+
+  /// The particles' forces and moments: for each particle, the reactions of the pairs it is the
+  /// second of (ascending first particle), its own pairs' and walls' sum, its block contacts —
+  /// the order of a one-thread pass, so that every thread count gives the same bits.
+  void gather_particle_forces(ParticleSet<Dim>& p);
 
   /// The history of a vanished block contact of particle i that shares a node with bp (the same
   /// surface, a new feature of it); a fresh one otherwise.
-  History inherited(Index i, std::size_t old_begin, const BlockPoint<Dim>& bp, bool bond_new) {
+  History inherited(Index i, std::size_t old_begin, const BlockPoint<Dim>& bp, const std::vector<BlockPoint<Dim>>& hits,
+                    bool bond_new) {
     for (std::size_t o = old_begin; o < previous_.size() && previous_[o].particle == i; ++o) {
       if (matched_[o] || !previous_[o].with_block()) continue;
       const auto& ob = previous_[o].block;
@@ -392,7 +307,7 @@ class ContactDetector {
         for (int b = 0; b < ob.n_nodes; ++b) shares = shares || bp.nodes[std::size_t(a)] == ob.nodes[std::size_t(b)];
       // a contact still present under its own key is matched later: only take a vanished one
       bool still_present = false;
-      for (const auto& h : hits_) still_present = still_present || h.nodes == ob.nodes;
+      for (const auto& h : hits) still_present = still_present || h.nodes == ob.nodes;
       if (shares && !still_present) {
         matched_[o] = 1;
         return previous_[o].history;
@@ -435,7 +350,9 @@ class ContactDetector {
       grid_.emplace(grid_lo_, grid_hi_, cell, skin_);
       grid_skin_ = skin_;
     }
+    if constexpr (requires(Broad& b) { b.set_threads(1); }) grid_->set_threads(threads_);  // where it builds in parallel
     grid_->build(x, r);
+    partners_.build(grid_->pairs(), p.size());
     facet_boxes<Dim>(boundary, nodes.position, box_lo_, box_hi_);
     grid_->build_facets(x, r, box_lo_, box_hi_);
     // wall candidates: closer than r + skin (a handful of walls: every particle against each)
@@ -467,7 +384,10 @@ class ContactDetector {
        box_hi_, stiffness_.lambda, stiffness_.node_lambda);
     ar(stiffness_.particle_lambda, stiffness_.contact_omega2, stiffness_.stiffest_particle, build_seconds_, boundary_version_, built_particles_,
        first_pass_);
-    if constexpr (Archive::loading) ar.expect_size("wall forces", wall_force_.size(), walls_.size());
+    if constexpr (Archive::loading) {
+      ar.expect_size("wall forces", wall_force_.size(), walls_.size());
+      if (grid_) partners_.build(grid_->pairs(), std::max<Index>(built_particles_, 0));
+    }
   }
 
  private:
@@ -487,7 +407,12 @@ class ContactDetector {
   mutable std::vector<Record> contacts_;
   mutable bool contacts_stale_ = false;
   std::vector<char> matched_;
-  std::vector<BlockPoint<Dim>> hits_, kept_;
+  // the pass's chunks, the particles' own forces until the gather, the pairs by second particle
+  std::vector<ChunkPart> parts_;
+  std::vector<Vec<Dim>> own_force_;
+  std::vector<detail::Spin<Dim>> own_moment_;
+  detail::PartnerIndex partners_;
+  int threads_ = 1;
   std::vector<Real> node_x_at_build_, box_lo_, box_hi_;
   CandidateStiffness stiffness_;
   Real steps_per_collision_ = -1;
@@ -497,3 +422,5 @@ class ContactDetector {
 };
 
 }  // namespace femdem::contact
+
+#include "femdem/contact/contact_detector_pass.hpp"

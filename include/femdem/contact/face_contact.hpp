@@ -183,86 +183,28 @@ class FaceContact {
   }
 
   /// The face contacts' forces on the nodes (nodes.force, added) and their energies (added to
-  /// `result`). Call update_lists() first.
+  /// `result`). Call update_lists() first. Chunks of boundary nodes run on set_threads()
+  /// threads; the forces are added in node order afterwards (the same bits for any number).
   /// clock: the position step just taken, the velocity step of that update, whether the stored
   /// energy is wanted.
   template <class Law>
   void compute(const Law& law, const BlockBoundary<Dim>& boundary, const NodeView& nodes, const PassClock& clock,
-               ContactPassResult& result) {
-    static_assert(std::is_same_v<history_t<Law, Dim>, History>, "femdem::contact::FaceContact: keep the law's History");
-    // the sums go on from the particles' (their order of the calls kept)
-    auto pass = ContactPass<Dim, Law>::continuing(law, clock, result);
-    contacts_.clear();
-    const auto& facets = boundary.facets();
-    std::size_t q = 0;
-    for (std::size_t s = 0; s < slot_node_.size(); ++s) {
-      const Index n = slot_node_[s];
-      const Vec<Dim> x = Eigen::Map<const Vec<Dim>>(nodes.position.data() + std::size_t(n) * Dim);
-      std::optional<Record>& current = current_[s];
-      // the facet it penetrates least, of the admitted pairs
-      Index best = -1;
-      detail::FaceProjection<Dim> best_p;
-      for (; q < candidates_.size() && candidates_[q].first == Index(s); ++q) {
-        const Facet& facet = facets[std::size_t(candidates_[q].second)];
-        const detail::FaceProjection<Dim> p = detail::project_on_facet<Dim>(facet, x, nodes.position);
-        if (!p.on_facet) continue;
-        Admission& admission = admission_[q];
-        if (admission == Admission::undecided)
-          admission = p.gap >= -0.01 * p.size || (last_facet_[s] && detail::facets_share_node(*last_facet_[s], facet))
-                          ? Admission::admitted
-                          : Admission::excluded;
-        if (admission != Admission::admitted || !(p.gap < 0) || p.gap < -0.5 * p.size) continue;
-        if (!(slot_normal_[s].dot(p.normal) < 0)) continue;  // the faces must face each other
-        if (best < 0 || p.gap > best_p.gap) best = candidates_[q].second, best_p = p;
-      }
-      if (best < 0) {
-        if (current) last_call(pass, s, *current, nodes);
-        current.reset();
-        continue;
-      }
-      const Facet& facet = facets[std::size_t(best)];
-      const std::array<Real, 4> weights = best_p.weights;
-      // the same surface (the facet or one beside it) keeps its shear spring; a new one starts fresh
-      History history;
-      if (current && detail::facets_share_node(current->facet, facet)) history = current->history;
-      else if (current) last_call(pass, s, *current, nodes);
-      history.bonded = false;
-      const CarriedPoint<Dim> on_facet = carried_point<Dim>(nodes, facet.nodes, weights, facet.size);
-      const Real inv = mean_inverse_mass(nodes, std::size_t(n)) + on_facet.inverse_mass;
-      if (!(inv > 0)) {  // both sides held: nothing moves, no force is needed
-        current.reset();
-        continue;
-      }
-      const auto k = make_kinematics<Dim>(
-          ContactKind::face, best_p.normal, -best_p.gap, x,
-          Vec<Dim>(Eigen::Map<const Vec<Dim>>(nodes.velocity.data() + std::size_t(n) * Dim) - on_facet.velocity), 1 / inv,
-          share_length(s), infinity, contact_area_of(s, best_p.normal), pass.clock);
-      Vec<Dim> force;
-      if (!pass.respond(history, k, force)) {
-        current.reset();
-        continue;
-      }
-      for (int d = 0; d < Dim; ++d) nodes.force[std::size_t(n) * Dim + d] += force[d];
-      for (int a = 0; a < facet.size; ++a) {
-        const std::size_t b = std::size_t(facet.nodes[std::size_t(a)]);
-        for (int d = 0; d < Dim; ++d) nodes.force[b * Dim + d] -= weights[std::size_t(a)] * force[d];
-      }
-      Record c;
-      c.node = n;
-      c.facet = facet;
-      c.weights = weights;
-      c.normal = k.normal;
-      c.force = force;
-      c.overlap = k.overlap;
-      c.history = history;
-      current = c;
-      last_facet_[s] = facet;
-      contacts_.push_back(c);
-    }
-    pass.write_to(result);
-  }
+               ContactPassResult& result);
+
+  /// The threads of the passes (at least 1).
+  void set_threads(int threads) { threads_ = std::max(1, threads); }
 
  private:
+  /// What one chunk of boundary nodes' pass produced, combined in chunk order.
+  struct ChunkPart {
+    Real stored = 0, slip = 0, damping = 0;
+    std::vector<Record> contacts;
+  };
+  /// The contacts of slots [lo, hi): each node against the facet it penetrates least.
+  template <class Law>
+  void pass_chunk(ChunkPart& part, std::size_t lo, std::size_t hi, const Law& law, const BlockBoundary<Dim>& boundary,
+                  const NodeView& nodes, const PassClock& clock);
+
   struct Key {
     Index node;
     std::array<Index, 4> facet;
@@ -480,8 +422,12 @@ class FaceContact {
   std::vector<std::optional<Record>> current_;  ///< per slot: its contact
   std::vector<std::optional<Facet>> last_facet_;  ///< per slot: the facet it touched last (its surface)
   std::vector<Record> contacts_;
+  std::vector<ChunkPart> parts_;
+  int threads_ = 1;
   std::vector<Real> node_lambda_;
   Index boundary_version_ = -1, n_builds_ = 0;
 };
 
 }  // namespace femdem::contact
+
+#include "femdem/contact/face_contact_pass.hpp"

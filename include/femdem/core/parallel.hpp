@@ -1,58 +1,55 @@
 #pragma once
 /// \file core/parallel.hpp
-/// Deterministic loops. Work is cut into fixed chunks that do not depend on the thread count;
-/// partial sums are kept per chunk and added in chunk order, so that a run gives the same bits
-/// with 1 or N threads. OpenMP is used when the consumer compiles with it (femdem::headers adds
-/// it when it was found); otherwise every loop runs serially with the same chunking.
+/// Deterministic loops. Work is cut into chunks whose size depends on the number of items only
+/// (never on the thread count); partial results are kept per chunk and combined in chunk order,
+/// so that a run gives the same bits with 1 or N threads. The chunks run on the calling thread
+/// and the workers of the ChunkPool (core/thread_pool.hpp), claimed one at a time: a thread
+/// that is late or descheduled takes fewer chunks, and the others do not wait for it.
+#include "femdem/core/thread_pool.hpp"
 #include "femdem/core/types.hpp"
 
 #include <algorithm>
 #include <array>
 #include <vector>
 
-#if defined(_OPENMP)
-#include <omp.h>
-#define FEMDEM_PRAGMA(x) _Pragma(#x)
-#define FEMDEM_OMP_FOR(threads) FEMDEM_PRAGMA(omp parallel for schedule(static) num_threads(threads))
-#else
-#define FEMDEM_OMP_FOR(threads)
-#endif
-
 namespace femdem::parallel {
 
-/// Items per chunk of every chunked loop. Fixed: changing it changes the order of sums.
-inline constexpr Index chunk_size = 2048;
+/// How [0, n) is cut: about `target_chunks` chunks (enough to balance dozens of threads), none
+/// smaller than `min_chunk` items (so that claiming one costs little against its work). A
+/// function of n alone: changing these constants changes the order of sums.
+struct ChunkPlan {
+  static constexpr Index target_chunks = 256;
+  static constexpr Index min_chunk = 64;
 
-[[nodiscard]] inline Index chunk_count(Index n) { return (n + chunk_size - 1) / chunk_size; }
+  Index n = 0, size = 1, count = 0;
 
-[[nodiscard]] inline int max_threads() {
-#if defined(_OPENMP)
-  return omp_get_max_threads();
-#else
-  return 1;
-#endif
+  explicit ChunkPlan(Index items)
+      : n(items), size(std::max(min_chunk, (items + target_chunks - 1) / target_chunks)), count((items + size - 1) / size) {}
+  [[nodiscard]] Index begin(Index chunk) const { return chunk * size; }
+  [[nodiscard]] Index end(Index chunk) const { return std::min(n, (chunk + 1) * size); }
+};
+
+[[nodiscard]] inline Index chunk_count(Index n) { return ChunkPlan(n).count; }
+
+/// Calls body(chunk, begin, end) on every chunk of [0, n); chunks run concurrently when threads > 1.
+template <class Body>
+void for_each_chunk(Index n, int threads, Body&& body) {
+  const ChunkPlan plan(n);
+  auto run_chunk = [&](Index c) { body(c, plan.begin(c), plan.end(c)); };
+  ChunkPool::instance().run(plan.count, threads, run_chunk);
 }
 
 /// Calls body(begin, end) on every chunk of [0, n); chunks run concurrently when threads > 1.
 template <class Body>
 void for_chunks(Index n, int threads, Body&& body) {
-  const Index chunks = chunk_count(n);
-  if (threads <= 1 || chunks <= 1) {
-    for (Index c = 0; c < chunks; ++c) body(c * chunk_size, std::min(n, (c + 1) * chunk_size));
-    return;
-  }
-  [[maybe_unused]] const int nt = threads;
-  FEMDEM_OMP_FOR(nt)
-  for (Index c = 0; c < chunks; ++c) body(c * chunk_size, std::min(n, (c + 1) * chunk_size));
+  for_each_chunk(n, threads, [&](Index, Index begin, Index end) { body(begin, end); });
 }
 
 /// Runs body(begin, end) -> R on every chunk and returns the results in chunk order.
 template <class R, class Body>
 [[nodiscard]] std::vector<R> map_chunks(Index n, int threads, Body&& body) {
   std::vector<R> parts(static_cast<std::size_t>(chunk_count(n)));
-  for_chunks(n, threads, [&](Index begin, Index end) {
-    parts[static_cast<std::size_t>(begin / chunk_size)] = body(begin, end);
-  });
+  for_each_chunk(n, threads, [&](Index c, Index begin, Index end) { parts[static_cast<std::size_t>(c)] = body(begin, end); });
   return parts;
 }
 

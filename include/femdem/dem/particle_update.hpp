@@ -3,7 +3,9 @@
 /// Central differences for the particles, the same scheme and step as the nodes
 /// (time/central_difference.hpp): translation with gravity, rotation about the centre
 /// (I ω̇ = M), the damping model applied per dof. Sums the energy terms of the step; zeroes the
-/// forces and moments for the next contact pass.
+/// forces and moments for the next contact pass. Chunks of particles run on `threads` threads,
+/// the sums taken per chunk and added in chunk order (the same bits for any number).
+#include "femdem/core/parallel.hpp"
 #include "femdem/dem/particle_set.hpp"
 #include "femdem/time/damping.hpp"
 
@@ -19,7 +21,7 @@ struct ParticleStepSums {
 
 template <int Dim, Damping D>
 ParticleStepSums update_particles(ParticleSet<Dim>& p, const Vec<Dim>& gravity, Real dt_velocity, Real dt_position,
-                                  const D& damping) {
+                                  const D& damping, int threads = 1) {
   constexpr int rot = rotation_dim<Dim>;
   auto x = p.positions();
   auto v = p.velocities();
@@ -28,40 +30,45 @@ ParticleStepSums update_particles(ParticleSet<Dim>& p, const Vec<Dim>& gravity, 
   auto moment = p.moments();
   const auto m = p.mass();
   const auto inertia = p.inertia();
-  ParticleStepSums s;
-  for (Index i = 0; i < p.size(); ++i) {
-    const Real mi = m[std::size_t(i)], Ii = inertia[std::size_t(i)];
-    for (int k = 0; k < Dim; ++k) {
-      const std::size_t d = std::size_t(i) * Dim + k;
-      const Real F = f[d] + mi * gravity[k];
-      const Real v0 = v[d];
-      const DampedUpdate u = damping.update(v0, F, 1 / mi, mi, dt_velocity);
-      const Real vn = 0.5 * (v0 + u.velocity);
-      v[d] = u.velocity;
-      x[d] += dt_position * u.velocity;
-      f[d] = 0;
-      s.kinetic += mi * u.velocity * u.velocity;
-      s.gravity_work += mi * gravity[k] * vn;
-      s.damping_work -= u.force * vn;
-    }
-    const bool locked = p.rotation_locked(ParticleId(i));
-    for (int k = 0; k < rot; ++k) {
-      const std::size_t d = std::size_t(i) * rot + k;
-      if (locked) {
-        moment[d] = 0;
-        continue;
+  // per chunk: 2 × kinetic, gravity power, damping power; added in chunk order
+  const auto sums = parallel::sum_chunks<3>(p.size(), threads, [&](Index lo, Index hi) {
+    std::array<Real, 3> s{};
+    for (Index i = lo; i < hi; ++i) {
+      const Real mi = m[std::size_t(i)], Ii = inertia[std::size_t(i)];
+      for (int k = 0; k < Dim; ++k) {
+        const std::size_t d = std::size_t(i) * Dim + k;
+        const Real F = f[d] + mi * gravity[k];
+        const Real v0 = v[d];
+        const DampedUpdate u = damping.update(v0, F, 1 / mi, mi, dt_velocity);
+        const Real vn = 0.5 * (v0 + u.velocity);
+        v[d] = u.velocity;
+        x[d] += dt_position * u.velocity;
+        f[d] = 0;
+        s[0] += mi * u.velocity * u.velocity;
+        s[1] += mi * gravity[k] * vn;
+        s[2] -= u.force * vn;
       }
-      const Real w0 = w[d];
-      const DampedUpdate u = damping.update(w0, moment[d], 1 / Ii, Ii, dt_velocity);
-      w[d] = u.velocity;
-      moment[d] = 0;
-      s.kinetic += Ii * u.velocity * u.velocity;
-      s.damping_work -= u.force * 0.5 * (w0 + u.velocity);
+      const bool locked = p.rotation_locked(ParticleId(i));
+      for (int k = 0; k < rot; ++k) {
+        const std::size_t d = std::size_t(i) * rot + k;
+        if (locked) {
+          moment[d] = 0;
+          continue;
+        }
+        const Real w0 = w[d];
+        const DampedUpdate u = damping.update(w0, moment[d], 1 / Ii, Ii, dt_velocity);
+        w[d] = u.velocity;
+        moment[d] = 0;
+        s[0] += Ii * u.velocity * u.velocity;
+        s[2] -= u.force * 0.5 * (w0 + u.velocity);
+      }
     }
-  }
-  s.kinetic *= 0.5;
-  s.gravity_work *= dt_velocity;
-  s.damping_work *= dt_velocity;
+    return s;
+  });
+  ParticleStepSums s;
+  s.kinetic = 0.5 * sums[0];
+  s.gravity_work = sums[1] * dt_velocity;
+  s.damping_work = sums[2] * dt_velocity;
   return s;
 }
 

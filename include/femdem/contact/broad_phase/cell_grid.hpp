@@ -8,6 +8,7 @@
 /// until some particle has moved skin/2 since the build, and update() rebuilds only then.
 #include "femdem/contact/broad_phase/candidate_pairs.hpp"
 #include "femdem/core/error.hpp"
+#include "femdem/core/parallel.hpp"
 
 #include <fmt/format.h>
 
@@ -69,21 +70,27 @@ class CellGrid {
     fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
     for (Index i = 0; i < n; ++i) members_[std::size_t(fill_[std::size_t(cell_of_[std::size_t(i)])]++)] = i;
 
-    // the main loop over particles: own and neighbouring cells, partners j > i, in ascending j
-    pairs_.clear();
-    std::vector<Index> found;
-    for (Index i = 0; i < n; ++i) {
-      const auto c = cell_coordinates(x, i);
-      found.clear();
-      for_each_neighbour_cell(c, [&](std::int64_t cell) {
-        for (std::int64_t s = cell_start_[std::size_t(cell)]; s < cell_start_[std::size_t(cell) + 1]; ++s) {
-          const Index j = members_[std::size_t(s)];
-          if (j > i && within_skin<Dim>(x, r, i, j, skin_)) found.push_back(j);
-        }
-      });
-      std::sort(found.begin(), found.end());
-      for (Index j : found) pairs_.emplace_back(i, j);
-    }
+    // the main loop over particles: own and neighbouring cells, partners j > i, in ascending j;
+    // chunks of particles in parallel, their lists joined in chunk order
+    parts_.resize(std::size_t(parallel::chunk_count(n)));
+    parallel::for_each_chunk(n, threads_, [&](Index chunk, Index lo, Index hi) {
+      auto& out = parts_[std::size_t(chunk)];
+      out.clear();
+      std::vector<Index> found;
+      for (Index i = lo; i < hi; ++i) {
+        const auto c = cell_coordinates(x, i);
+        found.clear();
+        for_each_neighbour_cell(c, [&](std::int64_t cell) {
+          for (std::int64_t s = cell_start_[std::size_t(cell)]; s < cell_start_[std::size_t(cell) + 1]; ++s) {
+            const Index j = members_[std::size_t(s)];
+            if (j > i && within_skin<Dim>(x, r, i, j, skin_)) found.push_back(j);
+          }
+        });
+        std::sort(found.begin(), found.end());
+        for (Index j : found) out.emplace_back(i, j);
+      }
+    });
+    join_parts(pairs_);
     x_at_build_.assign(x.begin(), x.end());
     ++n_builds_;
   }
@@ -114,16 +121,21 @@ class CellGrid {
     fill_.assign(facet_start_.begin(), facet_start_.end() - 1);
     for (Index f = 0; f < n_facets; ++f)
       for_cells(f, [&](std::int64_t c) { facet_members_[std::size_t(fill_[std::size_t(c)]++)] = f; });
-    facet_pairs_.clear();
     const Index n = Index(r.size());
-    for (Index i = 0; i < n; ++i) {
-      const std::int64_t c = linear(cell_coordinates(x, i));
-      // facets are registered in ascending order, so each cell's list is sorted already
-      for (std::int64_t s = facet_start_[std::size_t(c)]; s < facet_start_[std::size_t(c) + 1]; ++s) {
-        const Index f = facet_members_[std::size_t(s)];
-        if (box_within_skin<Dim>(x, r, i, box_lo, box_hi, f, skin_)) facet_pairs_.emplace_back(i, f);
+    parts_.resize(std::size_t(parallel::chunk_count(n)));
+    parallel::for_each_chunk(n, threads_, [&](Index chunk, Index lo, Index hi) {
+      auto& out = parts_[std::size_t(chunk)];
+      out.clear();
+      for (Index i = lo; i < hi; ++i) {
+        const std::int64_t c = linear(cell_coordinates(x, i));
+        // facets are registered in ascending order, so each cell's list is sorted already
+        for (std::int64_t s = facet_start_[std::size_t(c)]; s < facet_start_[std::size_t(c) + 1]; ++s) {
+          const Index f = facet_members_[std::size_t(s)];
+          if (box_within_skin<Dim>(x, r, i, box_lo, box_hi, f, skin_)) out.emplace_back(i, f);
+        }
       }
-    }
+    });
+    join_parts(facet_pairs_);
   }
 
   /// The (particle, facet) candidates of the last build_facets().
@@ -144,8 +156,15 @@ class CellGrid {
   [[nodiscard]] Real cell_size() const { return cell_size_; }
   [[nodiscard]] Real skin() const { return skin_; }
   [[nodiscard]] std::array<std::int64_t, Dim> cells() const { return n_cells_; }
+  /// Threads of the builds (the lists are the same for any number).
+  void set_threads(int threads) { threads_ = std::max(1, threads); }
 
  private:
+  void join_parts(std::vector<CandidatePair>& list) const {
+    list.clear();
+    for (const auto& part : parts_) list.insert(list.end(), part.begin(), part.end());
+  }
+
   void resize(Real cell_size) {
     if (!(cell_size > 0) || !std::isfinite(cell_size))
       throw InputError("CellGrid", fmt::format("the cell size must be positive (got {})", cell_size),
@@ -226,6 +245,8 @@ class CellGrid {
   std::vector<std::int64_t> facet_start_;
   std::vector<Index> facet_members_;
   std::vector<CandidatePair> facet_pairs_;
+  std::vector<std::vector<CandidatePair>> parts_;  ///< a build's lists per chunk of particles
+  int threads_ = 1;
   std::vector<Real> x_at_build_;
   Index n_builds_ = 0;
 };

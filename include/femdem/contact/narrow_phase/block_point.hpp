@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <vector>
 
 namespace femdem::contact {
 
@@ -44,6 +45,26 @@ template <int Dim>
     if (!found) return false;
   }
   return true;
+}
+
+/// One contact per feature among a particle's candidate points `hits`: drops edge and vertex
+/// points held by a touched facet's interior (or, for a vertex, by a kept edge), merges repeats,
+/// and sorts by the feature's nodes. `scratch` is working storage.
+template <int Dim>
+inline void select_features(std::vector<BlockPoint<Dim>>& hits, std::vector<BlockPoint<Dim>>& scratch) {
+  auto held = [&](const BlockPoint<Dim>& bp) {
+    for (const auto& o : hits)
+      if (int(o.feature) < int(bp.feature) && nodes_within(bp, o)) return true;
+    return false;
+  };
+  scratch.clear();
+  for (const auto& bp : hits)
+    if (bp.feature == Feature::facet || !held(bp)) scratch.push_back(bp);
+  std::sort(scratch.begin(), scratch.end(), [](const BlockPoint<Dim>& a, const BlockPoint<Dim>& b) { return a.nodes < b.nodes; });
+  scratch.erase(std::unique(scratch.begin(), scratch.end(),
+                            [](const BlockPoint<Dim>& a, const BlockPoint<Dim>& b) { return a.nodes == b.nodes; }),
+                scratch.end());
+  hits.swap(scratch);
 }
 
 using geometry::segment_parameter;

@@ -1,0 +1,176 @@
+#pragma once
+/// \file contact/contact_detector_pass.hpp
+/// ContactDetector members defined out of the class (contact_detector.hpp includes this file at
+/// its end): the particles' pass over one chunk of particles, and the gather that adds each
+/// particle's forces in the order of a one-thread pass.
+#include "femdem/contact/contact_detector.hpp"
+
+namespace femdem::contact {
+
+template <int Dim, class Law, class Broad>
+void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Index hi, ParticleSet<Dim>& p,
+                                                const BlockBoundary<Dim>& boundary, const NodeView& nodes,
+                                                const PassClock& clock, bool bond_new) {
+  ContactPass<Dim, Law> pass{law_, clock};
+  // one thread: the forces are added here, in the gather's order (the same bits), without the
+  // gather's second pass over the pairs
+  const bool direct = threads_ == 1;
+  auto f = p.forces();
+  auto moment = p.moments();
+  const auto x = p.positions();
+  const auto r = p.radius();
+  const auto w = p.angular_velocities();
+  const auto m = p.mass();
+  const auto& pairs = grid_->pairs();
+  const auto& facet_pairs = grid_->facet_pairs();
+  std::size_t pair = detail::first_of_particle(pairs, lo, [](const CandidatePair& c) { return c.first; });
+  std::size_t wall_pair = detail::first_of_particle(wall_pairs_, lo, [](const CandidatePair& c) { return c.first; });
+  std::size_t facet = detail::first_of_particle(facet_pairs, lo, [](const CandidatePair& c) { return c.first; });
+  std::size_t old = detail::first_of_particle(previous_, lo, [](const Record& c) { return c.particle; });
+  part.n_pairs = part.n_walls = 0;
+  part.blocks.clear();
+  auto find_old = [&](const Record& c) -> History* {
+    while (old < previous_.size() && detail::compare_keys(previous_[old], c) < 0) ++old;
+    if (old < previous_.size() && detail::compare_keys(previous_[old], c) == 0) {
+      matched_[old] = 1;
+      return &previous_[old].history;
+    }
+    return nullptr;
+  };
+
+  for (Index i = lo; i < hi; ++i) {
+    const Vec<Dim> xi = p.position(ParticleId(i));
+    const Vec<Dim> vi = p.velocity(ParticleId(i));
+    const Real ri = r[std::size_t(i)], mi = m[std::size_t(i)];
+    const detail::Spin<Dim> wi = detail::spin_of<Dim>(w, i);
+    // particle i's pair and wall forces are summed here, then added once
+    Vec<Dim> force_i = Vec<Dim>::Zero();
+    detail::Spin<Dim> moment_i = detail::zero_spin<Dim>();
+    // particle pairs (i, j > i), ascending j; the state of candidate q is pair_*_[q]
+    for (; pair < pairs.size() && pairs[pair].first == i; ++pair) {
+      const Index j = pairs[pair].second;
+      const Vec<Dim> xj = p.position(ParticleId(j));
+      const Real rj = r[std::size_t(j)];
+      std::uint8_t& active = pair_state_.active[pair];
+      if (!active && clearly_apart<Dim>(xi, ri, xj, rj)) continue;  // and was: no square root
+      const auto g = particle_pair_geometry<Dim>(xi, ri, xj, rj);
+      if (!pair_state_.engage(pair, g.overlap > 0, bond_new)) continue;
+      History& h = pair_state_.history[pair];
+      const Real li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;
+      // v_i + ω_i × (−l_i n) − v_j − ω_j × (l_j n)
+      const auto k = make_kinematics<Dim>(
+          ContactKind::particle_pair, g.normal, g.overlap, xi - li * g.normal,
+          vi - p.velocity(ParticleId(j)) - detail::spin_cross<Dim>(li * wi + lj * detail::spin_of<Dim>(w, j), g.normal),
+          mi * m[std::size_t(j)] / (mi + m[std::size_t(j)]), ri, rj, contact_area<Dim>(std::min(ri, rj), thickness_), clock);
+      Vec<Dim> force;
+      active = pass.respond(h, k, force);
+      if (!active) continue;  // the law separated it (and emptied its history)
+      ++part.n_pairs;
+      pair_state_.output[pair] = {g.normal, force, g.overlap};
+      force_i += force;
+      const detail::Spin<Dim> nf = detail::moment_of<Dim>(g.normal, force);
+      moment_i -= li * nf;  // (−l_i n) × F
+      if (direct) {  // the reaction on j, (l_j n) × (−F)
+        for (int d = 0; d < Dim; ++d) f[std::size_t(j) * Dim + d] -= force[d];
+        detail::add_spin<Dim>(moment, j, detail::Spin<Dim>(-lj * nf));
+      }
+    }
+    // plane walls, ascending wall
+    for (; wall_pair < wall_pairs_.size() && wall_pairs_[wall_pair].first == i; ++wall_pair) {
+      const PlaneWall<Dim>& wall = walls_[std::size_t(wall_pairs_[wall_pair].second)];
+      const Real d = wall.distance(xi);
+      if (!wall_state_.engage(wall_pair, d < ri, bond_new)) continue;
+      History& h = wall_state_.history[wall_pair];
+      std::uint8_t& active = wall_state_.active[wall_pair];
+      const auto k = make_kinematics<Dim>(ContactKind::particle_wall, wall.normal(), ri - d, xi - d * wall.normal(),
+                                          vi - d * detail::spin_cross<Dim>(wi, wall.normal()), mi, ri, infinity,
+                                          contact_area<Dim>(ri, thickness_), clock);
+      Vec<Dim> force;
+      active = pass.respond(h, k, force);
+      if (!active) continue;
+      ++part.n_walls;
+      wall_state_.output[wall_pair] = {wall.normal(), force, k.overlap};
+      force_i += force;
+      moment_i -= d * detail::moment_of<Dim>(wall.normal(), force);
+    }
+    if (direct) {
+      for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += force_i[d];
+      detail::add_spin<Dim>(moment, i, moment_i);
+    } else {
+      own_force_[std::size_t(i)] = force_i;
+      own_moment_[std::size_t(i)] = moment_i;
+    }
+    // block contacts: the nearest point of every candidate facet, one contact per feature
+    if (facet == facet_pairs.size() || facet_pairs[facet].first != i) continue;
+    part.hits.clear();
+    for (; facet < facet_pairs.size() && facet_pairs[facet].first == i; ++facet) {
+      // the facet lies within its box of the last build grown by skin/2 (its nodes moved less):
+      // a particle farther than r from that is not touching it
+      const Index fi = facet_pairs[facet].second;
+      if (!box_within_skin<Dim>(x, r, i, box_lo_, box_hi_, fi, 0.5 * skin_)) continue;
+      const Facet& facet_i = boundary.facets()[std::size_t(fi)];
+      if (beyond_reach<Dim>(facet_i, xi, ri, nodes.position)) continue;
+      const BlockPoint<Dim> bp = nearest_point<Dim>(facet_i, xi, nodes.position);
+      if (const Real d = bp.distance; d < ri && d > -ri) part.hits.push_back(bp);
+    }
+    select_features(part.hits, part.kept);
+    // particle i's records of the last pass start here (the cursor may still be at an earlier
+    // particle's unmatched ones): a vanished contact of i is found from its first record
+    while (old < previous_.size() && previous_[old].particle < i) ++old;
+    const std::size_t old_begin = old;
+    for (const BlockPoint<Dim>& bp : part.hits) {
+      Record c;
+      c.particle = i;
+      c.block = bp;
+      const History* h = find_old(c);
+      if (h) c.history = *h;
+      else c.history = inherited(i, old_begin, bp, part.hits, bond_new);
+      const CarriedPoint<Dim> b = carried_point<Dim>(nodes, bp.nodes, bp.weights, bp.n_nodes);
+      const auto k = make_kinematics<Dim>(ContactKind::particle_facet, bp.normal, ri - bp.distance, bp.point,
+                                          vi - bp.distance * detail::spin_cross<Dim>(wi, bp.normal) - b.velocity,
+                                          1 / (1 / mi + b.inverse_mass), ri, infinity, contact_area<Dim>(ri, thickness_),
+                                          clock);
+      if (!pass.respond(c.history, k, c.force)) continue;
+      c.normal = bp.normal;
+      c.overlap = k.overlap;
+      if (direct) {
+        for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += c.force[d];
+        detail::add_spin<Dim>(moment, i, detail::Spin<Dim>(-c.block.distance * detail::moment_of<Dim>(c.normal, c.force)));
+      }
+      part.blocks.push_back(c);
+    }
+  }
+  part.stored = pass.stored, part.slip = pass.slip, part.damping = pass.damping;
+}
+
+template <int Dim, class Law, class Broad>
+void ContactDetector<Dim, Law, Broad>::gather_particle_forces(ParticleSet<Dim>& p) {
+  auto f = p.forces();
+  auto moment = p.moments();
+  const auto r = p.radius();
+  if (!partners_.built_for(p.size(), grid_->pairs().size())) partners_.build(grid_->pairs(), p.size());
+  parallel::for_chunks(p.size(), threads_, [&](Index lo, Index hi) {
+    std::size_t b = detail::first_of_particle(block_contacts_, lo, [](const Record& c) { return c.particle; });
+    for (Index i = lo; i < hi; ++i) {
+      const std::size_t is = std::size_t(i);
+      for (Index s = partners_.offsets[is]; s < partners_.offsets[is + 1]; ++s) {
+        const std::size_t q = std::size_t(partners_.pairs[std::size_t(s)]);
+        if (!pair_state_.active[q]) continue;
+        const auto& out = pair_state_.output[q];
+        for (int d = 0; d < Dim; ++d) f[is * Dim + d] -= out.force[d];
+        // (l_j n) × (−F) on the second particle
+        const Real lj = r[is] - 0.5 * out.overlap;
+        detail::add_spin<Dim>(moment, i, detail::Spin<Dim>(-lj * detail::moment_of<Dim>(out.normal, out.force)));
+      }
+      for (int d = 0; d < Dim; ++d) f[is * Dim + d] += own_force_[is][d];
+      detail::add_spin<Dim>(moment, i, own_moment_[is]);
+      for (; b < block_contacts_.size() && block_contacts_[b].particle == i; ++b) {
+        const Record& c = block_contacts_[b];
+        for (int d = 0; d < Dim; ++d) f[is * Dim + d] += c.force[d];
+        detail::add_spin<Dim>(moment, i, detail::Spin<Dim>(-c.block.distance * detail::moment_of<Dim>(c.normal, c.force)));
+      }
+    }
+  });
+}
+
+}  // namespace femdem::contact

@@ -1,0 +1,43 @@
+#pragma once
+/// \file contact/partner_index.hpp
+/// The candidate pairs seen from their second particle, and the sorted lists' starts. A pass
+/// over particles i computes each pair (i, j > i) once, on i's side; the reaction on j is added
+/// afterwards, when j's forces are gathered — so that no two threads add to one particle, and
+/// each particle's forces are added in the order a one-thread pass adds them: the reactions of
+/// its pairs (ascending i), its own pairs' and walls' sum, its block contacts.
+#include "femdem/contact/broad_phase/candidate_pairs.hpp"
+#include "femdem/core/types.hpp"
+
+#include <algorithm>
+#include <vector>
+
+namespace femdem::contact::detail {
+
+/// For particle j, pairs[offsets[j]] … pairs[offsets[j + 1] − 1] are the candidates (i, j),
+/// i < j, in ascending candidate index.
+struct PartnerIndex {
+  std::vector<Index> offsets;
+  std::vector<Index> pairs;
+
+  void build(const std::vector<CandidatePair>& list, Index n_particles) {
+    offsets.assign(std::size_t(n_particles) + 1, 0);
+    for (const auto& c : list) ++offsets[std::size_t(c.second) + 1];
+    for (std::size_t j = 0; j < std::size_t(n_particles); ++j) offsets[j + 1] += offsets[j];
+    pairs.resize(list.size());
+    std::vector<Index> next(offsets.begin(), offsets.end() - 1);
+    for (std::size_t q = 0; q < list.size(); ++q) pairs[std::size_t(next[std::size_t(list[q].second)]++)] = Index(q);
+  }
+  [[nodiscard]] bool built_for(Index n_particles, std::size_t n_pairs) const {
+    return offsets.size() == std::size_t(n_particles) + 1 && pairs.size() == n_pairs;
+  }
+};
+
+/// The first entry of a list sorted by particle (a candidate list's `first`, a contact record's
+/// `particle`) that belongs to particle `i` or a later one.
+template <class List, class ParticleOf>
+[[nodiscard]] std::size_t first_of_particle(const List& list, Index i, ParticleOf&& particle_of) {
+  const auto it = std::partition_point(list.begin(), list.end(), [&](const auto& e) { return particle_of(e) < i; });
+  return std::size_t(it - list.begin());
+}
+
+}  // namespace femdem::contact::detail
