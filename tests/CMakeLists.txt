@@ -164,7 +164,7 @@ add_test(NAME slow.groove_static_reference
           /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/groove_impact/static_reference.py ${CMAKE_CURRENT_BINARY_DIR}/groove_static)
 set_tests_properties(slow.groove_static_reference PROPERTIES LABELS slow PASS_REGULAR_EXPRESSION "reference floor deflection: 4.40 mm")
 
-# ---- the tensile & shear example: the crack path, slip, the balance, the same conversions on 1 and 2 threads
+# ---- the tensile & shear example: the crack path, slip, the balance, the same conversions on 1, 2 and 3 threads
 add_test(NAME validation.tensile_shear
   COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli>
           /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/tensile_shear/check.py ${CMAKE_CURRENT_BINARY_DIR}/tensile_shear

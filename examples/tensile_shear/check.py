@@ -107,12 +107,17 @@ if "--determinism" in sys.argv:
     text = text.replace('file = "specimen.geo"', f'file = "{here / "specimen.geo"}"').replace("end_time = 0.04", "end_time = 0.012")
     short = out / "short.toml"
     short.write_text(text)
-    a = conversions(run(short, out / "short_1") and out / "short_1")
-    b = conversions(run(short, out / "short_2", "--threads", "2") and out / "short_2")
-    same = a == b
-    print(f"determinism: {len(a)} conversions in 12 ms on 1 thread, {len(b)} on 2; identical: {same}")
+    runs = {}
+    for threads in (1, 2, 3):
+        run_dir = out / f"short_{threads}"
+        run(short, run_dir, "--threads", str(threads))
+        runs[threads] = (conversions(run_dir), (run_dir / "history.csv").read_bytes())
+    a = runs[1][0]
+    same = all(runs[t] == runs[1] for t in (2, 3))
+    print(f"determinism: {len(a)} conversions in 12 ms on 1 thread, {len(runs[2][0])} on 2, {len(runs[3][0])} on 3; "
+          f"conversions and history identical: {same}")
     if not same or not a:
-        failures.append("the conversions differ between the 1- and the 2-thread run")
+        failures.append("the conversions or the history differ between the 1-, 2- and 3-thread runs")
 
 subprocess.run([sys.executable, str(here / "plot.py"), str(out)], check=True)
 if failures:
