@@ -352,7 +352,7 @@ class ContactDetector {
     }
     if constexpr (requires(Broad& b) { b.set_threads(1); }) grid_->set_threads(threads_);  // where it builds in parallel
     grid_->build(x, r);
-    partners_.build(grid_->pairs(), p.size());
+    partners_.offsets.clear();  // stale: the gather rebuilds it (only a gather on threads needs it)
     facet_boxes<Dim>(boundary, nodes.position, box_lo_, box_hi_);
     grid_->build_facets(x, r, box_lo_, box_hi_);
     // wall candidates: closer than r + skin (a handful of walls: every particle against each)
@@ -386,7 +386,7 @@ class ContactDetector {
        first_pass_);
     if constexpr (Archive::loading) {
       ar.expect_size("wall forces", wall_force_.size(), walls_.size());
-      if (grid_) partners_.build(grid_->pairs(), std::max<Index>(built_particles_, 0));
+      partners_.offsets.clear();  // rebuilt from the restored lists at the first gather
     }
   }
 

@@ -148,7 +148,7 @@ void ContactDetector<Dim, Law, Broad>::gather_particle_forces(ParticleSet<Dim>& 
   auto f = p.forces();
   auto moment = p.moments();
   const auto r = p.radius();
-  if (!partners_.built_for(p.size(), grid_->pairs().size())) partners_.build(grid_->pairs(), p.size());
+  if (partners_.offsets.empty()) partners_.build(grid_->pairs(), p.size());  // the lists were rebuilt
   parallel::for_chunks(p.size(), threads_, [&](Index lo, Index hi) {
     std::size_t b = detail::first_of_particle(block_contacts_, lo, [](const Record& c) { return c.particle; });
     for (Index i = lo; i < hi; ++i) {

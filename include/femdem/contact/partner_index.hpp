@@ -14,7 +14,7 @@
 namespace femdem::contact::detail {
 
 /// For particle j, pairs[offsets[j]] … pairs[offsets[j + 1] − 1] are the candidates (i, j),
-/// i < j, in ascending candidate index.
+/// i < j, in ascending candidate index. Empty offsets: not built for the current lists.
 struct PartnerIndex {
   std::vector<Index> offsets;
   std::vector<Index> pairs;
@@ -26,9 +26,6 @@ struct PartnerIndex {
     pairs.resize(list.size());
     std::vector<Index> next(offsets.begin(), offsets.end() - 1);
     for (std::size_t q = 0; q < list.size(); ++q) pairs[std::size_t(next[std::size_t(list[q].second)]++)] = Index(q);
-  }
-  [[nodiscard]] bool built_for(Index n_particles, std::size_t n_pairs) const {
-    return offsets.size() == std::size_t(n_particles) + 1 && pairs.size() == n_pairs;
   }
 };
 

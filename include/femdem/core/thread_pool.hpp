@@ -143,11 +143,6 @@ class ChunkPool {
     if (job.error) std::rethrow_exception(job.error);
   }
 
-  /// Workers started so far (the most threads asked for, less one).
-  [[nodiscard]] int n_workers() const { return int(workers_.size()); }
-  [[nodiscard]] std::chrono::microseconds spin_time() const { return spin_time_; }
-  /// How often the pool backed off to the calling thread alone (watch_waiting()).
-  [[nodiscard]] long n_back_offs() const { return n_back_offs_; }
 
  private:
   /// A thread's share of a loop: chunks [next, end), claimed from the front.
@@ -176,7 +171,7 @@ class ChunkPool {
     waited_ += done - claimed;
     looped_ += done - started;
     if (++loops_watched_ < watch_window) return;
-    if (waited_ > looped_ / 5) serial_loops_left_ = back_off_loops, ++n_back_offs_;
+    if (waited_ > looped_ / 5) serial_loops_left_ = back_off_loops;
     waited_ = looped_ = {};
     loops_watched_ = 0;
   }
@@ -271,7 +266,6 @@ class ChunkPool {
   // watch_waiting()'s window (under dispatch_)
   std::chrono::steady_clock::duration waited_{}, looped_{};
   int loops_watched_ = 0, serial_loops_left_ = 0;
-  long n_back_offs_ = 0;
 };
 
 }  // namespace femdem::parallel
