@@ -202,6 +202,9 @@ TEST_CASE("face contact: a crack sticks with slip tau / k_s below mu p and slide
   CHECK(rate == Approx((tau_slide - mu * p) * width).epsilon(0.03));
   CHECK(lists_ok);
   CHECK(sim.face_contact()->n_builds() > 2);  // it slid far enough to rebuild
+  // the particles' detector, with no particle to place, built its empty lists once however the
+  // blocks moved (it had rebuilt them at every step: its skin is set by the first particles)
+  CHECK(sim.contact_detector().n_builds() == 1);
   CHECK(sim.energy().friction > 0);
   CHECK(sim.energy().balance_error() < 1e-2);
 }

@@ -192,8 +192,10 @@ class ContactDetector {
     contacts_stale_ = true;
     const bool bond_new = first_pass_ && law_.bonds_initial_contacts();
     first_pass_ = false;
-    own_force_.resize(threads_ > 1 ? std::size_t(p.size()) : 0);
-    own_moment_.resize(threads_ > 1 ? std::size_t(p.size()) : 0);
+    if (threads_ == 1) {  // (zero between passes)
+      cross_force_.resize(std::size_t(p.size()), Vec<Dim>::Zero());
+      cross_moment_.resize(std::size_t(p.size()), detail::zero_spin<Dim>());
+    }
     parts_.resize(std::size_t(parallel::chunk_count(p.size())));
     parallel::for_each_chunk(p.size(), threads_, [&](Index c, Index lo, Index hi) {
       pass_chunk(parts_[std::size_t(c)], lo, hi, p, boundary, nodes, clock, bond_new);
@@ -207,7 +209,7 @@ class ContactDetector {
       wall_state_.n_active += part.n_walls;
       block_contacts_.insert(block_contacts_.end(), part.blocks.begin(), part.blocks.end());
     }
-    if (threads_ > 1) gather_particle_forces(p);  // (one thread: added in the pass)
+    add_cross_chunk_reactions(p);
     // the walls' and the nodes' forces: few, in contact order
     for (auto& fw : wall_force_) fw.setZero();
     for (std::size_t q = 0; q < wall_pairs_.size(); ++q)
@@ -286,14 +288,14 @@ class ContactDetector {
   };
 
   /// The contacts of particles [lo, hi): each pair (i, j > i) on i's side, with its walls and
-  /// block contacts; the force on i is kept in own_force_ (the reactions wait for the gather).
+  /// block contacts, added to the chunk's particles; the reactions on later chunks' particles
+  /// wait for add_cross_chunk_reactions().
   void pass_chunk(ChunkPart& part, Index lo, Index hi, ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary,
                   const NodeView& nodes, const PassClock& clock, bool bond_new);
 
-  /// The particles' forces and moments: for each particle, the reactions of the pairs it is the
-  /// second of (ascending first particle), its own pairs' and walls' sum, its block contacts —
-  /// the order of a one-thread pass, so that every thread count gives the same bits.
-  void gather_particle_forces(ParticleSet<Dim>& p);
+  /// Adds to each particle the sum of the reactions of its pairs with a particle of an earlier
+  /// chunk (ascending first particle): the last term of every thread count's order.
+  void add_cross_chunk_reactions(ParticleSet<Dim>& p);
 
   /// The history of a vanished block contact of particle i that shares a node with bp (the same
   /// surface, a new feature of it); a fresh one otherwise.
@@ -320,6 +322,9 @@ class ContactDetector {
 
   bool needs_rebuild(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeView& nodes) const {
     if (!grid_ || walls_changed_ || boundary.version() != boundary_version_ || p.size() != built_particles_) return true;
+    // no particles (a block before its first conversion): nothing to touch, however the nodes move
+    // (the skin is not set yet either: every step would rebuild)
+    if (p.size() == 0) return false;
     if (grid_->needs_rebuild(p.positions())) return true;
     return moved_beyond<Dim>(boundary.nodes(), nodes.position, node_x_at_build_, 0.5 * skin_);
   }
@@ -331,11 +336,18 @@ class ContactDetector {
     boundary_version_ = boundary.version();
     Vec<Dim> lo = Vec<Dim>::Constant(infinity), hi = Vec<Dim>::Constant(-infinity);
     gather_positions<Dim>(boundary.nodes(), nodes.position, node_x_at_build_, lo, hi);
-    for (Index i = 0; i < p.size(); ++i)
-      for (int k = 0; k < Dim; ++k) {
-        lo[k] = std::min(lo[k], x[std::size_t(i) * Dim + k]);
-        hi[k] = std::max(hi[k], x[std::size_t(i) * Dim + k]);
-      }
+    for (const auto& [chunk_lo, chunk_hi] : parallel::map_chunks<std::pair<Vec<Dim>, Vec<Dim>>>(p.size(), threads_, [&](Index b, Index e) {
+           std::pair<Vec<Dim>, Vec<Dim>> box{Vec<Dim>::Constant(infinity), Vec<Dim>::Constant(-infinity)};
+           for (Index i = b; i < e; ++i)
+             for (int k = 0; k < Dim; ++k) {
+               box.first[k] = std::min(box.first[k], x[std::size_t(i) * Dim + k]);
+               box.second[k] = std::max(box.second[k], x[std::size_t(i) * Dim + k]);
+             }
+           return box;
+         })) {
+      lo = lo.cwiseMin(chunk_lo);
+      hi = hi.cwiseMax(chunk_hi);
+    }
     Real cell = std::max<Real>(2 * p.max_radius() + skin_, 1e-12);
     if (!(lo.array() <= hi.array()).all()) lo.setZero(), hi.setConstant(cell);
     if (p.empty()) cell = std::max(cell, (hi - lo).maxCoeff());  // no particles yet (conversion makes them): one cell
@@ -357,9 +369,15 @@ class ContactDetector {
     grid_->build_facets(x, r, box_lo_, box_hi_);
     // wall candidates: closer than r + skin (a handful of walls: every particle against each)
     wall_pairs_.clear();
-    for (Index i = 0; i < p.size(); ++i)
-      for (std::size_t wi = 0; wi < walls_.size(); ++wi)
-        if (walls_[wi].distance(p.position(ParticleId(i))) < r[std::size_t(i)] + skin_) wall_pairs_.emplace_back(i, Index(wi));
+    if (!walls_.empty())
+      for (const auto& part : parallel::map_chunks<std::vector<CandidatePair>>(p.size(), threads_, [&](Index b, Index e) {
+             std::vector<CandidatePair> near;
+             for (Index i = b; i < e; ++i)
+               for (std::size_t wi = 0; wi < walls_.size(); ++wi)
+                 if (walls_[wi].distance(p.position(ParticleId(i))) < r[std::size_t(i)] + skin_) near.emplace_back(i, Index(wi));
+             return near;
+           }))
+        wall_pairs_.insert(wall_pairs_.end(), part.begin(), part.end());
     walls_changed_ = false;
     built_particles_ = p.size();
     stiffness_.estimate(law_, thickness_, p, boundary, nodes, grid_->pairs(), grid_->facet_pairs(), wall_pairs_);
@@ -407,10 +425,11 @@ class ContactDetector {
   mutable std::vector<Record> contacts_;
   mutable bool contacts_stale_ = false;
   std::vector<char> matched_;
-  // the pass's chunks, the particles' own forces until the gather, the pairs by second particle
+  // the pass's chunks; the reactions from earlier chunks: their sums (one thread) or the crossing
+  // pairs by second particle (more)
   std::vector<ChunkPart> parts_;
-  std::vector<Vec<Dim>> own_force_;
-  std::vector<detail::Spin<Dim>> own_moment_;
+  std::vector<Vec<Dim>> cross_force_;
+  std::vector<detail::Spin<Dim>> cross_moment_;
   detail::PartnerIndex partners_;
   int threads_ = 1;
   std::vector<Real> node_x_at_build_, box_lo_, box_hi_;

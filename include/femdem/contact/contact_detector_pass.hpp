@@ -1,8 +1,15 @@
 #pragma once
 /// \file contact/contact_detector_pass.hpp
 /// ContactDetector members defined out of the class (contact_detector.hpp includes this file at
-/// its end): the particles' pass over one chunk of particles, and the gather that adds each
-/// particle's forces in the order of a one-thread pass.
+/// its end): the particles' pass over one chunk of particles, and the gather of the reactions
+/// from other chunks.
+///
+/// The order in which a particle j's forces are added, the same for every thread count (so the
+/// same bits): the reactions of its pairs (i, j) with i in j's chunk (ascending i), its own
+/// pairs' and walls' sum, its block contacts — all added by the pass over j's chunk — then the
+/// sum, from zero, of the reactions of its pairs with i in earlier chunks (ascending i). On one
+/// thread the pass accumulates that sum as it goes (cross_force_); on more, a gather computes
+/// it after the pass from the pairs' forces, through the partner index of the crossing pairs.
 #include "femdem/contact/contact_detector.hpp"
 
 namespace femdem::contact {
@@ -12,8 +19,8 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
                                                 const BlockBoundary<Dim>& boundary, const NodeView& nodes,
                                                 const PassClock& clock, bool bond_new) {
   ContactPass<Dim, Law> pass{law_, clock};
-  // one thread: the forces are added here, in the gather's order (the same bits), without the
-  // gather's second pass over the pairs
+  // one thread: the reactions from other chunks are summed here too, without the gather's second
+  // pass over the pairs (the same sums, so the same bits)
   const bool direct = threads_ == 1;
   auto f = p.forces();
   auto moment = p.moments();
@@ -70,9 +77,13 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
       force_i += force;
       const detail::Spin<Dim> nf = detail::moment_of<Dim>(g.normal, force);
       moment_i -= li * nf;  // (−l_i n) × F
-      if (direct) {  // the reaction on j, (l_j n) × (−F)
+      // the reaction on j, (l_j n) × (−F): on j's force if j is in this chunk, else later
+      if (j < hi) {
         for (int d = 0; d < Dim; ++d) f[std::size_t(j) * Dim + d] -= force[d];
         detail::add_spin<Dim>(moment, j, detail::Spin<Dim>(-lj * nf));
+      } else if (direct) {
+        for (int d = 0; d < Dim; ++d) cross_force_[std::size_t(j)][d] -= force[d];
+        cross_moment_[std::size_t(j)] += detail::Spin<Dim>(-lj * nf);
       }
     }
     // plane walls, ascending wall
@@ -93,13 +104,8 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
       force_i += force;
       moment_i -= d * detail::moment_of<Dim>(wall.normal(), force);
     }
-    if (direct) {
-      for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += force_i[d];
-      detail::add_spin<Dim>(moment, i, moment_i);
-    } else {
-      own_force_[std::size_t(i)] = force_i;
-      own_moment_[std::size_t(i)] = moment_i;
-    }
+    for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += force_i[d];
+    detail::add_spin<Dim>(moment, i, moment_i);
     // block contacts: the nearest point of every candidate facet, one contact per feature
     if (facet == facet_pairs.size() || facet_pairs[facet].first != i) continue;
     part.hits.clear();
@@ -133,10 +139,8 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
       if (!pass.respond(c.history, k, c.force)) continue;
       c.normal = bp.normal;
       c.overlap = k.overlap;
-      if (direct) {
-        for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += c.force[d];
-        detail::add_spin<Dim>(moment, i, detail::Spin<Dim>(-c.block.distance * detail::moment_of<Dim>(c.normal, c.force)));
-      }
+      for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += c.force[d];
+      detail::add_spin<Dim>(moment, i, detail::Spin<Dim>(-c.block.distance * detail::moment_of<Dim>(c.normal, c.force)));
       part.blocks.push_back(c);
     }
   }
@@ -144,31 +148,36 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
 }
 
 template <int Dim, class Law, class Broad>
-void ContactDetector<Dim, Law, Broad>::gather_particle_forces(ParticleSet<Dim>& p) {
+void ContactDetector<Dim, Law, Broad>::add_cross_chunk_reactions(ParticleSet<Dim>& p) {
   auto f = p.forces();
   auto moment = p.moments();
+  if (threads_ == 1) {  // summed by the pass: added, and the sums emptied for the next pass
+    for (std::size_t i = 0; i < std::size_t(p.size()); ++i) {
+      for (int d = 0; d < Dim; ++d) f[i * Dim + d] += cross_force_[i][d];
+      detail::add_spin<Dim>(moment, Index(i), cross_moment_[i]);
+      cross_force_[i] = Vec<Dim>::Zero();
+      cross_moment_[i] = detail::zero_spin<Dim>();
+    }
+    return;
+  }
   const auto r = p.radius();
   if (partners_.offsets.empty()) partners_.build(grid_->pairs(), p.size());  // the lists were rebuilt
   parallel::for_chunks(p.size(), threads_, [&](Index lo, Index hi) {
-    std::size_t b = detail::first_of_particle(block_contacts_, lo, [](const Record& c) { return c.particle; });
     for (Index i = lo; i < hi; ++i) {
       const std::size_t is = std::size_t(i);
+      Vec<Dim> sum = Vec<Dim>::Zero();
+      detail::Spin<Dim> moment_sum = detail::zero_spin<Dim>();
       for (Index s = partners_.offsets[is]; s < partners_.offsets[is + 1]; ++s) {
         const std::size_t q = std::size_t(partners_.pairs[std::size_t(s)]);
         if (!pair_state_.active[q]) continue;
         const auto& out = pair_state_.output[q];
-        for (int d = 0; d < Dim; ++d) f[is * Dim + d] -= out.force[d];
+        for (int d = 0; d < Dim; ++d) sum[d] -= out.force[d];
         // (l_j n) × (−F) on the second particle
         const Real lj = r[is] - 0.5 * out.overlap;
-        detail::add_spin<Dim>(moment, i, detail::Spin<Dim>(-lj * detail::moment_of<Dim>(out.normal, out.force)));
+        moment_sum += detail::Spin<Dim>(-lj * detail::moment_of<Dim>(out.normal, out.force));
       }
-      for (int d = 0; d < Dim; ++d) f[is * Dim + d] += own_force_[is][d];
-      detail::add_spin<Dim>(moment, i, own_moment_[is]);
-      for (; b < block_contacts_.size() && block_contacts_[b].particle == i; ++b) {
-        const Record& c = block_contacts_[b];
-        for (int d = 0; d < Dim; ++d) f[is * Dim + d] += c.force[d];
-        detail::add_spin<Dim>(moment, i, detail::Spin<Dim>(-c.block.distance * detail::moment_of<Dim>(c.normal, c.force)));
-      }
+      for (int d = 0; d < Dim; ++d) f[is * Dim + d] += sum[d];
+      detail::add_spin<Dim>(moment, i, moment_sum);
     }
   });
 }

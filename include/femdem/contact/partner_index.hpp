@@ -1,11 +1,12 @@
 #pragma once
 /// \file contact/partner_index.hpp
-/// The candidate pairs seen from their second particle, and the sorted lists' starts. A pass
-/// over particles i computes each pair (i, j > i) once, on i's side; the reaction on j is added
-/// afterwards, when j's forces are gathered — so that no two threads add to one particle, and
-/// each particle's forces are added in the order a one-thread pass adds them: the reactions of
-/// its pairs (ascending i), its own pairs' and walls' sum, its block contacts.
+/// The candidate pairs that cross chunks, seen from their second particle, and the sorted lists'
+/// starts. A pass over chunks of particles computes each pair (i, j > i) once, on i's side; the
+/// reaction on j is added there when j is in i's chunk (one thread owns both), and afterwards,
+/// when j's forces are gathered, when it is not — so that no two threads add to one particle and
+/// every thread count adds each particle's forces in one order (contact_detector_pass.hpp).
 #include "femdem/contact/broad_phase/candidate_pairs.hpp"
+#include "femdem/core/parallel.hpp"
 #include "femdem/core/types.hpp"
 
 #include <algorithm>
@@ -14,18 +15,23 @@
 namespace femdem::contact::detail {
 
 /// For particle j, pairs[offsets[j]] … pairs[offsets[j + 1] − 1] are the candidates (i, j),
-/// i < j, in ascending candidate index. Empty offsets: not built for the current lists.
+/// i < j, whose i lies in an earlier chunk of parallel::ChunkPlan(n_particles) than j, in
+/// ascending candidate index. Empty offsets: not built for the current lists.
 struct PartnerIndex {
   std::vector<Index> offsets;
   std::vector<Index> pairs;
 
   void build(const std::vector<CandidatePair>& list, Index n_particles) {
+    const Index chunk = parallel::ChunkPlan(n_particles).size;
+    auto crosses = [chunk](const CandidatePair& c) { return c.first / chunk != c.second / chunk; };
     offsets.assign(std::size_t(n_particles) + 1, 0);
-    for (const auto& c : list) ++offsets[std::size_t(c.second) + 1];
+    for (const auto& c : list)
+      if (crosses(c)) ++offsets[std::size_t(c.second) + 1];
     for (std::size_t j = 0; j < std::size_t(n_particles); ++j) offsets[j + 1] += offsets[j];
-    pairs.resize(list.size());
+    pairs.resize(std::size_t(offsets.back()));
     std::vector<Index> next(offsets.begin(), offsets.end() - 1);
-    for (std::size_t q = 0; q < list.size(); ++q) pairs[std::size_t(next[std::size_t(list[q].second)]++)] = Index(q);
+    for (std::size_t q = 0; q < list.size(); ++q)
+      if (crosses(list[q])) pairs[std::size_t(next[std::size_t(list[q].second)]++)] = Index(q);
   }
 };
 

@@ -3,8 +3,10 @@
 /// What every broad phase produces: the particle pairs (i < j) whose surfaces are closer than the
 /// skin, |x_i − x_j| < r_i + r_j + skin, in ascending (i, j) order — one list, the same for every
 /// broad phase, so that a fast one can be checked against brute force pair by pair.
+#include "femdem/core/parallel.hpp"
 #include "femdem/core/types.hpp"
 
+#include <algorithm>
 #include <span>
 #include <utility>
 #include <vector>
@@ -42,17 +44,21 @@ template <int Dim>
 }
 
 /// Whether some particle moved more than skin/2 since the positions of the last build (or the
-/// count changed): when a Verlet list must be rebuilt.
+/// count changed): when a Verlet list must be rebuilt. Every step asks: chunks on `threads`.
 template <int Dim>
-[[nodiscard]] inline bool moved_half_skin(std::span<const Real> x, std::span<const Real> x_at_build, Real skin) {
+[[nodiscard]] inline bool moved_half_skin(std::span<const Real> x, std::span<const Real> x_at_build, Real skin,
+                                          int threads = 1) {
   if (x.size() != x_at_build.size()) return true;
   const Real limit2 = 0.25 * skin * skin;
-  for (std::size_t i = 0; i < x.size(); i += Dim) {
-    Real d2 = 0;
-    for (int k = 0; k < Dim; ++k) d2 += (x[i + k] - x_at_build[i + k]) * (x[i + k] - x_at_build[i + k]);
-    if (d2 > limit2) return true;
-  }
-  return false;
+  const auto moved = parallel::map_chunks<char>(Index(x.size() / Dim), threads, [&](Index lo, Index hi) -> char {
+    for (std::size_t i = std::size_t(lo) * Dim; i < std::size_t(hi) * Dim; i += Dim) {
+      Real d2 = 0;
+      for (int k = 0; k < Dim; ++k) d2 += (x[i + k] - x_at_build[i + k]) * (x[i + k] - x_at_build[i + k]);
+      if (d2 > limit2) return 1;
+    }
+    return 0;
+  });
+  return std::find(moved.begin(), moved.end(), char(1)) != moved.end();
 }
 
 }  // namespace femdem::contact

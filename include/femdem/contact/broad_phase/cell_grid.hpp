@@ -142,7 +142,7 @@ class CellGrid {
   [[nodiscard]] const std::vector<CandidatePair>& facet_pairs() const { return facet_pairs_; }
 
   /// Whether some particle moved more than skin/2 since the last build (or the count changed).
-  [[nodiscard]] bool needs_rebuild(std::span<const Real> x) const { return moved_half_skin<Dim>(x, x_at_build_, skin_); }
+  [[nodiscard]] bool needs_rebuild(std::span<const Real> x) const { return moved_half_skin<Dim>(x, x_at_build_, skin_, threads_); }
 
   /// Rebuilds when needed; returns whether it did.
   bool update(std::span<const Real> x, std::span<const Real> r) {
