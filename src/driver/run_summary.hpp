@@ -2,6 +2,7 @@
 // summary.json (docs/scene-format.md's keys and femdem's additions), from the Simulator at the
 // end of a run and what the driver's loop saw of it.
 #include "femdem/conversion/rules.hpp"
+#include "femdem/core/thread_pool.hpp"
 #include "femdem/io/json.hpp"
 #include "femdem/time/energy_ledger.hpp"
 #include "femdem/time/step_profile.hpp"
@@ -74,6 +75,13 @@ template <class Conversion, class Sim>
   summary.set("energy_step", static_cast<long long>(sim.energy_step()));
   summary.set("unbalanced_force_ratio_lower_quartile", f.ratio_lower_quartile);
   summary.set("threads", f.threads).set("femdem_version", FEMDEM_VERSION_STRING).set("warnings", f.warnings);
+  // how the threads fared: loops the pool ran alone because its workers did not get the cores
+  const auto pool = parallel::ChunkPool::instance().statistics();
+  io::JsonObject thread_pool;
+  thread_pool.set("loops_shared", static_cast<long long>(pool.loops_shared));
+  thread_pool.set("loops_backed_off", static_cast<long long>(pool.loops_backed_off));
+  thread_pool.set("back_offs", static_cast<long long>(pool.back_offs));
+  summary.set("thread_pool", thread_pool);
   summary.set("restarted_from", f.restarted_from);
   summary.set("n_checkpoints", static_cast<long long>(f.n_checkpoints));
   summary.set("last_checkpoint", f.last_checkpoint);

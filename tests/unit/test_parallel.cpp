@@ -2,6 +2,7 @@
 // [0, n) is cut depends on n alone and covers it exactly; every chunk runs once on any number of
 // threads (more than the cores too); a chunk's exception reaches the caller; a loop started
 // inside a chunk runs serially; the cores come from the process's affinity mask.
+#include "femdem/contact/partner_index.hpp"
 #include "femdem/core/parallel.hpp"
 
 #include <catch2/catch.hpp>
@@ -126,4 +127,34 @@ TEST_CASE("the cores available are those of the affinity mask", "[unit][parallel
   CHECK(cores == CPU_COUNT(&set));
 #endif
   CHECK(cores <= int(std::max(1u, std::thread::hardware_concurrency())));
+}
+
+TEST_CASE("the pool counts its loops: shared with the workers or run alone while backing off", "[unit][parallel]") {
+  auto& pool = parallel::ChunkPool::instance();
+  const auto before = pool.statistics();
+  std::atomic<long> items{0};
+  for (int loop = 0; loop < 10; ++loop) parallel::for_chunks(10'000, 2, [&](Index lo, Index hi) { items += hi - lo; });
+  parallel::for_chunks(10'000, 1, [&](Index lo, Index hi) { items += hi - lo; });  // one thread: not the pool's
+  const auto after = pool.statistics();
+  CHECK(items == 110'000);
+  CHECK((after.loops_shared - before.loops_shared) + (after.loops_backed_off - before.loops_backed_off) == 10);
+  CHECK(after.back_offs >= before.back_offs);
+}
+
+TEST_CASE("the partner index lists the pairs across chunks by second particle, in candidate order", "[unit][parallel]") {
+  // 200 particles: chunks of 64 ([0, 64), [64, 128), [128, 192), [192, 200))
+  REQUIRE(parallel::ChunkPlan(200).size == 64);
+  const std::vector<contact::CandidatePair> pairs{{0, 1}, {0, 100}, {10, 130}, {63, 64}, {70, 100}, {70, 130}, {150, 199}};
+  contact::detail::PartnerIndex index;
+  index.build(pairs, 200);
+  REQUIRE(index.offsets.size() == 201);
+  auto of = [&](Index j) {
+    return std::vector<Index>(index.pairs.begin() + index.offsets[std::size_t(j)], index.pairs.begin() + index.offsets[std::size_t(j) + 1]);
+  };
+  CHECK(of(1).empty());                               // (0, 1): one chunk
+  CHECK(of(100) == std::vector<Index>{1});            // (0, 100) crosses; (70, 100) does not
+  CHECK(of(130) == std::vector<Index>{2, 5});         // (10, 130) and (70, 130), ascending
+  CHECK(of(64) == std::vector<Index>{3});             // (63, 64): the chunks' boundary
+  CHECK(of(199) == std::vector<Index>{6});
+  CHECK(index.pairs.size() == 5);
 }

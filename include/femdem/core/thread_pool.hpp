@@ -105,9 +105,11 @@ class ChunkPool {
     std::lock_guard dispatch(dispatch_, std::adopt_lock);
     if (serial_loops_left_ > 0) {  // backing off: the workers did not get the cores lately
       --serial_loops_left_;
+      ++statistics_.loops_backed_off;
       run_serially(n_chunks, body);
       return;
     }
+    ++statistics_.loops_shared;
     const auto started = std::chrono::steady_clock::now();
     start_workers(threads - 1);
     Job job;
@@ -143,6 +145,15 @@ class ChunkPool {
     if (job.error) std::rethrow_exception(job.error);
   }
 
+  /// What the pool did since it started: loops shared with the workers, loops it ran alone while
+  /// backing off, and how often it backed off (summary.json's thread_pool; a quiet machine: 0).
+  struct Statistics {
+    std::uint64_t loops_shared = 0, loops_backed_off = 0, back_offs = 0;
+  };
+  [[nodiscard]] Statistics statistics() {
+    std::lock_guard dispatch(dispatch_);
+    return statistics_;
+  }
 
  private:
   /// A thread's share of a loop: chunks [next, end), claimed from the front.
@@ -171,7 +182,7 @@ class ChunkPool {
     waited_ += done - claimed;
     looped_ += done - started;
     if (++loops_watched_ < watch_window) return;
-    if (waited_ > looped_ / 5) serial_loops_left_ = back_off_loops;
+    if (waited_ > looped_ / 5) serial_loops_left_ = back_off_loops, ++statistics_.back_offs;
     waited_ = looped_ = {};
     loops_watched_ = 0;
   }
@@ -266,6 +277,7 @@ class ChunkPool {
   // watch_waiting()'s window (under dispatch_)
   std::chrono::steady_clock::duration waited_{}, looped_{};
   int loops_watched_ = 0, serial_loops_left_ = 0;
+  Statistics statistics_;  // (under dispatch_)
 };
 
 }  // namespace femdem::parallel
