@@ -171,6 +171,26 @@ add_test(NAME validation.tensile_shear
           --determinism)
 set_tests_properties(validation.tensile_shear PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "tensile & shear: OK")
 
+# ---- the seed's cases cut short through the femdem command on 1, 2, 3 and 7 threads: every
+# output the same bits (the tensile & shear example's check above does its own, with conversions)
+set(determinism_cases uniaxial_compression groove_impact)
+set(determinism_end_times 0.003 0.5)
+foreach(name end_time IN ZIP_LISTS determinism_cases determinism_end_times)
+  add_test(NAME validation.determinism_${name}
+    COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli>
+            /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_determinism.py
+            ${PROJECT_SOURCE_DIR}/examples/${name}/scene.toml ${end_time} ${CMAKE_CURRENT_BINARY_DIR}/determinism_${name})
+  set_tests_properties(validation.determinism_${name} PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "determinism .*: OK")
+endforeach()
+
+# ---- beds of 1e5 spheres (settled, poured) on 1, 2, 3 and 7 threads: the same state bits
+if(FEMDEM_BUILD_BENCHMARKS)  # (benchmarks/ is added after tests/)
+  add_test(NAME validation.determinism_dem_bed
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dem_determinism.py $<TARGET_FILE:femdem_dem_box>
+            ${CMAKE_CURRENT_BINARY_DIR}/determinism_dem_bed)
+  set_tests_properties(validation.determinism_dem_bed PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "dem determinism: OK")
+endif()
+
 # ---- the speed-against-accuracy script runs (two coarse meshes × three speeds) and draws its chart
 add_test(NAME slow.ucs_accuracy_quick
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/benchmarks/ucs_accuracy/run.py --quick
