@@ -303,16 +303,34 @@ TEST_CASE("heterogeneous UCS (Weibull m = 4, gripping platens): a Y of particles
   CHECK(c.slope == Approx(32.498e9).epsilon(0.02));  // elastic constants uniform: scene_press.toml's slope
   CHECK(after < c.peak);
   CHECK(balance <= 0.01);
-  // plot.py's measure of the pattern: three arms of conversions meet at a junction inside the
-  // sample (a Y; one band through a point has two arms, an X four)
+  // plot.py's measure of the pattern: arms of conversions meet at a junction inside the sample
+  // (one band through a point has two arms). The Y-type band: a Λ — an arm to the lower left and
+  // one to the lower right, most of the conversions — and an arm rising from its apex. How the
+  // rising band branches near the top is not a property of the rock: a change of round-off alone
+  // (the order in which contact forces are summed) split it into two arms of 14 and 10 %.
   const auto p = test::run_command(fmt::format("{} '{}' '{}'", FEMDEM_SYSTEM_PYTHON, (ucs_example / "plot.py").string(), out.string()));
   INFO(p.output);
   REQUIRE(p.status == 0);
   const auto at = p.output.find(" arms of conversions meet at (");
   REQUIRE(at != std::string::npos);
-  CHECK(std::stoi(p.output.substr(p.output.rfind(' ', at - 1) + 1)) == 3);
+  const int n_arms = std::stoi(p.output.substr(p.output.rfind(' ', at - 1) + 1));
+  CHECK(n_arms >= 3);
   Real jx = 0, jy = 0;
   REQUIRE(std::sscanf(p.output.c_str() + at, " arms of conversions meet at (%lf, %lf) mm", &jx, &jy) == 2);
+  Real lower_left = 0, lower_right = 0, rising = 0;  // the largest arm's share in each direction
+  const std::size_t line_end = p.output.find('\n', at);
+  for (std::size_t pos = p.output.find(" mm, at ", at) + 8; pos < line_end;) {
+    Real azimuth = 0, share = 0;
+    REQUIRE(std::sscanf(p.output.c_str() + pos, "%lf deg (%lf %%)", &azimuth, &share) == 2);
+    Real& arm = azimuth < 180 ? rising : azimuth < 270 ? lower_left : lower_right;
+    arm = std::max(arm, share);
+    pos = p.output.find(", ", pos);
+    pos = pos == std::string::npos ? line_end : pos + 2;
+  }
+  CHECK(lower_left >= 20);
+  CHECK(lower_right >= 20);
+  CHECK(lower_left + lower_right >= 50);
+  CHECK(rising >= 8);
   CHECK(jx > 20);
   CHECK(jx < 80);
   CHECK(jy > 20);
