@@ -10,7 +10,8 @@ Cases, each on 1 and 2 threads, interleaved (1, 2, 1, 2, ...), the fastest of --
     (--quick: to 6 ms, the elastic part), with its conversions, particles and face contact;
   - tensile_shear: the tensile & shear example to 12 ms (its --determinism cut: ~290 conversions);
   - dem_settled, dem_random, dem_poured: beds of 1e5 spheres (benchmarks/peers/make_scene.py:
-    the touching lattice, the random bed of compare_dem.sh, spheres falling), 300 steps.
+    the touching lattice, the random bed of compare_dem.sh — poured here too when the build tree
+    has none yet — and spheres falling), 300 steps.
 Writes DIR/scaling.csv (case, threads, seconds of each run, the fastest), DIR/scaling.md (the
 table) and DIR/scaling.png: the speed-up measured on 1 and 2 threads, and the model's on 1 to
 64 cores. --replot redraws from DIR/scaling.csv.
@@ -100,8 +101,14 @@ def cases(args, out):
         extra = []
         if kind == "random":
             bed = beds / "random-100000.csv"
-            if not bed.exists():
-                sys.exit(f"scaling: {bed} is missing: benchmarks/peers/compare_dem.sh pours it (once per build tree)")
+            if not bed.exists():  # poured as compare_dem.sh pours it (once per build tree, ~3 minutes)
+                print(f"pouring the random bed of 1e5 spheres into {bed}", flush=True)
+                cloud = out / "cloud"
+                subprocess.run([sys.executable, str(PEERS / "make_scene.py"), "cloud", "100000", str(cloud), "15000"],
+                               check=True, capture_output=True)
+                beds.mkdir(parents=True, exist_ok=True)
+                run([dem_box, *(cloud / "femdem.args").read_text().split(), "--threads", "2", "--settle", str(bed) + ".part"])
+                Path(str(bed) + ".part").rename(bed)
             extra = [str(bed)]
         subprocess.run([sys.executable, str(PEERS / "make_scene.py"), kind, "100000", str(scene), "300", *extra],
                        check=True, capture_output=True)
