@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
     // the candidate pairs, and those whose particles lie in different chunks (their reactions are gathered)
     const auto& pairs = sim.contact_detector().candidate_pairs();
     const Index chunk = parallel::ChunkPlan(Index(box.particles.size())).size;
-    const auto across = std::count_if(pairs.begin(), pairs.end(), [&](const auto& c) { return c.first / chunk != c.second / chunk; });
+    const auto across = std::count_if(pairs.begin(), pairs.end(), [&](const auto& c) { return contact::detail::crosses_chunks(c, chunk); });
     fmt::print("femdem: {} particles, {} steps, {:.3f} s, {:.4e} s per particle-step, {} contacts, {} list builds, "
                "{} candidate pairs ({} across chunks), {} threads, {} of {} loops backed off\n",
                box.particles.size(), steps, wall, wall / (double(box.particles.size()) * double(steps)),

@@ -89,7 +89,7 @@ def cases(args, out):
 
         def fem(threads, scene=scene, name=name):
             run_dir = out / name / f"run_{threads}"
-            _, _ = run([femdem, "run", str(scene), "--out", str(run_dir), "--quiet", "--threads", str(threads)])
+            run([femdem, "run", str(scene), "--out", str(run_dir), "--quiet", "--threads", str(threads)])
             s = json.loads((run_dir / "summary.json").read_text())
             bytes_per_step = s["n_elements"] * ELEMENT_BYTES + s["n_nodes"] * NODE_BYTES
             return s["profile"]["steps_total"], bytes_per_step, s["steps"]

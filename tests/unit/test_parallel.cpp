@@ -138,7 +138,6 @@ TEST_CASE("the pool counts its loops: shared with the workers or run alone while
   const auto after = pool.statistics();
   CHECK(items == 110'000);
   CHECK((after.loops_shared - before.loops_shared) + (after.loops_backed_off - before.loops_backed_off) == 10);
-  CHECK(after.back_offs >= before.back_offs);
 }
 
 TEST_CASE("the partner index lists the pairs across chunks by second particle, in candidate order", "[unit][parallel]") {

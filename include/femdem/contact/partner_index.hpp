@@ -14,6 +14,12 @@
 
 namespace femdem::contact::detail {
 
+/// Whether pair c's particles lie in different chunks of `chunk_size` (parallel::ChunkPlan's size):
+/// then its reaction waits for the gather.
+[[nodiscard]] inline bool crosses_chunks(const CandidatePair& c, Index chunk_size) {
+  return c.first / chunk_size != c.second / chunk_size;
+}
+
 /// For particle j, pairs[offsets[j]] … pairs[offsets[j + 1] − 1] are the candidates (i, j),
 /// i < j, whose i lies in an earlier chunk of parallel::ChunkPlan(n_particles) than j, in
 /// ascending candidate index. Empty offsets: not built for the current lists.
@@ -23,7 +29,7 @@ struct PartnerIndex {
 
   void build(const std::vector<CandidatePair>& list, Index n_particles) {
     const Index chunk = parallel::ChunkPlan(n_particles).size;
-    auto crosses = [chunk](const CandidatePair& c) { return c.first / chunk != c.second / chunk; };
+    auto crosses = [chunk](const CandidatePair& c) { return crosses_chunks(c, chunk); };
     offsets.assign(std::size_t(n_particles) + 1, 0);
     for (const auto& c : list)
       if (crosses(c)) ++offsets[std::size_t(c.second) + 1];
