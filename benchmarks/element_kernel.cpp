@@ -9,6 +9,13 @@
 //                                  driven uniaxial compression, a fifth of the elements yielding
 //                                  in every step (counter yielding_share); MohrCoulombInside: all
 //                                  elastic, the price of the yield check alone
+//   BM_ElementStepPerElement<Tet4>  the bare step through the per-element kernel (element_step),
+//                                  which the batched Tet4 kernel (fem/tet4_batch.hpp) replaced
+//   BM_ReferenceCST/N              the yardstick: the plainest explicit CST loop (small strain,
+//                                  no rotation, B from the current positions, linear elastic
+//                                  plane strain) with the same node update, on the Tri3 mesh of
+//                                  N elements; kernels are quoted against it, measured in the
+//                                  same run (docs/performance.md)
 //
 // items_per_second = element-steps per second (one thread).
 #include <femdem/femdem.hpp>
@@ -92,7 +99,7 @@ struct MohrCoulombInside : MohrCoulomb {
 };
 
 /// The full step written by hand from the library's kernels.
-template <ElementShape S, class Model = Elastic>
+template <ElementShape S, class Model = Elastic, bool PerElement = false>
 void run_bare(benchmark::State& state, const Mesh<S::dim>& mesh) {
   constexpr int Dim = S::dim;
   constexpr auto P = Dim == 2 ? fem::PlaneMode::plane_strain : fem::PlaneMode::solid;
@@ -149,8 +156,10 @@ void run_bare(benchmark::State& state, const Mesh<S::dim>& mesh) {
   Real plastic_work = 0;
   for (auto _ : state) {
     const auto sums = time::update_nodes<Dim>(mesh.n_nodes(), na, dt, dt, NoDamping{}, 1);
-    const auto r = fem::element_pass<S, Dim, P, false>(block.first, block.size(), block.connectivity.data(),
-                                                       mesh.alive_flags().data(), bs, &mat, ea, dt, 1.0, 1, nullptr);
+    const auto r = PerElement ? fem::element_pass_per_element<S, Dim, P, false>(block.first, block.size(), block.connectivity.data(),
+                                                                               mesh.alive_flags().data(), bs, &mat, ea, dt, 1.0, 1, nullptr)
+                              : fem::element_pass<S, Dim, P, false>(block.first, block.size(), block.connectivity.data(),
+                                                                    mesh.alive_flags().data(), bs, &mat, ea, dt, 1.0, 1, nullptr);
     benchmark::DoNotOptimize(sums);
     benchmark::DoNotOptimize(r);
     plastic_work += r.plastic_work;
@@ -173,6 +182,12 @@ void BM_ElementStep(benchmark::State& state) {
   run_bare<S, Model>(state, make_mesh<S>(Index(state.range(0))));
 }
 
+/// The same through the per-element kernel (element_step): what the batched Tet4 kernel replaced.
+template <ElementShape S, class Model = Elastic>
+void BM_ElementStepPerElement(benchmark::State& state) {
+  run_bare<S, Model, true>(state, make_mesh<S>(Index(state.range(0))));
+}
+
 template <ElementShape S>
 void BM_ElementStepRandomOrder(benchmark::State& state) {
   run_bare<S>(state, shuffled<S::dim>(make_mesh<S>(Index(state.range(0)))));
@@ -192,8 +207,66 @@ void BM_SimulatorStep(benchmark::State& state) {
   state.counters["elements"] = double(sim.mesh().n_elements());
 }
 
+
+/// The yardstick: the plainest explicit constant-strain-triangle step a textbook code would
+/// write — node update, then per triangle B from the current positions, Δε = B Δu, σ += D Δε,
+/// f = Bᵀ σ A — with none of femdem's large-rotation or material machinery.
+void BM_ReferenceCST(benchmark::State& state) {
+  const Mesh<2> mesh = make_mesh<Tri3>(Index(state.range(0)));
+  const auto& block = mesh.block<Tri3>();
+  const LinearElastic mat = Elastic::material();
+  const ElasticModuli em = mat.elastic_moduli();
+  const Real lambda = em.lame(), two_g = em.p_wave() - em.lame();
+  const std::size_t nd = std::size_t(mesh.n_nodes()) * 2;
+  std::vector<Real> x = mesh.reference_positions(), u(nd, 0), v(nd), f_int(nd, 0), f_ext(nd, 0), mass(std::size_t(mesh.n_nodes()), 0),
+                    inv_mass(nd), stress(std::size_t(block.size()) * 3, 0);
+  Real dt = infinity;
+  for (Index e = 0; e < block.size(); ++e) {
+    Eigen::Matrix<Real, 2, 3> xe;
+    for (int a = 0; a < 3; ++a) xe.col(a) = mesh.reference_position(NodeId(block.nodes(e)[a]));
+    const auto me = fem::lumped_mass<Tri3, 2>(xe, mat.density(), 1);
+    for (int a = 0; a < 3; ++a) mass[std::size_t(block.nodes(e)[a])] += me[a];
+    dt = std::min(dt, 2 / std::sqrt(time::element_max_eigenvalue<Tri3, 2>(xe, em, mat.density(), false)));
+  }
+  dt *= 0.5;
+  std::mt19937 rng(3);
+  for (std::size_t d = 0; d < nd; d += 2) {
+    const Vec<2> w = small_random_velocity<2>(rng);
+    v[d] = w[0], v[d + 1] = w[1];
+  }
+  for (std::size_t i = 0; i < mass.size(); ++i) inv_mass[2 * i] = inv_mass[2 * i + 1] = 1 / mass[i];
+  const NodeView na{x, u, v, f_int, f_ext, mass, inv_mass};
+  const Index* conn = block.connectivity.data();
+  for (auto _ : state) {
+    const auto sums = time::update_nodes<2>(mesh.n_nodes(), na, dt, dt, NoDamping{}, 1);
+    benchmark::DoNotOptimize(sums);
+    for (Index e = 0; e < block.size(); ++e) {
+      const Index* n = conn + 3 * e;
+      const Real x0 = x[2 * n[0]], y0 = x[2 * n[0] + 1], x1 = x[2 * n[1]], y1 = x[2 * n[1] + 1], x2 = x[2 * n[2]], y2 = x[2 * n[2] + 1];
+      const Real b[3] = {y1 - y2, y2 - y0, y0 - y1}, c[3] = {x2 - x1, x0 - x2, x1 - x0};
+      const Real two_area = x0 * b[0] + x1 * b[1] + x2 * b[2], inv = 1 / two_area;
+      Real exx = 0, eyy = 0, gxy = 0;
+      for (int a = 0; a < 3; ++a) {
+        const Real ux = dt * v[2 * n[a]], uy = dt * v[2 * n[a] + 1];
+        exx += b[a] * ux, eyy += c[a] * uy, gxy += c[a] * ux + b[a] * uy;
+      }
+      exx *= inv, eyy *= inv, gxy *= inv;
+      Real* s = stress.data() + 3 * e;
+      const Real tr = lambda * (exx + eyy);
+      s[0] += tr + two_g * exx, s[1] += tr + two_g * eyy, s[2] += 0.5 * two_g * gxy;
+      for (int a = 0; a < 3; ++a) {  // f = Bᵀ σ A = ½ (b σxx + c σxy, c σyy + b σxy)
+        f_int[2 * n[a]] += 0.5 * (b[a] * s[0] + c[a] * s[2]);
+        f_int[2 * n[a] + 1] += 0.5 * (c[a] * s[1] + b[a] * s[2]);
+      }
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * block.size());
+  state.counters["elements"] = double(block.size());
+}
+
 }  // namespace
 
+BENCHMARK(BM_ReferenceCST)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ElementStep, Tri3)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_SimulatorStep, Tri3)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ElementStep, Tri3, MohrCoulomb)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
@@ -201,6 +274,8 @@ BENCHMARK_TEMPLATE(BM_ElementStep, Tri3, MohrCoulombInside)->Arg(100000)->Unit(b
 BENCHMARK_TEMPLATE(BM_ElementStepRandomOrder, Tri3)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ElementStep, Tet4)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ElementStep, Tet4, MohrCoulomb)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ElementStepPerElement, Tet4)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ElementStepPerElement, Tet4, MohrCoulomb)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_SimulatorStep, Tet4)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ElementStepRandomOrder, Tet4)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ElementStep, Quad4)->Arg(100000)->Unit(benchmark::kMillisecond);

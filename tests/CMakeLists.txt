@@ -13,6 +13,7 @@ set(femdem_unit_sources
   unit/test_scene.cpp
   unit/test_material.cpp
   unit/test_mohr_coulomb.cpp
+  unit/test_tet4_batch.cpp
   unit/test_conversion.cpp
   unit/test_conversion_particles.cpp
   unit/test_crack.cpp

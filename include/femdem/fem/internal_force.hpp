@@ -12,6 +12,8 @@
 /// added to the nodes element by element (ascending element id); with several, each element
 /// writes its own forces and gather_forces() adds them per node in ascending element id.
 #include "femdem/core/node_view.hpp"
+#include "femdem/fem/block_state.hpp"
+#include "femdem/fem/tet4_batch.hpp"
 #include "femdem/core/parallel.hpp"
 #include "femdem/fem/rotation.hpp"
 #include "femdem/mesh/shapes.hpp"
@@ -28,36 +30,6 @@ namespace femdem::fem {
 /// How the kernel treats the third direction: a 3D solid, or a 2D model in plane strain
 /// (ε_zz = 0) or plane stress (σ_zz = 0, ε_zz found so that it holds).
 enum class PlaneMode { solid, plane_strain, plane_stress };
-
-/// The per-point data of one shape block, owned by the Simulator (struct-of-arrays).
-template <ElementShape S, class M>
-struct BlockState {
-  static constexpr bool stores_state = !std::is_empty_v<typename M::State>;
-  std::vector<Real> stress;                   ///< size × n_points × voigt_size
-  std::vector<typename M::State> state;       ///< size × n_points; empty when State is empty
-  std::vector<std::uint16_t> material;        ///< material index of each element
-  template <class Archive>
-  void serialize(Archive& ar) {
-    const std::size_t n_stress = stress.size(), n_state = state.size(), n_elements = material.size();
-    ar(stress, state, material);
-    if constexpr (Archive::loading) {
-      ar.expect_size("stress components of a block", stress.size(), n_stress);
-      ar.expect_size("material states of a block", state.size(), n_state);
-      ar.expect_size("elements of a block", material.size(), n_elements);
-    }
-  }
-};
-
-// the nodes: NodeView (core/node_view.hpp): the kernel reads position (x^{n+1}) and velocity
-// (v^{n+½}) and adds the internal forces into force
-
-struct ElementPassResult {
-  std::vector<Index> reached_limit;  ///< elements whose points reached their limit in this pass (ascending id)
-  Real strain_energy = 0;  ///< Σ w(σ^{n+1}) dV (only when requested)
-  Real shadow = 0;         ///< Σ w(Δσ) dV = ½ Δuᵀ K Δu (only when requested; see energy_ledger.hpp)
-  Real plastic_work = 0;   ///< Σ plastic work of the step
-  Index inverted = -1;     ///< smallest global id of an element with det J ≤ 0, or -1
-};
 
 namespace detail {
 
@@ -239,11 +211,11 @@ inline Eigen::Matrix<Real, Dim, S::n_nodes> element_force(const Eigen::Matrix<Re
   return f;
 }
 
-/// Runs Eq. 1 over one block. With element_forces == nullptr the forces are added to the nodes
-/// at once (one thread only); otherwise each element stores its forces there (n_nodes × Dim
-/// per element) for gather_forces().
+/// Runs Eq. 1 over one block, one element at a time (element_step). With element_forces ==
+/// nullptr the forces are added to the nodes at once (one thread only); otherwise each element
+/// stores its forces there (n_nodes × Dim per element) for gather_forces().
 template <ElementShape S, int Dim, PlaneMode P, bool Energy, class M>
-ElementPassResult element_pass(Index first, Index size, const Index* connectivity,
+ElementPassResult element_pass_per_element(Index first, Index size, const Index* connectivity,
                                const std::uint8_t* alive, BlockState<S, M>& bs, const M* materials,
                                const NodeView& nodes, Real dt, Real thickness, int threads,
                                Real* element_forces) {
@@ -286,15 +258,20 @@ ElementPassResult element_pass(Index first, Index size, const Index* connectivit
     }
     return r;
   });
-  ElementPassResult total;
-  for (const auto& p : parts) {
-    total.reached_limit.insert(total.reached_limit.end(), p.reached_limit.begin(), p.reached_limit.end());
-    total.strain_energy += p.strain_energy;
-    total.shadow += p.shadow;
-    total.plastic_work += p.plastic_work;
-    if (total.inverted < 0) total.inverted = p.inverted;
-  }
-  return total;
+  return ElementPassResult::join(parts);
+}
+
+/// Runs Eq. 1 over one block: Tet4 batched (tet4_batch.hpp), the other shapes per element.
+/// Arguments as element_pass_per_element().
+template <ElementShape S, int Dim, PlaneMode P, bool Energy, class M>
+ElementPassResult element_pass(Index first, Index size, const Index* connectivity, const std::uint8_t* alive,
+                               BlockState<S, M>& bs, const M* materials, const NodeView& nodes, Real dt,
+                               Real thickness, int threads, Real* element_forces) {
+  if constexpr (std::is_same_v<S, Tet4>)
+    return tet4_pass<Energy>(first, size, connectivity, alive, bs, materials, nodes, dt, threads, element_forces);
+  else
+    return element_pass_per_element<S, Dim, P, Energy>(first, size, connectivity, alive, bs, materials, nodes, dt,
+                                                       thickness, threads, element_forces);
 }
 
 /// Node → element-force adjacency: for node i, offsets[i]..offsets[i+1] index `slots`, each the

@@ -220,11 +220,7 @@ class Solid {
         if constexpr (Dim == 3) r = run.template operator()<fem::PlaneMode::solid>();
         else if (settings_.plane == Plane::strain) r = run.template operator()<fem::PlaneMode::plane_strain>();
         else r = run.template operator()<fem::PlaneMode::plane_stress>();
-        total.strain_energy += r.strain_energy;
-        total.shadow += r.shadow;
-        total.plastic_work += r.plastic_work;
-        if (total.inverted < 0) total.inverted = r.inverted;
-        total.reached_limit.insert(total.reached_limit.end(), r.reached_limit.begin(), r.reached_limit.end());
+        total.add(r);
       }
       offset += std::size_t(b.size()) * S::n_nodes * Dim;
     });

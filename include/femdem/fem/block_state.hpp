@@ -1,0 +1,56 @@
+#pragma once
+/// \file fem/block_state.hpp
+/// The per-point state of one shape block and what an element pass returns.
+#include "femdem/core/types.hpp"
+#include "femdem/mesh/shapes.hpp"
+
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+namespace femdem::fem {
+
+/// The per-point data of one shape block, owned by the Simulator (struct-of-arrays).
+template <ElementShape S, class M>
+struct BlockState {
+  static constexpr bool stores_state = !std::is_empty_v<typename M::State>;
+  std::vector<Real> stress;                   ///< size × n_points × voigt_size
+  std::vector<typename M::State> state;       ///< size × n_points; empty when State is empty
+  std::vector<std::uint16_t> material;        ///< material index of each element
+  template <class Archive>
+  void serialize(Archive& ar) {
+    const std::size_t n_stress = stress.size(), n_state = state.size(), n_elements = material.size();
+    ar(stress, state, material);
+    if constexpr (Archive::loading) {
+      ar.expect_size("stress components of a block", stress.size(), n_stress);
+      ar.expect_size("material states of a block", state.size(), n_state);
+      ar.expect_size("elements of a block", material.size(), n_elements);
+    }
+  }
+};
+
+struct ElementPassResult {
+  std::vector<Index> reached_limit;  ///< elements whose points reached their limit in this pass (ascending id)
+  Real strain_energy = 0;  ///< Σ w(σ^{n+1}) dV (only when requested)
+  Real shadow = 0;         ///< Σ w(Δσ) dV = ½ Δuᵀ K Δu (only when requested; see energy_ledger.hpp)
+  Real plastic_work = 0;   ///< Σ plastic work of the step
+  Index inverted = -1;     ///< smallest global id of an element with det J ≤ 0, or -1
+
+  /// The results of consecutive parts of a pass (chunks, blocks) joined in their order.
+  template <class Parts>
+  static ElementPassResult join(const Parts& parts) {
+    ElementPassResult total;
+    for (const ElementPassResult& p : parts) total.add(p);
+    return total;
+  }
+  /// Appends the result of the next part.
+  void add(const ElementPassResult& p) {
+    reached_limit.insert(reached_limit.end(), p.reached_limit.begin(), p.reached_limit.end());
+    strain_energy += p.strain_energy;
+    shadow += p.shadow;
+    plastic_work += p.plastic_work;
+    if (inverted < 0) inverted = p.inverted;
+  }
+};
+
+}  // namespace femdem::fem
