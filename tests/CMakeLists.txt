@@ -184,6 +184,19 @@ foreach(name end_time IN ZIP_LISTS determinism_cases determinism_end_times)
   set_tests_properties(validation.determinism_${name} PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "determinism .*: OK")
 endforeach()
 
+# ---- 3D scenes through the femdem command against closed forms (tests/cli_3d.py): elastic
+# uniaxial and confined compression, a sphere bouncing on a Tet4 block, Hondros' Brazilian disc
+# under arc pressures; the rock's UCS and direct tension with tetrahedra converted into spheres
+set(cli_3d_groups elastic fracture)
+set(cli_3d_cases "uniaxial confined bounce hondros" "ucs tension")
+foreach(group cases IN ZIP_LISTS cli_3d_groups cli_3d_cases)
+  separate_arguments(case_list UNIX_COMMAND "${cases}")
+  add_test(NAME validation.cli_3d_${group}
+    COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli>
+            /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_3d.py ${CMAKE_CURRENT_BINARY_DIR}/cli_3d_${group} ${case_list})
+  set_tests_properties(validation.cli_3d_${group} PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "3d scenes: OK")
+endforeach()
+
 # ---- beds of 1e5 spheres (settled, poured) on 1, 2, 3 and 7 threads: the same state bits
 if(FEMDEM_BUILD_BENCHMARKS)  # (benchmarks/ is added after tests/)
   add_test(NAME validation.determinism_dem_bed

@@ -88,3 +88,77 @@ TEST_CASE("evolved model: 10^3 conversions keep the energy balance within 1 % an
   CHECK(sim.stable_time_step().dt <= single);
   CHECK(sim.stable_step_set_by_contacts());
 }
+
+TEST_CASE("evolved model in 3D: a spinning Tet4 block bursting into spheres keeps its mass, momentum and angular momentum",
+          "[validation][conversion][3d]") {
+  // 4 × 4 × 4 cells of six tetrahedra (384 Tet4, 2 cm), flying at 1 m/s, spinning at 20 rad/s
+  // and expanding at 20 /s: the release waves from the free faces make the tension uneven, the
+  // tetrahedra reach their tensile limit over some hundred steps and become spheres, which then
+  // touch each other and the blocks left. No external force: what the body had it keeps.
+  const Real L = 0.02;
+  using Sim = Simulator<3, MohrCoulombSoftening, contact::LinearSpringMohrCoulomb<3>, InscribedParticle>;
+  Sim sim(structured_box(Vec<3>(L, L, L), 4, 4, 4, CellShape::tet));
+  auto rock = test::seed_rock();
+  rock.tensile_strain_limit = 1e-4;
+  sim.set_material("body", MohrCoulombSoftening(rock));
+  contact::LinearSpringMohrCoulomb<3>::Parameters prm;
+  prm.normal_stiffness = 2e13;
+  prm.shear_stiffness = 8e12;
+  prm.friction_angle = 40;
+  sim.set_contact_law(contact::LinearSpringMohrCoulomb<3>(prm));
+  const Vec<3> centre = Vec<3>::Constant(L / 2), v0(1, -0.5, 0.25), omega(5, 20, -10);
+  sim.set_initial_velocity([&](const Vec<3>& X) { return Vec<3>(v0 + omega.cross(X - centre) + 20 * (X - centre)); });
+  sim.use_automatic_time_step(0.5);
+  NumericalChecks checks;
+  checks.energy_tolerance = 0.01;
+  sim.set_checks(checks);
+  sim.prepare();
+  struct Totals {
+    Real mass = 0;
+    Vec<3> momentum = Vec<3>::Zero(), angular = Vec<3>::Zero();
+  };
+  auto totals = [&] {
+    Totals t;
+    for (Index n = 0; n < sim.mesh().n_nodes(); ++n) {
+      const Real m = sim.nodal_mass(NodeId(n));
+      t.mass += m;
+      t.momentum += m * sim.velocity(NodeId(n));
+      t.angular += m * sim.position(NodeId(n)).cross(sim.velocity(NodeId(n)));
+    }
+    const auto& ps = sim.particles();
+    for (Index i = 0; i < ps.size(); ++i) {
+      const auto p = ps[ParticleId(i)];
+      t.mass += p.mass();
+      t.momentum += p.mass() * p.velocity();
+      t.angular += p.mass() * p.position().cross(p.velocity()) +
+                   p.inertia() * Eigen::Map<const Vec<3>>(ps.angular_velocities().data() + 3 * i);
+    }
+    return t;
+  };
+  const Totals before = totals();
+  Real worst = 0;
+  Index most_contacts = 0;
+  while (sim.step_count() < 3000) {
+    sim.request_energy();
+    for (int i = 0; i < 50; ++i) {
+      sim.step();
+      most_contacts = std::max(most_contacts, sim.n_contacts());
+    }
+    worst = std::max(worst, sim.energy().balance_error());
+  }
+  const Totals after = totals();
+  WARN(fmt::format("{} of 384 tetrahedra converted in {} steps, at most {} contacts; worst balance error {:.3g}; "
+                   "momentum change {:.3g} of {:.3g}, angular momentum change {:.3g} of {:.3g}",
+                   sim.n_converted(), sim.step_count(), most_contacts, worst, (after.momentum - before.momentum).norm(),
+                   before.momentum.norm(), (after.angular - before.angular).norm(), before.angular.norm()));
+  CHECK(sim.n_converted() >= 40);
+  CHECK(sim.n_converted() < 384);  // blocks are left for the spheres to touch
+  CHECK(most_contacts > 0);
+  CHECK(sim.n_particles() == sim.n_converted());
+  CHECK(after.mass == Approx(before.mass).epsilon(1e-13));
+  CHECK((after.momentum - before.momentum).norm() <= 1e-12 * before.momentum.norm());
+  // the conversion hands the angular momentum over exactly; the contacts' forces (sphere centre
+  // against the facet's point) balance it to the order of the step's rotation
+  CHECK((after.angular - before.angular).norm() <= 1e-6 * before.angular.norm());
+  CHECK(worst <= 0.01);
+}
