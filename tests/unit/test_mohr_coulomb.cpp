@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <numbers>
+#include <random>
 #include <vector>
 
 using namespace femdem;
@@ -149,6 +150,54 @@ TEST_CASE("Mohr-Coulomb: plane strain orders σzz with the in-plane stresses, ke
   // the in-plane axes are the trial's: the most compressive still at 30° from x
   const Real angle = 0.5 * std::atan2(-2 * s[3], -(s[0] - s[1]));
   CHECK(angle == Approx(std::numbers::pi / 6).margin(1e-12));
+}
+
+TEST_CASE("principal stresses in 3D: values, orthonormal axes and the tensor rebuilt, degenerate states included",
+          "[unit][mohr_coulomb]") {
+  // against Eigen's iterative solver (QR on the tridiagonal form): random tensors, and the states
+  // a rock meets where two or three principal values coincide
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  std::vector<Voigt<3>> cases;
+  for (int k = 0; k < 2000; ++k) {
+    Voigt<3> s;
+    for (int c = 0; c < 6; ++c) s[c] = 1e7 * u(rng);
+    cases.push_back(s);
+  }
+  const Mat<3> R = Eigen::AngleAxis<Real>(0.7, Vec<3>(1, -2, 0.5).normalized()).toRotationMatrix();
+  auto rotated = [&](Real a, Real b, Real c) {  // principal values a, b, c on turned axes
+    const Mat<3> m = R * Vec<3>(a, b, c).asDiagonal() * R.transpose();
+    Voigt<3> s;
+    s << m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(1, 2), m(0, 2);
+    return s;
+  };
+  for (const auto& v : std::vector<std::array<Real, 3>>{{-12e6, 0, 0}, {-12e6, -3e6, -3e6}, {-5e6, -5e6, -5e6}, {1e6, 1e6, -2e7},
+                                                        {-1e7, -1e7 * (1 + 1e-9), 3e6}, {0, 0, 0}, {-1e6, 0, 1e6}}) {
+    cases.push_back(rotated(v[0], v[1], v[2]));
+    Voigt<3> axial = Voigt<3>::Zero();
+    axial[0] = v[0], axial[1] = v[1], axial[2] = v[2];
+    cases.push_back(axial);
+  }
+  Real worst_value = 0, worst_rebuild = 0, worst_orthonormal = 0;
+  for (const Voigt<3>& s : cases) {
+    Mat<3> A;
+    A << s[0], s[3], s[5], s[3], s[1], s[4], s[5], s[4], s[2];
+    const Real scale = std::max(A.norm(), Real(1));
+    const auto p = principal_stress<6>(s);
+    const Eigen::Vector3d reference = Eigen::SelfAdjointEigenSolver<Mat<3>>(A, Eigen::EigenvaluesOnly).eigenvalues();
+    CHECK(p.value[0] <= p.value[1]);
+    CHECK(p.value[1] <= p.value[2]);
+    for (int k = 0; k < 3; ++k) worst_value = std::max(worst_value, std::abs(p.value[std::size_t(k)] - reference[k]) / scale);
+    Voigt<3> back = s;
+    rebuild_from_principal<6>(back, p, p.value);
+    worst_rebuild = std::max(worst_rebuild, (back - s).cwiseAbs().maxCoeff() / scale);
+    worst_orthonormal = std::max(worst_orthonormal, (p.vectors.transpose() * p.vectors - Mat<3>::Identity()).cwiseAbs().maxCoeff());
+  }
+  WARN("principal stresses: worst value error " << worst_value << ", rebuild " << worst_rebuild << ", orthonormality "
+                                                << worst_orthonormal << " (of the tensor's norm)");
+  CHECK(worst_value <= 1e-14);
+  CHECK(worst_rebuild <= 1e-14);
+  CHECK(worst_orthonormal <= 1e-14);
 }
 
 TEST_CASE("Mohr-Coulomb: cohesion softens linearly with e^ps and the limit flags the point", "[unit][mohr_coulomb]") {
