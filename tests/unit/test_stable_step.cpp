@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <random>
+
 using namespace femdem;
 
 
@@ -33,6 +35,40 @@ TEST_CASE("the element bound never exceeds the assembled critical step and is ti
   check.operator()<2>(test::jittered_mesh<2>(CellShape::quad, 6, 3), false, 0.8);
   check.operator()<3>(test::jittered_mesh<3>(CellShape::tet, 3, 4), false, 0.65);
   check.operator()<3>(test::jittered_mesh<3>(CellShape::hex, 3, 5), false, 0.75);
+}
+
+TEST_CASE("Tet4's closed-form element eigenvalue equals the dense 12 × 12 one", "[unit][stable_step]") {
+  // λ_max(M⁻¹K) with K = V Bᵀ D B assembled from engineering B and D, solved densely, for
+  // distorted tetrahedra, slivers among them, with unequal nodal masses (the mass split)
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<Real> u(-1, 1), mass(0.2, 3);
+  const ElasticModuli em = ElasticModuli::from_young_poisson(30e9, 0.3);
+  const auto D = time::engineering_elasticity<3>(em, false);
+  Real worst = 0;
+  for (int k = 0; k < 500; ++k) {
+    Eigen::Matrix<Real, 3, 4> x;
+    x << 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1;
+    const Real jitter = k % 5 == 0 ? 0.49 : 0.3;  // every fifth nearly flat
+    for (int a = 0; a < 4; ++a)
+      for (int c = 0; c < 3; ++c) x(c, a) = 0.01 * (x(c, a) + jitter * u(rng));
+    Eigen::Matrix<Real, 4, 1> m;
+    for (int a = 0; a < 4; ++a) m[a] = 1e-3 * mass(rng);
+    Mat<3> J;
+    for (int c = 0; c < 3; ++c) J.col(c) = x.col(c + 1) - x.col(0);
+    if (!(J.determinant() > 0)) continue;
+    const Eigen::Matrix<Real, 3, 4> dN = ShapeTables<Tet4>::gradient_matrix(0);
+    const auto B = time::strain_displacement<3, 4>(Eigen::Matrix<Real, 3, 4>(J.transpose().inverse() * dN));
+    const Eigen::Matrix<Real, 12, 12> K = (J.determinant() / 6) * B.transpose() * D * B;
+    Eigen::Matrix<Real, 12, 1> s;
+    for (int a = 0; a < 4; ++a) s.segment<3>(3 * a).setConstant(1 / std::sqrt(m[a]));
+    const Real dense = Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Real, 12, 12>>(
+                           Eigen::Matrix<Real, 12, 12>(s.asDiagonal() * K * s.asDiagonal()), Eigen::EigenvaluesOnly)
+                           .eigenvalues()
+                           .maxCoeff();
+    worst = std::max(worst, std::abs(time::element_max_eigenvalue<Tet4, 3>(x, em, m, false) / dense - 1));
+  }
+  WARN("Tet4 element eigenvalue: worst relative difference from the dense solve " << worst);
+  CHECK(worst <= 1e-10);
 }
 
 TEST_CASE("h/c_p overestimates the critical step of triangles, the bound does not", "[unit][stable_step]") {

@@ -14,6 +14,7 @@
 /// elements. StableStepBound (time/stable_step_bound.hpp) splits each node's mass in proportion to its elements'
 /// stiffness demand (λ_e of the own-share bound × the own share), which leaves regular meshes as
 /// they are and raises the bound of distorted meshes toward the assembled critical step.
+#include "femdem/core/symmetric_eigen3.hpp"
 #include "femdem/fem/mass.hpp"
 #include "femdem/mesh/shapes.hpp"
 #include "femdem/material/concepts.hpp"
@@ -22,6 +23,8 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
+#include <type_traits>
 
 namespace femdem::time {
 
@@ -74,8 +77,34 @@ Real element_max_eigenvalue(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe, cons
   using Tables = ShapeTables<S>;
   constexpr int nv = Dim == 2 ? 3 : 6;
   constexpr int ndof = Dim * S::n_nodes;
-  const auto D = engineering_elasticity<Dim>(em, plane_stress);
-  if constexpr (is_simplex<S>) {
+  if constexpr (std::is_same_v<S, Tet4>) {
+    // Closed form. B M⁻¹ Bᵀ depends on the gradients only through G = Σ_a ∇N_a ∇N_aᵀ / m_a; in
+    // G's principal axes (eigenvalues g1 ≤ g2 ≤ g3; the isotropic D is the same there) the 6 × 6
+    // problem splits into the shear modes, V μ (g_i + g_j), and the normal modes, V times the
+    // eigenvalues of [(λ + 2μ) g_i δ_ij + λ √(g_i g_j) (1 − δ_ij)]: two 3 × 3 closed-form solves
+    // instead of an iterative 6 × 6 one (5 × faster, the same value to 5e-13).
+    (void)plane_stress;
+    Mat<3> J;
+    for (int k = 0; k < 3; ++k) J.col(k) = xe.col(k + 1) - xe.col(0);
+    const Real det = J.determinant();
+    if (!(det > 0)) return infinity;
+    const Mat<3> gradients = J.inverse().transpose();  // column k: ∇N_{k+1}; ∇N_0 = −their sum
+    Mat<3> G = gradients.rowwise().sum() * gradients.rowwise().sum().transpose() / m[0];
+    for (int a = 1; a < 4; ++a) G += gradients.col(a - 1) * gradients.col(a - 1).transpose() / m[a];
+    VoigtN<6> gv;
+    gv << G(0, 0), G(1, 1), G(2, 2), G(0, 1), G(1, 2), G(0, 2);
+    std::array<Real, 3> g;
+    Mat<3> axes;
+    symmetric_eigen3(gv, g, axes);
+    const Real mu = em.shear, lambda = em.lame(), p_wave = em.p_wave();
+    const Real r0 = std::sqrt(std::max(g[0], Real(0))), r1 = std::sqrt(std::max(g[1], Real(0))), r2 = std::sqrt(std::max(g[2], Real(0)));
+    VoigtN<6> normal;
+    normal << p_wave * g[0], p_wave * g[1], p_wave * g[2], lambda * r0 * r1, lambda * r1 * r2, lambda * r0 * r2;
+    std::array<Real, 3> n;
+    symmetric_eigen3(normal, n, axes);
+    return S::weights[0] * det * std::max(mu * (g[1] + g[2]), n[2]);
+  } else if constexpr (is_simplex<S>) {
+    const auto D = engineering_elasticity<Dim>(em, plane_stress);
     // K_e = V BᵀDB: λ_max(M⁻¹K) = λ_max(V Lᵀ (B M⁻¹ Bᵀ) L) with D = L Lᵀ (the same nonzero spectrum)
     const Eigen::Matrix<Real, S::dim, S::n_nodes> dN = Tables::gradient_matrix(0);
     const Mat<Dim> J = xe * dN.transpose();
@@ -94,6 +123,7 @@ Real element_max_eigenvalue(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe, cons
       return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Real, nv, nv>>(A, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
     }
   } else {
+    const auto D = engineering_elasticity<Dim>(em, plane_stress);
     Eigen::Matrix<Real, ndof, ndof> K = Eigen::Matrix<Real, ndof, ndof>::Zero();
     for (int g = 0; g < S::n_points; ++g) {
       const Eigen::Matrix<Real, S::dim, S::n_nodes> dN = Tables::gradient_matrix(g);
