@@ -10,32 +10,38 @@
 
 namespace femdem {
 
+/// The eigenvalues of a symmetric 3 × 3 tensor s in Voigt order (xx, yy, zz, xy, yz, xz), ascending:
+/// the trigonometric roots of the characteristic cubic (accurate to rounding of the tensor's norm).
+inline std::array<Real, 3> symmetric_eigenvalues3(const VoigtN<6>& s) {
+  const Real a00 = s[0], a11 = s[1], a22 = s[2], a01 = s[3], a12 = s[4], a02 = s[5];
+  const Real q = (a00 + a11 + a22) * (1.0 / 3);
+  const Real b00 = a00 - q, b11 = a11 - q, b22 = a22 - q;
+  const Real p2 = b00 * b00 + b11 * b11 + b22 * b22 + 2 * (a01 * a01 + a02 * a02 + a12 * a12);
+  if (!(p2 > 0)) return {q, q, q};  // isotropic
+  const Real p = std::sqrt(p2 * (1.0 / 6));
+  const Real det = b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) + a02 * (a01 * a12 - b11 * a02);
+  const Real phi = std::acos(std::clamp(det / (2 * p * p * p), Real(-1), Real(1))) * (1.0 / 3);
+  const Real c = std::cos(phi), sn = std::sqrt(std::max(Real(0), 1 - c * c));
+  // cos(φ + 2π/3) = −½ cos φ − (√3/2) sin φ, φ ∈ [0, π/3]
+  const Real high = q + 2 * p * c, low = q + p * (-c - 1.7320508075688772935 * sn);
+  return {low, 3 * q - high - low, high};
+}
+
 /// Eigenvalues (ascending) and orthonormal eigenvectors (the columns of V) of a symmetric 3 × 3
-/// tensor s in Voigt order (xx, yy, zz, xy, yz, xz): the trigonometric root of the characteristic
-/// cubic for the eigenvalue lying apart from the other two, its vector from the best-conditioned
-/// cross product of the rows of s − λI, the other two from the 2 × 2 block of s in the plane
-/// normal to it; the values are the Rayleigh quotients of the vectors. As fast as Eigen's closed-form `computeDirect` (139 against
+/// tensor s in Voigt order: the eigenvalue lying apart from the other two from the cubic
+/// (symmetric_eigenvalues3), its vector from the best-conditioned cross product of the rows of
+/// s − λI, the other two from the 2 × 2 block of s in the plane normal to it; the values are the
+/// Rayleigh quotients of the vectors. As fast as Eigen's closed-form `computeDirect` (139 against
 /// 135 ns here) and exact to rounding where it is not: with two principal values 1e-9 apart it
 /// rebuilds the tensor to 1e-15 of its norm, `computeDirect` to 2e-9 (test_mohr_coulomb.cpp).
 inline void symmetric_eigen3(const VoigtN<6>& s, std::array<Real, 3>& value, Mat<3>& V) {
   const Real a00 = s[0], a11 = s[1], a22 = s[2], a01 = s[3], a12 = s[4], a02 = s[5];
-  const Real q = (a00 + a11 + a22) * (1.0 / 3);
-  const Real off = a01 * a01 + a02 * a02 + a12 * a12;
-  const Real b00 = a00 - q, b11 = a11 - q, b22 = a22 - q;
-  const Real p2 = b00 * b00 + b11 * b11 + b22 * b22 + 2 * off;
-  if (!(p2 > 0)) {  // isotropic: every direction is principal
+  if (a01 == 0 && a12 == 0 && a02 == 0 && a00 == a11 && a11 == a22) {  // isotropic: every direction is principal
     value = {a00, a11, a22};
     V.setIdentity();
     return;
   }
-  const Real p = std::sqrt(p2 * (1.0 / 6));
-  const Real det = b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) + a02 * (a01 * a12 - b11 * a02);
-  const Real r = std::clamp(det / (2 * p * p * p), Real(-1), Real(1));
-  const Real phi = std::acos(r) * (1.0 / 3);
-  const Real c = std::cos(phi), sn = std::sqrt(std::max(Real(0), 1 - c * c));
-  // cos(φ + 2π/3) = −½ cos φ − (√3/2) sin φ, φ ∈ [0, π/3]
-  const Real high = q + 2 * p * c, low = q + p * (-c - 1.7320508075688772935 * sn);
-  const Real mid = 3 * q - high - low;
+  const auto [low, mid, high] = symmetric_eigenvalues3(s);
   const Real first = high - mid >= mid - low ? high : low;
   const Real r00 = a00 - first, r11 = a11 - first, r22 = a22 - first;
   // cross products of the rows (r00 a01 a02), (a01 r11 a12), (a02 a12 r22)

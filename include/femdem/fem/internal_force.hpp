@@ -211,6 +211,9 @@ inline Eigen::Matrix<Real, Dim, S::n_nodes> element_force(const Eigen::Matrix<Re
   return f;
 }
 
+// the nodes: NodeView (core/node_view.hpp): the kernels read position (x^{n+1}) and velocity
+// (v^{n+½}) and add the internal forces into force
+
 /// Runs Eq. 1 over one block, one element at a time (element_step). With element_forces ==
 /// nullptr the forces are added to the nodes at once (one thread only); otherwise each element
 /// stores its forces there (n_nodes × Dim per element) for gather_forces().

@@ -93,16 +93,12 @@ Real element_max_eigenvalue(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe, cons
     for (int a = 1; a < 4; ++a) G += gradients.col(a - 1) * gradients.col(a - 1).transpose() / m[a];
     VoigtN<6> gv;
     gv << G(0, 0), G(1, 1), G(2, 2), G(0, 1), G(1, 2), G(0, 2);
-    std::array<Real, 3> g;
-    Mat<3> axes;
-    symmetric_eigen3(gv, g, axes);
+    const std::array<Real, 3> g = symmetric_eigenvalues3(gv);
     const Real mu = em.shear, lambda = em.lame(), p_wave = em.p_wave();
     const Real r0 = std::sqrt(std::max(g[0], Real(0))), r1 = std::sqrt(std::max(g[1], Real(0))), r2 = std::sqrt(std::max(g[2], Real(0)));
     VoigtN<6> normal;
     normal << p_wave * g[0], p_wave * g[1], p_wave * g[2], lambda * r0 * r1, lambda * r1 * r2, lambda * r0 * r2;
-    std::array<Real, 3> n;
-    symmetric_eigen3(normal, n, axes);
-    return S::weights[0] * det * std::max(mu * (g[1] + g[2]), n[2]);
+    return S::weights[0] * det * std::max(mu * (g[1] + g[2]), symmetric_eigenvalues3(normal)[2]);
   } else if constexpr (is_simplex<S>) {
     const auto D = engineering_elasticity<Dim>(em, plane_stress);
     // K_e = V BᵀDB: λ_max(M⁻¹K) = λ_max(V Lᵀ (B M⁻¹ Bᵀ) L) with D = L Lᵀ (the same nonzero spectrum)
