@@ -235,7 +235,7 @@ if "hexahedra" in cases:
             check(name, "Poisson ratio", slope(rows, strain, lambda r: r["x1_ux"] / W, 0.004), NU, 0.003)
             check(name, "energy balance error", summary["energy"]["balance_error"], 0.0, 1e-3)
             check(name, "hourglass energy / strain energy", summary["energy"]["hourglass"] / summary["energy"]["strain"],
-                  0.0, 1e-6)
+                  0.0, 1e-8)
 
 if "ucs" in cases:
     ucs = 2 * COHESION * math.cos(math.radians(PHI)) / (1 - math.sin(math.radians(PHI)))

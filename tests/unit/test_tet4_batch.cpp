@@ -146,9 +146,7 @@ TEST_CASE("batched Tet4 kernel: a rigid rotation carries the stress with the bod
   for (std::size_t e = 0; e < stress0.size() / 6; ++e) {
     const Real* o = stress0.data() + 6 * e;
     const Real* n = bs.stress.data() + 6 * e;
-    Mat<3> S0, S1;
-    S0 << o[0], o[3], o[5], o[3], o[1], o[4], o[5], o[4], o[2];
-    S1 << n[0], n[3], n[5], n[3], n[1], n[4], n[5], n[4], n[2];
+    const Mat<3> S0 = to_matrix3<3>(Voigt<3>(o)), S1 = to_matrix3<3>(Voigt<3>(n));
     worst = std::max(worst, (Rn * S0 * Rn.transpose() - S1).cwiseAbs().maxCoeff());
   }
   CHECK(worst <= 1e-9 * 1e6);

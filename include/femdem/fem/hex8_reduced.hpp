@@ -102,11 +102,10 @@ inline void modes_of(const Nodes& xe, Real (&c)[8][3]) {
   }
 }
 
-/// ∫ ∇N_a dV of each node (3 × 8, Gmsh order) and the exact volume V of one element.
-template <class Nodes>
-inline Eigen::Matrix<Real, 3, 8> volume_gradients(const Nodes& xe, Real& V) {
-  Real c[8][3], g[6][3];
-  modes_of(xe, c);
+/// ∫ ∇N_a dV of each node (3 × 8, Gmsh order) and the exact volume V of one element, from its
+/// modal vectors c (modes_of).
+inline Eigen::Matrix<Real, 3, 8> volume_gradients(const Real (&c)[8][3], Real& V) {
+  Real g[6][3];
   volume_gradient(c, g, V);
   Eigen::Matrix<Real, 3, 8> out;
   for (int k = 0; k < 3; ++k) {
@@ -118,14 +117,18 @@ inline Eigen::Matrix<Real, 3, 8> volume_gradients(const Nodes& xe, Real& V) {
   return out;
 }
 
-/// FB's stabilisation vectors γ (4 × 8, Gmsh order) of one element: the hourglass modes made
-/// orthogonal to the linear fields.
+/// The same from the element's nodes (Dim × 8 Eigen matrix, Gmsh order).
 template <class Nodes>
-inline Eigen::Matrix<Real, 4, 8> stabilisation_vectors(const Nodes& xe) {
-  Real V;
-  const Eigen::Matrix<Real, 3, 8> b = volume_gradients(xe, V) / V;
+inline Eigen::Matrix<Real, 3, 8> volume_gradients(const Nodes& xe, Real& V) {
   Real c[8][3];
   modes_of(xe, c);
+  return volume_gradients(c, V);
+}
+
+/// FB's stabilisation vectors γ (4 × 8, Gmsh order) of one element: the hourglass modes made
+/// orthogonal to the linear fields, from the element's modal vectors c and ∂V/∂x with its volume.
+inline Eigen::Matrix<Real, 4, 8> stabilisation_vectors(const Real (&c)[8][3], const Eigen::Matrix<Real, 3, 8>& dV, Real V) {
+  const Eigen::Matrix<Real, 3, 8> b = dV / V;
   Eigen::Matrix<Real, 4, 8> gamma;
   for (int i = 0; i < 4; ++i)
     for (int a = 0; a < 8; ++a) {
@@ -140,6 +143,15 @@ inline Eigen::Matrix<Real, 4, 8> stabilisation_vectors(const Nodes& xe) {
   return gamma;
 }
 
+/// The same from the element's nodes alone.
+template <class Nodes>
+inline Eigen::Matrix<Real, 4, 8> stabilisation_vectors(const Nodes& xe) {
+  Real c[8][3], V;
+  modes_of(xe, c);
+  const Eigen::Matrix<Real, 3, 8> dV = volume_gradients(c, V);
+  return stabilisation_vectors(c, dV, V);
+}
+
 /// κ = ε (λ + 2μ) V (b · b) / 3 of one element at configuration xe.
 template <class Nodes>
 inline Real hourglass_stiffness(const Nodes& xe, const ElasticModuli& em, Real coefficient) {
@@ -151,13 +163,14 @@ inline Real hourglass_stiffness(const Nodes& xe, const ElasticModuli& em, Real c
 /// The internal forces of one element from its stress and hourglass resultants (3 × 8).
 template <class Nodes>
 inline Eigen::Matrix<Real, 3, 8> element_force(const Nodes& xe, const Real* sigma, const Real* hourglass) {
-  Real V;
-  const Eigen::Matrix<Real, 3, 8> dV = volume_gradients(xe, V);
+  Real c[8][3], V;
+  modes_of(xe, c);
+  const Eigen::Matrix<Real, 3, 8> dV = volume_gradients(c, V);
   Mat<3> S;
   S << sigma[0], sigma[3], sigma[5], sigma[3], sigma[1], sigma[4], sigma[5], sigma[4], sigma[2];
   Eigen::Matrix<Real, 3, 8> f = S * dV;
   if (hourglass) {
-    const Eigen::Matrix<Real, 4, 8> gamma = stabilisation_vectors(xe);
+    const Eigen::Matrix<Real, 4, 8> gamma = stabilisation_vectors(c, dV, V);
     for (int i = 0; i < 4; ++i)
       for (int a = 0; a < 8; ++a)
         for (int k = 0; k < 3; ++k) f(k, a) += gamma(i, a) * hourglass[3 * i + k];
@@ -202,8 +215,7 @@ struct Hex8RLanes {
     for (int l = 0; l < width; ++l) {
       Real c[8][3], g[6][3], V;
       for (int m = 1; m < 8; ++m)
-        for (int k = 0; k < 3; ++k) c[m][k] = cx[m][k][l] - 0.5 * cu[m][k][l];  // x^{n+½}
-      c[0][0] = c[0][1] = c[0][2] = 0;
+        for (int k = 0; k < 3; ++k) c[m][k] = cx[m][k][l] - 0.5 * cu[m][k][l];  // x^{n+½}; c[0] (the mean) is not used
       hex8r::volume_gradient(c, g, V);
       const Real inv_V = 1 / V;
       Real L[3][3];

@@ -109,8 +109,9 @@ Real element_max_eigenvalue(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe, cons
     return uniform_strain_max_eigenvalue(G, S::weights[0] * det, em);
   } else if constexpr (std::is_same_v<S, Hex8R>) {
     (void)plane_stress;
-    Real V;
-    const Eigen::Matrix<Real, 3, 8> dV = fem::hex8r::volume_gradients(xe, V);
+    Real c[8][3], V;
+    fem::hex8r::modes_of(xe, c);
+    const Eigen::Matrix<Real, 3, 8> dV = fem::hex8r::volume_gradients(c, V);
     if (!(V > 0)) return infinity;
     Mat<3> G = Mat<3>::Zero();
     for (int a = 0; a < 8; ++a) G += dV.col(a) * dV.col(a).transpose() / (m[a] * V * V);
@@ -121,7 +122,7 @@ Real element_max_eigenvalue(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe, cons
     // the smallest principal angle between those two subspaces of R⁸ bounds their coupling, and
     // λ_max ≤ (a + b)/2 + √((a − b)²/4 + a b c²) — max(a, b) on a box, a + b at worst
     const Eigen::Matrix<Real, 8, 1> s = m.cwiseSqrt().cwiseInverse();
-    const Eigen::Matrix<Real, 8, 4> eta = s.asDiagonal() * fem::hex8r::stabilisation_vectors(xe).transpose();
+    const Eigen::Matrix<Real, 8, 4> eta = s.asDiagonal() * fem::hex8r::stabilisation_vectors(c, dV, V).transpose();
     const Eigen::Matrix<Real, 8, 3> beta = s.asDiagonal() * dV.transpose();
     const Eigen::Matrix<Real, 4, 4> eta_gram = eta.transpose() * eta;
     const Real hourglass = hourglass_stiffness * Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Real, 4, 4>>(
