@@ -125,10 +125,10 @@ TEST_CASE("face contact: a crack pressed shut carries the pressure with overlap 
   run(true, [&](const Sim& sim) {
     const auto pairs = crack_pairs(sim.mesh(), crack_y);
     REQUIRE(pairs.size() == 11);
-    // at each end one of the two corner nodes overhangs the other face (the blocks spread
-    // differently), so only one face's node touches there: the end is half as stiff, carries less
-    // and closes further (1.42 p / k_n), and the rest of the crack closes a little more (1.02 to
-    // 1.06 p / k_n) to carry the whole load
+    // the blocks spread differently (ν), so at each end one corner node overhangs the other face
+    // by a few 1e-5 of a facet: within the facets' margin it still touches, both faces' nodes
+    // carry the load to the ends, and the crack closes by p / k_n along its length (the ends
+    // closed 1.42 p / k_n before the margin, when only one node of each end pair touched)
     Real interior = 0, worst = 0, worst_end = 0;
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       const auto [u, l] = pairs[i];
@@ -137,15 +137,15 @@ TEST_CASE("face contact: a crack pressed shut carries the pressure with overlap 
       if (!end) interior += ratio / Real(pairs.size() - 2);
       (end ? worst_end : worst) = std::max(end ? worst_end : worst, std::abs(ratio - 1));
     }
-    CHECK(interior == Approx(1).epsilon(0.04));
-    CHECK(worst < 0.06);
-    CHECK(worst_end < 0.45);
+    CHECK(interior == Approx(1).epsilon(0.01));
+    CHECK(worst < 0.02);
+    CHECK(worst_end < 0.04);
     // the upper block is held up by the crack alone: the bottom takes the whole load
     Real reaction = 0;
     for (NodeId n : sim.mesh().group("bottom").nodes) reaction += sim.reaction(n).y();
     CHECK(reaction == Approx(p * width).epsilon(1e-3));
-      // both faces' nodes but one at each end (the overhanging corner touches nothing)
-    CHECK(sim.face_contact()->size() == 2 * 11 - 2);
+    // both faces' nodes, the overhanging corners included
+    CHECK(sim.face_contact()->size() == 2 * 11);
     CHECK(sim.energy().balance_error() < 1e-2);
   });
   // without face contact the upper block falls through the lower one

@@ -6,13 +6,14 @@
 ///
 /// The method: node to facet, both passes. Every boundary node is checked against the boundary
 /// facets near it (not those it belongs to); it touches a facet when its projection falls on the
-/// facet (barycentric or edge coordinates in [0, 1]), it lies behind the facet's plane and the
-/// two face each other (the node's outward normal, the mean of its facets', against the facet's:
-/// a corner's node does not catch the other block's side it slides past). Each node keeps at
-/// most one contact: the facet it penetrates least (the nearest surface). Both
-/// faces' nodes look for the other face, so each carries half of the contact area around it:
-/// A = ½ Σ (|f| / f's nodes) max(0, −n_f · n) over the node's facets f (× thickness in 2D), its
-/// share of the boundary that faces the touched facet (of normal n), projected on it.
+/// facet (barycentric or edge coordinates in [0, 1], with a margin of 1 % of the facet: see
+/// detail::facet_margin), it lies behind the facet's plane and the two face each other (the
+/// node's outward normal, the mean of its facets', against the facet's: a corner's node does not
+/// catch the other block's side it slides past). Each node keeps at most one contact: the facet
+/// it penetrates least (the nearest surface). Both faces' nodes look for the other face, so each
+/// carries half of the contact area around it: A = ½ Σ (|f| / f's nodes) max(0, −n_f · n) over
+/// the node's facets f (× thickness in 2D), its share of the boundary that faces the touched
+/// facet (of normal n), projected on it.
 /// Closing a flat interface by δ then presses it with normal_stiffness × δ per unit area, the
 /// meaning normal_stiffness has for particles. The force goes to the node (+F) and to the facet's
 /// nodes in proportion to the weights of the projection (−w_b F): the pair is momentum-neutral.
@@ -70,8 +71,16 @@ struct FaceProjection {
   std::array<Real, 4> weights{};
 };
 
-/// A coordinate on the facet, with the rounding of a node exactly over a vertex.
-inline bool on_unit(Real t) { return t >= -1e-9 && t <= 1 + 1e-9; }
+/// How far beyond its edges (a fraction of the facet, in its coordinates) a facet still catches a
+/// node. The two faces of a flat interface whose blocks spread a little differently (Poisson's
+/// ratio, a transient) overhang each other at the rim by a tiny fraction of a facet (1e-5 to 1e-3
+/// under rock strains); without the margin the overhanging node of each rim pair touches nothing,
+/// the rim is half as stiff, and which node of a pair touches flips from step to step, each flip
+/// making or losing spring energy. The weights are clamped to the facet.
+inline constexpr Real facet_margin = 1e-2;
+
+/// A coordinate on the facet, within the margin.
+inline bool on_unit(Real t) { return t >= -facet_margin && t <= 1 + facet_margin; }
 
 template <int Dim>
 FaceProjection<Dim> project_on_facet(const Facet& facet, const Vec<Dim>& x, std::span<const Real> position) {
