@@ -187,10 +187,10 @@ foreach(name end_time IN ZIP_LISTS determinism_cases determinism_end_times)
 endforeach()
 
 # ---- 3D scenes through the femdem command against closed forms (tests/cli_3d.py): elastic
-# uniaxial and confined compression, a sphere bouncing on a Tet4 block, Hondros' Brazilian disc
-# under arc pressures; the rock's UCS and direct tension with tetrahedra converted into spheres
+# uniaxial and confined compression (also of hexahedra), a [[crack]] across the prism pressed and
+# pulled, a sphere bouncing on a Tet4 block, Hondros' Brazilian disc under arc pressures; the rock's UCS and direct tension with tetrahedra converted into spheres
 set(cli_3d_groups elastic fracture)
-set(cli_3d_cases "uniaxial confined hexahedra bounce hondros" "ucs tension")
+set(cli_3d_cases "uniaxial confined hexahedra crack bounce hondros" "ucs tension")
 foreach(group cases IN ZIP_LISTS cli_3d_groups cli_3d_cases)
   separate_arguments(case_list UNIX_COMMAND "${cases}")
   add_test(NAME validation.cli_3d_${group}

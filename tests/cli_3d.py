@@ -17,6 +17,10 @@ closed form:
             the default one-point Hex8R and with `hexahedra = "full"` (Hex8): E and ν exactly, and
             no hourglass energy to speak of (a uniform strain excites no hourglass mode: only the
             platen's start does, ~2e-9 of the strain energy)
+  crack     the uniaxial prism (structured Tet4) cut across at z = 40 mm by a [[crack]]
+            rectangle: pressed, its faces touch (face contact) and the crack closes by σ / k_n,
+            so the prism's modulus is 1 / (1/E + 1/(k_n H)); pulled, the crack opens and the
+            platen carries nothing but the upper block's inertia
   hondros   the Brazilian disc of examples/brazilian_3d, elastic, a uniform pressure p on its two
             loaded arcs (half-angle α): at the centre σ_xx = (2p/π)(sin 2α − α) and
             σ_yy = −(2p/π)(sin 2α + α) (Hondros 1959; the mean over the thickness, which the
@@ -39,7 +43,7 @@ import numpy as np
 if len(sys.argv) < 2:
     sys.exit(__doc__)
 out = Path(sys.argv[1])
-cases = sys.argv[2:] or ["uniaxial", "confined", "hexahedra", "ucs", "tension", "bounce", "hondros"]
+cases = sys.argv[2:] or ["uniaxial", "confined", "hexahedra", "crack", "ucs", "tension", "bounce", "hondros"]
 femdem = os.environ.get("FEMDEM", "femdem")
 E, NU, RHO = 30e9, 0.25, 2700.0
 COHESION, T0, PHI = 3e6, 1e6, 40.0
@@ -236,6 +240,40 @@ if "hexahedra" in cases:
             check(name, "energy balance error", summary["energy"]["balance_error"], 0.0, 1e-3)
             check(name, "hourglass energy / strain energy", summary["energy"]["hourglass"] / summary["energy"]["strain"],
                   0.0, 1e-8)
+
+if "crack" in cases:
+    # 5 × 5 × 5 cells (transfinite, split into Tet4): the plane z = 40 mm is a plane of nodes;
+    # the crack is the whole section there, so the prism is two blocks
+    KN = 1e12
+    tet_prism = {"prism.geo": box_geo(W, W, H, 0.01) + "Transfinite Curve{:} = 6;\n"
+                 "Transfinite Surface{:};\nTransfinite Volume{1};\n"}
+    crack = f"""
+[[crack]]
+center = [{W / 2}, {W / 2}, 0.04]
+normal = [0.0, 0.0, 1.0]
+size = [{W}, {W}]
+
+[contact]
+normal_stiffness = {KN}
+shear_stiffness = {0.4 * KN}
+friction_angle = 30.0
+"""
+    for way, velocity in (("pressed", -2e-3), ("pulled", 2e-3)):
+        name = f"crack_{way}"
+        rows, summary = run(name, prism_scene(ELASTIC, velocity, 0.01) + crack, tet_prism)
+        if not rows:
+            continue
+        print(f"{name}: {summary['n_elements']} Tet4, {summary['steps']} steps, "
+              f"{summary['n_face_contacts']} face contacts at the end")
+        if way == "pressed":
+            check(name, "modulus (GPa)", slope(rows, strain, stress, 0.004) / 1e9, 1 / (1 / E + 1 / (KN * H)) / 1e9, 0.003)
+            check(name, "face contacts (both faces' 36 nodes)", summary["n_face_contacts"], 72, 0)
+        else:
+            last = rows[-1]
+            whole = E * -strain(last)  # what the uncut prism would carry
+            check(name, "platen stress / what the uncut prism carries", abs(stress(last)) / whole, 0.0, 1e-3)
+            check(name, "face contacts", summary["n_face_contacts"], 0, 0)
+        check(name, "energy balance error", summary["energy"]["balance_error"], 0.0, 1e-3)
 
 if "ucs" in cases:
     ucs = 2 * COHESION * math.cos(math.radians(PHI)) / (1 - math.sin(math.radians(PHI)))

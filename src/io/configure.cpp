@@ -39,10 +39,26 @@ Mesh<Dim> scene_mesh(const Scene& sc, const std::filesystem::path& work_dir) {
   }();
   if constexpr (Dim == 3) mesh.set_hex_integration(sc.hexahedra);
   if (sc.cracks.empty()) return mesh;
-  std::vector<CrackSegment<Dim>> cracks;
-  for (const auto& c : sc.cracks)
-    cracks.push_back({vec_of<Dim>(c.from), vec_of<Dim>(c.to), fmt::format("{}:{}", sc.file.string(), c.line)});
-  return cut_along_cracks(mesh, cracks);
+  auto where = [&](const SceneCrack& c) { return fmt::format("{}:{}", sc.file.string(), c.line); };
+  if constexpr (Dim == 2) {
+    std::vector<CrackSegment<2>> cracks;
+    for (const auto& c : sc.cracks) cracks.push_back({vec_of<2>(c.from), vec_of<2>(c.to), where(c)});
+    return cut_along_cracks(mesh, cracks);
+  } else {
+    std::vector<CrackPlane> cracks;
+    for (const auto& c : sc.cracks) {
+      CrackPlane p;
+      p.center = vec_of<3>(c.center);
+      p.normal = vec_of<3>(c.normal);
+      p.axis = vec_of<3>(c.axis);
+      p.length = c.size[0];
+      p.width = c.size[1];
+      p.radius = c.radius;
+      p.where = where(c);
+      cracks.push_back(p);
+    }
+    return cut_along_cracks(mesh, cracks);
+  }
 }
 template Mesh<2> scene_mesh<2>(const Scene&, const std::filesystem::path&);
 template Mesh<3> scene_mesh<3>(const Scene&, const std::filesystem::path&);

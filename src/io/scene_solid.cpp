@@ -42,13 +42,56 @@ void read_mesh(const SceneSource& src, Scene& sc) {
              "applies to 3D meshes only", "remove it from a 2D scene");
   }
   for (const toml::table* t : src.tables("crack")) {
-    Section s(*t, "[[crack]]", src.file, {"from", "to"});
+    Section s(*t, "[[crack]]", src.file, {"from", "to", "center", "normal", "size", "radius", "axis"});
     SceneCrack c;
     c.line = s.line();
-    const auto from = s.vector("from", dim), to = s.vector("to", dim);
-    if (!from || !to) throw InputError(s.where(), "[[crack]] needs 'from' and 'to'", "give the crack's end points");
-    c.from = *from;
-    c.to = *to;
+    const std::vector<std::string> own = dim == 2 ? std::vector<std::string>{"from", "to"}
+                                                  : std::vector<std::string>{"center", "normal", "size", "radius", "axis"};
+    for (const auto& [key, value] : *t)
+      if (std::find(own.begin(), own.end(), key.str()) == own.end())
+        s.fail(&value, key.str(), fmt::format("is a key of {}D cracks", dim == 2 ? 3 : 2),
+               dim == 2 ? "a 2D crack is a segment: give from = [x, y] and to = [x, y]"
+                        : "a 3D crack is a plane: give center, normal and size = [length, width] (a rectangle) or "
+                          "radius (a disc)");
+    if (dim == 2) {
+      const auto from = s.vector("from", dim), to = s.vector("to", dim);
+      if (!from || !to) throw InputError(s.where(), "[[crack]] needs 'from' and 'to'", "give the crack's end points");
+      c.from = *from;
+      c.to = *to;
+    } else {
+      const auto center = s.vector("center", 3), normal = s.vector("normal", 3);
+      if (!center || !normal)
+        throw InputError(s.where(), "[[crack]] needs 'center' and 'normal'", "give the crack's centre and its plane's normal");
+      c.center = *center;
+      c.normal = *normal;
+      if (!(std::hypot(c.normal[0], c.normal[1], c.normal[2]) > 0))
+        s.fail(s.node("normal"), "normal", "must be a non-zero vector", "give the normal of the crack's plane");
+      if (s.has("size") == s.has("radius"))
+        throw InputError(s.where(), "[[crack]] needs one of 'size' (a rectangle) and 'radius' (a disc)",
+                         "give size = [length, width] or radius = R, in m");
+      if (s.has("radius")) {
+        c.radius = s.positive("radius", "give the disc's radius in m");
+        if (s.has("axis")) s.fail(s.node("axis"), "axis", "applies to rectangles only", "remove it from a disc");
+      } else {
+        const toml::array* a = s.node("size")->as_array();
+        const std::string fix = "write size = [length, width] in m (length along 'axis')";
+        if (!a || a->size() != 2) s.fail(s.node("size"), "size", "must be an array of 2 numbers", fix);
+        for (std::size_t k = 0; k < 2; ++k) {
+          const toml::node& e = *a->get(k);
+          const Real v = e.is_integer() ? Real(*e.value<std::int64_t>()) : e.is_floating_point() ? *e.value<double>() : Real(-1);
+          if (!(v > 0) || !std::isfinite(v)) s.fail(s.node("size"), "size", "must hold two positive finite numbers", fix);
+          c.size[k] = v;
+        }
+        if (const auto axis = s.vector("axis", 3)) {
+          c.axis = *axis;
+          const Real na = std::hypot(c.axis[0], c.axis[1], c.axis[2]), nn = std::hypot(c.normal[0], c.normal[1], c.normal[2]);
+          const Real along = std::abs(c.axis[0] * c.normal[0] + c.axis[1] * c.normal[1] + c.axis[2] * c.normal[2]);
+          if (!(na > 0) || along > (1 - 1e-6) * na * nn)
+            s.fail(s.node("axis"), "axis", "must be a non-zero vector not along the normal",
+                   "give the direction of the rectangle's first side, in the crack's plane");
+        }
+      }
+    }
     sc.cracks.push_back(c);
   }
 }

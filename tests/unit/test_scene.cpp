@@ -204,3 +204,48 @@ TEST_CASE("[mesh] hexahedra and hourglass: one-point hexahedra by default, check
   REQUIRE_THROWS_WITH(io::parse_scene(replace(good, "file = \"sample.msh\"", "file = \"sample.msh\"\nhexahedra = \"full\""), "scene.toml"),
                       Contains("hexahedra: applies to 3D meshes only"));
 }
+
+TEST_CASE("[[crack]] in 3D: a rectangle or a disc by center, normal and size or radius, checked", "[unit][scene][errors]") {
+  const std::string scene3 = "[model]\ndimension = 3\n\n[mesh]\nfile = \"box.msh\"\n\n[[material]]\ngroup = \"rock\"\n"
+                             "model = \"linear-elastic\"\ndensity = 2700.0\nyoung_modulus = 30e9\npoisson_ratio = 0.25\n\n"
+                             "[time]\nend_time = 1.0\n\n[[crack]]\ncenter = [0.5, 0.5, 0.5]\nnormal = [0.0, 0.0, 1.0]\n";
+  const io::Scene rectangle = io::parse_scene(scene3 + "size = [0.5, 1.0]\naxis = [0.0, 1.0, 0.0]\n", "scene.toml");
+  REQUIRE(rectangle.cracks.size() == 1);
+  const io::SceneCrack& c = rectangle.cracks.front();
+  CHECK(c.line == 17);
+  CHECK(c.center == std::array<Real, 3>{0.5, 0.5, 0.5});
+  CHECK(c.normal == std::array<Real, 3>{0, 0, 1});
+  CHECK(c.axis == std::array<Real, 3>{0, 1, 0});
+  CHECK(c.size == std::array<Real, 2>{0.5, 1.0});
+  CHECK(c.radius == 0);
+  CHECK(io::parse_scene(scene3 + "radius = 0.25\n", "scene.toml").cracks.front().radius == 0.25);
+  const auto refused = [&](const std::string& keys) {
+    try {
+      (void)io::parse_scene(scene3 + keys, "scene.toml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK_THAT(refused("from = [0.0, 0.0, 0.0]\n"), Contains("scene.toml:20:") && Contains("from: is a key of 2D cracks") &&
+                                                      Contains("a 3D crack is a plane"));
+  CHECK_THAT(refused(""), Contains("needs one of 'size' (a rectangle) and 'radius' (a disc)"));
+  CHECK_THAT(refused("size = [1.0, 1.0]\nradius = 1.0\n"), Contains("needs one of 'size'"));
+  CHECK_THAT(refused("size = [1.0]\n"), Contains("size: must be an array of 2 numbers"));
+  CHECK_THAT(refused("size = [1.0, -1.0]\n"), Contains("size: must hold two positive finite numbers"));
+  CHECK_THAT(refused("radius = 0.0\n"), Contains("radius: must be positive (got 0)"));
+  CHECK_THAT(refused("radius = 1.0\naxis = [1.0, 0.0, 0.0]\n"), Contains("axis: applies to rectangles only"));
+  CHECK_THAT(refused("size = [1.0, 1.0]\naxis = [0.0, 0.0, 2.0]\n"), Contains("axis: must be a non-zero vector not along the normal"));
+  CHECK_THROWS_WITH(io::parse_scene(replace(scene3, "normal = [0.0, 0.0, 1.0]", "normal = [0.0, 0.0, 0.0]") + "size = [1.0, 1.0]\n",
+                                    "scene.toml"),
+                    Contains("scene.toml:19:") && Contains("normal: must be a non-zero vector"));
+  // a 2D crack is a segment: the 3D keys are refused there
+  CHECK_THAT([&] {
+    try {
+      (void)io::parse_scene(good + "\n[[crack]]\nfrom = [0.0, 0.1]\nto = [0.02, 0.1]\nradius = 0.1\n", "scene.toml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  }(), Contains("radius: is a key of 3D cracks") && Contains("a 2D crack is a segment"));
+}

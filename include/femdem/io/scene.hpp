@@ -73,8 +73,12 @@ struct SceneWall {
   int line = 0;
 };
 
+/// [[crack]]: a segment in 2D (from, to), a rectangle (size) or a disc (radius) in 3D.
 struct SceneCrack {
   std::array<Real, 3> from{}, to{};
+  std::array<Real, 3> center{}, normal{}, axis{};  ///< axis zero: the default (mesh/crack.hpp)
+  std::array<Real, 2> size{};                      ///< the rectangle's sides
+  Real radius = 0;                                 ///< > 0: a disc
   int line = 0;
 };
 
