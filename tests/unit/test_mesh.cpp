@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <random>
 #include <set>
 
 using namespace femdem;
@@ -54,6 +55,42 @@ TEST_CASE("the skin of a structured box is its outer surface", "[unit][mesh]") {
   CHECK(volume == Approx(1.0).epsilon(1e-14));
   const Mesh<2> quad = structured_rectangle({1, 1}, 3, 2);
   CHECK(FaceIndex<2>(quad).skin().size() == 10u);
+}
+
+TEST_CASE("the face adjacency's skin equals the face index's as elements die", "[unit][mesh]") {
+  // the block boundary's linear-pass skin against the hashed one, face by face, in order, on
+  // meshes losing elements at random (voids, holes through, islands left alone)
+  const auto same = [](const auto& a, const auto& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (a[i].element != b[i].element || a[i].local_face != b[i].local_face || a[i].nodes.size != b[i].nodes.size ||
+          a[i].nodes.nodes != b[i].nodes.nodes)
+        return false;
+    return true;
+  };
+  std::mt19937 rng(7);
+  auto check = [&](auto mesh) {
+    using M = std::decay_t<decltype(mesh)>;
+    constexpr int dim = M::dim;
+    const FaceAdjacency<dim> adjacency(mesh);
+    CHECK(adjacency.fingerprint() == FaceAdjacency<dim>::fingerprint(mesh));
+    std::size_t largest = 0;
+    for (int round = 0; round < 6; ++round) {
+      const auto expected = FaceIndex<dim>(mesh).skin();
+      CHECK(same(adjacency.skin(mesh), expected));
+      largest = std::max(largest, expected.size());
+      for (Index e = 0; e < mesh.n_elements(); ++e)
+        if (rng() % 5 == 0) mesh.remove_element(ElementId(e));
+    }
+    CHECK(largest > 0);
+  };
+  check(structured_box({1, 1, 1}, 4, 3, 3, CellShape::tet));
+  check(structured_box({1, 1, 1}, 4, 3, 3, CellShape::hex));
+  check(structured_rectangle({1, 1}, 6, 5, CellShape::triangle));
+  check(structured_rectangle({1, 1}, 6, 5, CellShape::quad));
+  // another mesh of other connectivity has another fingerprint (the boundary rebuilds its adjacency)
+  CHECK(FaceAdjacency<3>::fingerprint(structured_box({1, 1, 1}, 2, 2, 2)) !=
+        FaceAdjacency<3>::fingerprint(structured_box({1, 1, 1}, 2, 2, 3)));
 }
 
 TEST_CASE("an element with negative or zero area is rejected with its tag and the fix", "[unit][mesh][errors]") {

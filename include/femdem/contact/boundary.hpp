@@ -6,6 +6,7 @@
 #include "femdem/mesh/skin.hpp"
 
 #include <algorithm>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -17,10 +18,14 @@ class BlockBoundary {
   BlockBoundary() = default;
   explicit BlockBoundary(const Mesh<Dim>& mesh) { rebuild(mesh); }
 
-  /// The skin of the mesh's alive elements, in ascending (element, local face) order.
+  /// The skin of the mesh's alive elements, in ascending (element, local face) order. The mesh's
+  /// face adjacency is kept for the next rebuild while the mesh's connectivity stays the same
+  /// (its elements only die), so a rebuild after a conversion batch is one linear pass.
   void rebuild(const Mesh<Dim>& mesh) {
+    if (!adjacency_ || adjacency_->fingerprint() != FaceAdjacency<Dim>::fingerprint(mesh))
+      adjacency_ = std::make_shared<const FaceAdjacency<Dim>>(mesh);
     facets_.clear();
-    for (const ElementFace& f : FaceIndex<Dim>(mesh).skin()) facets_.push_back(f.nodes);
+    for (const ElementFace& f : adjacency_->skin(mesh)) facets_.push_back(f.nodes);
     changed();
   }
   /// Sets the facets directly (tests, benchmarks, a rigid wall built in code).
@@ -53,6 +58,7 @@ class BlockBoundary {
   std::vector<Facet> facets_;
   std::vector<Index> nodes_;
   Index version_ = 0;
+  std::shared_ptr<const FaceAdjacency<Dim>> adjacency_;  ///< (shared by copies: it never changes)
 };
 
 /// Each facet's axis-aligned box (n_facets × Dim corners) at the given node positions.
