@@ -258,6 +258,14 @@ normal_stiffness = {KN}
 shear_stiffness = {0.4 * KN}
 friction_angle = 30.0
 """
+    d = out / "crack_check"
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "scene.toml").write_text(prism_scene(ELASTIC, -2e-3, 0.01) + crack)
+    (d / "prism.geo").write_text(tet_prism["prism.geo"])
+    r = subprocess.run([femdem, "check", str(d / "scene.toml")], capture_output=True, text=True)
+    cut = re.search(r"cracks +1 \[\[crack\]\]: (\d+) element faces cut", r.stdout)
+    # the section's 5 × 5 cells, two triangles each
+    check("crack_check", "element faces cut (femdem check)", int(cut.group(1)) if cut else -1, 50, 0)
     for way, velocity in (("pressed", -2e-3), ("pulled", 2e-3)):
         name = f"crack_{way}"
         rows, summary = run(name, prism_scene(ELASTIC, velocity, 0.01) + crack, tet_prism)

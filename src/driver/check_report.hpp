@@ -69,6 +69,9 @@ void print_check_report(std::ostream& out, const io::Scene& sc, const Sim& sim, 
                       : std::string{});
   if (m.n_elements() > 0)
     fmt::print(out, "  mesh       {}: {} nodes, {} elements ({})\n", m.source(), m.n_nodes(), m.n_elements(), shapes);
+  if (!sc.cracks.empty())
+    fmt::print(out, "  cracks     {} [[crack]]{}: {} element {} cut\n", sc.cracks.size(), sc.cracks.size() == 1 ? "" : "s",
+               m.n_crack_faces(), Dim == 2 ? "edges" : "faces");
   if (sim.n_particles() > 0) fmt::print(out, "  particles  {}\n", sim.n_particles());
   fmt::print(out, "  groups     {}\n", groups);
   fmt::print(out, "  materials  {}\n", sc.materials.size());

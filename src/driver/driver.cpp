@@ -100,6 +100,10 @@ Arguments parse_arguments(const std::vector<std::string>& args) {
     throw InputError("femdem", fmt::format("unknown command '{}'", a.command), std::string("\n") + usage);
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& s = args[i];
+    if (s == "--help" || s == "-h") {  // `femdem run --help` asks for the usage, as `femdem --help` does
+      a.command = "--help";
+      return a;
+    }
     auto value = [&](const char* what) {
       if (i + 1 >= args.size()) throw InputError("femdem", fmt::format("{} needs a value", s), what);
       return args[++i];

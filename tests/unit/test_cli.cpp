@@ -71,6 +71,11 @@ TEST_CASE("femdem --version and usage errors", "[unit][cli]") {
   r = test::run_femdem("run /nonexistent.toml");
   CHECK(r.status == 1);
   CHECK_THAT(r.output, Contains("cannot open the scene file"));
+  for (const char* help : {"--help", "run --help", "check scene.toml -h"}) {
+    r = test::run_femdem(help);
+    CHECK(r.status == 0);
+    CHECK_THAT(r.output, Contains("usage: femdem run SCENE.toml") && !Contains("error"));
+  }
 }
 
 TEST_CASE("femdem check accepts every example scene", "[unit][cli]") {
