@@ -212,3 +212,7 @@ add_test(NAME slow.ucs_accuracy_quick
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/benchmarks/ucs_accuracy/run.py --quick
           --femdem $<TARGET_FILE:femdem_cli> --out ${CMAKE_CURRENT_BINARY_DIR}/ucs_accuracy_quick)
 set_tests_properties(slow.ucs_accuracy_quick PROPERTIES LABELS slow PASS_REGULAR_EXPRESSION "wrote .*ucs_accuracy.png")
+add_test(NAME slow.ucs_accuracy_3d_quick
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/benchmarks/ucs_accuracy/run.py --quick --dimension 3
+          --femdem $<TARGET_FILE:femdem_cli> --out ${CMAKE_CURRENT_BINARY_DIR}/ucs_accuracy_3d_quick)
+set_tests_properties(slow.ucs_accuracy_3d_quick PROPERTIES LABELS slow PASS_REGULAR_EXPRESSION "wrote .*ucs_accuracy_3d.png")
