@@ -2,12 +2,14 @@
 
 #include "femdem/core/error.hpp"
 #include "femdem/geometry/distance.hpp"
+#include "femdem/mesh/skin.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <numeric>
 
 namespace femdem {
@@ -15,7 +17,7 @@ namespace femdem {
 void CrackPlane::frame(Vec<3>& u, Vec<3>& v, Vec<3>& n) const {
   n = normal.normalized();
   Vec<3> a = axis;
-  if (!(a.squaredNorm() > 0)) a = std::abs(n.x()) > std::cos(25 * std::acos(Real(-1)) / 180) ? Vec<3>::UnitY() : Vec<3>::UnitX();
+  if (!(a.squaredNorm() > 0)) a = std::abs(n.x()) > std::cos(25 * std::numbers::pi / 180) ? Vec<3>::UnitY() : Vec<3>::UnitX();
   u = (a - a.dot(n) * n).normalized();
   v = n.cross(u);
 }
@@ -28,13 +30,13 @@ bool CrackPlane::contains(const Vec<3>& x, Real tol) const {
   return std::abs(d.dot(u)) <= length / 2 + tol && std::abs(d.dot(v)) <= width / 2 + tol;
 }
 
-Real CrackPlane::area() const { return radius > 0 ? std::acos(Real(-1)) * radius * radius : length * width; }
+Real CrackPlane::area() const { return radius > 0 ? std::numbers::pi * radius * radius : length * width; }
 
-Real CrackPlane::perimeter() const { return radius > 0 ? 2 * std::acos(Real(-1)) * radius : 2 * (length + width); }
+Real CrackPlane::perimeter() const { return radius > 0 ? 2 * std::numbers::pi * radius : 2 * (length + width); }
 
 namespace {
 
-/// A face's identity: its nodes sorted, unused slots −1 at the end.
+/// A face's identity (mesh/skin.hpp's facet_key).
 using FaceKey = std::array<Index, 4>;
 
 /// One element face of the mesh: its nodes in the element's order and the elements that own it.
@@ -70,12 +72,13 @@ struct Topology {
         element_type[std::size_t(id)] = S::gmsh_type;
         for (int a = 0; a < S::n_nodes; ++a) node_elements[std::size_t(n[a])].push_back(id);
         for (const auto& local : S::faces) {
+          Facet facet;
+          facet.size = static_cast<std::uint8_t>(S::face_size);
+          for (int a = 0; a < S::face_size; ++a) facet.nodes[std::size_t(a)] = n[local[std::size_t(a)]];
           MeshFace f;
           f.size = S::face_size;
-          f.key.fill(-1);
-          f.nodes.fill(-1);
-          for (int a = 0; a < S::face_size; ++a) f.key[std::size_t(a)] = f.nodes[std::size_t(a)] = n[local[std::size_t(a)]];
-          std::sort(f.key.begin(), f.key.begin() + S::face_size);
+          f.nodes = facet.nodes;
+          f.key = facet_key(facet);
           all.emplace_back(f, id);
         }
       }
