@@ -109,8 +109,34 @@ Projection classify_sides(const std::array<Sign, N>& s) {
 }  // namespace
 
 Projection project_on_triangle(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) {
-  return classify_sides(std::array<Sign, 3>{exact_edge_side(p, a, b, c), exact_edge_side(p, b, c, a),
-                                            exact_edge_side(p, c, a, b)});
+  // One normal serves the three edges: (b − a) × (c − a), (c − b) × (a − b) and (a − c) × (b − c)
+  // are the same polynomial, so edge k's sign is that of v = (e × q)·n with e its direction and
+  // q = p − its start. The rounding of v (differences, two cross products, two dot products) is
+  // below 18.2 ε |e| |q| |b − a| |c − a|: a sign clear of 32 ε times that is exact, and a sure
+  // negative settles the triangle at once. Only the rest (a point within about 1e-14 of an edge's
+  // line, or a scale where the squares under- or overflow) goes to the exact filter chain.
+  const Vec<3> ab = b - a, ac = c - a;
+  const Vec<3> n = ab.cross(ac);
+  constexpr double c_eps = 32 * std::numeric_limits<double>::epsilon();
+  const double scale2 = ab.squaredNorm() * ac.squaredNorm() * (c_eps * c_eps);
+  const std::array<const Vec<3>*, 3> from{&a, &b, &c}, to{&b, &c, &a}, opposite{&c, &a, &b};
+  std::array<bool, 3> settled{};
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Vec<3> e = *to[k] - *from[k], q = p - *from[k];
+    const double v = e.cross(q).dot(n);
+    const double bound2 = scale2 * e.squaredNorm() * q.squaredNorm();
+    if (!(v * v > bound2 && bound2 > 1e-200)) continue;  // (false for NaN too)
+    if (v < 0) return Projection::outside;
+    settled[k] = true;
+  }
+  bool zero = false;
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (settled[k]) continue;
+    const Sign s = exact_edge_side(p, *from[k], *to[k], *opposite[k]);
+    if (s == Sign::negative) return Projection::outside;
+    zero = zero || s == Sign::zero;
+  }
+  return zero ? Projection::boundary : Projection::inside;
 }
 
 Projection project_on_quad(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c, const Vec<3>& d) {

@@ -255,3 +255,93 @@ TEMPLATE_TEST_CASE_SIG("a detector on BruteForcePairs gives the same lists and t
   for (Real v : grid.first) largest = std::max(largest, std::abs(v));
   CHECK(largest > 0);  // forces to compare
 }
+
+namespace {
+/// Every (particle, facet) pair that touches at a pass — found by testing all pairs with the
+/// narrow phase — is in the detector's reachable_facets() of that pass, as a packing moves through
+/// a bumpy floor of facets whose nodes move too (so that lists are rebuilt for both reasons).
+/// Returns the touching pairs checked, and checks that the filter left out some candidates.
+template <int Dim>
+std::size_t check_reachable_facets(int passes) {
+  auto [x, r] = random_scene<Dim>(300, 23, 0.5);
+  Real side = 0;
+  for (Real v : x) side = std::max(side, v);
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  ParticleSet<Dim> p(0.05);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    Vec<Dim> xi, vi;
+    for (int k = 0; k < Dim; ++k) xi[k] = x[i * Dim + std::size_t(k)], vi[k] = 0.5 * u(rng);
+    p.add(xi, r[i], 2500, vi);
+  }
+  typename LinearSpringMohrCoulomb<Dim>::Parameters prm;
+  prm.normal_stiffness = 1e3;  // soft: the particles move through the floor at about 1 m/s, not explode
+  prm.shear_stiffness = 4e2;
+  prm.friction_angle = 25;
+  ContactDetector<Dim, LinearSpringMohrCoulomb<Dim>> det(LinearSpringMohrCoulomb<Dim>(prm), 0.05, 1e-4);
+  // a floor of m (× m) cells across the middle of the packing, its heights jittered by ±r
+  const Index m = 24;
+  const Real h = 1.2 * side / Real(m), z0 = 0.5 * side;
+  std::vector<Real> X, V;
+  std::vector<Facet> facets;
+  auto id = [&](Index a, Index b) { return b * (m + 1) + a; };
+  for (Index b = 0; b <= (Dim == 3 ? m : 0); ++b)
+    for (Index a = 0; a <= m; ++a) {
+      X.push_back(-0.1 * side + Real(a) * h);
+      if constexpr (Dim == 3) X.push_back(-0.1 * side + Real(b) * h);
+      X.push_back(z0 + 0.01 * u(rng));
+      for (int k = 0; k < Dim - 1; ++k) V.push_back(0);
+      V.push_back(u(rng));  // the nodes move up or down at up to 1 m/s
+    }
+  for (Index b = 0; b < (Dim == 3 ? m : 1); ++b)
+    for (Index a = 0; a < m; ++a) {
+      Facet f;
+      if constexpr (Dim == 2) {
+        f.nodes = {a + 1, a, -1, -1};
+        f.size = 2;
+        facets.push_back(f);
+      } else {
+        f.size = 3;
+        f.nodes = {id(a, b), id(a + 1, b), id(a + 1, b + 1), -1};
+        facets.push_back(f);
+        f.nodes = {id(a, b), id(a + 1, b + 1), id(a, b + 1), -1};
+        facets.push_back(f);
+      }
+    }
+  BlockBoundary<Dim> boundary;
+  boundary.set(facets);
+  std::vector<Real> inv(X.size(), 0), F(X.size(), 0);
+  const Real dt = 2e-6;
+  std::size_t touching = 0, left_out = 0;
+  for (int s = 0; s < passes; ++s) {
+    std::fill(p.forces().begin(), p.forces().end(), 0);
+    std::fill(p.moments().begin(), p.moments().end(), 0);
+    det.compute(p, boundary, NodeView::for_contact(X, V, inv, F), dt);
+    const auto& reachable = det.reachable_facets();
+    left_out = std::max(left_out, det.candidate_facets().size() - reachable.size());
+    for (Index i = 0; i < p.size(); ++i)
+      for (Index f = 0; f < Index(facets.size()); ++f) {
+        const Real d = nearest_point<Dim>(facets[std::size_t(f)], p.position(ParticleId(i)), X).distance;
+        if (!(d < p.radius()[std::size_t(i)] && d > -p.radius()[std::size_t(i)])) continue;
+        ++touching;
+        CHECK(std::binary_search(reachable.begin(), reachable.end(), CandidatePair{i, f}));
+      }
+    auto xs = p.positions();
+    auto vs = p.velocities();
+    for (std::size_t i = 0; i < p.radius().size(); ++i)
+      for (int k = 0; k < Dim; ++k) {
+        vs[i * Dim + std::size_t(k)] += dt * p.forces()[i * Dim + std::size_t(k)] / p.mass()[i];
+        xs[i * Dim + std::size_t(k)] += dt * vs[i * Dim + std::size_t(k)];
+      }
+    for (std::size_t q = 0; q < X.size(); ++q) X[q] += dt * V[q];
+  }
+  CHECK(det.n_builds() > 5);  // the lists were rebuilt along the way
+  CHECK(left_out > 0);        // and the filter had candidates to leave out
+  return touching;
+}
+}  // namespace
+
+TEMPLATE_TEST_CASE_SIG("the facets the detector's pass walks hold every facet a particle touches until the next build",
+                       "[unit][broad_phase][contact]", ((int Dim), Dim), 2, 3) {
+  CHECK(check_reachable_facets<Dim>(400) > 2000);
+}

@@ -7,7 +7,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <random>
 
 using namespace femdem;
 using namespace femdem::contact;
@@ -58,6 +61,55 @@ TEST_CASE("exact predicates classify near-degenerate projections that floating p
     CHECK(geometry::project_on_quad(Vec<3>(1.1, 0.5, 1), Vec<3>(0, 0, 0), Vec<3>(1, 0, 0), Vec<3>(1, 1, 0),
                                     Vec<3>(0, 1, 0)) == geometry::Projection::outside);
   }
+}
+
+TEST_CASE("the triangle projection test agrees with exact integer arithmetic near and on the edges",
+          "[unit][contact][predicates]") {
+  // integer coordinates up to 2^20 (scaled by 2^-10: exact doubles) make the degree-4 sign exact in
+  // 128-bit integers, while the plain-double value rounds (its terms reach 2^86 units): points on an
+  // edge's line, a unit beside it, and off the plane, against random triangles
+  std::mt19937_64 rng(41);
+  std::uniform_int_distribution<std::int64_t> coordinate(-(1 << 20), 1 << 20), small(-1, 1), height(-(1 << 20), 1 << 20);
+  __extension__ typedef __int128 I;
+  auto exact_side = [](const std::array<I, 3>& p, const std::array<I, 3>& a, const std::array<I, 3>& b,
+                       const std::array<I, 3>& c) {
+    std::array<I, 3> e, q, f;
+    for (int k = 0; k < 3; ++k) e[k] = b[k] - a[k], q[k] = p[k] - a[k], f[k] = c[k] - a[k];
+    const std::array<I, 3> n{e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
+    const std::array<I, 3> g{e[1] * q[2] - e[2] * q[1], e[2] * q[0] - e[0] * q[2], e[0] * q[1] - e[1] * q[0]};
+    const I v = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
+    return v > 0 ? 1 : (v < 0 ? -1 : 0);
+  };
+  auto to_vec = [](const std::array<I, 3>& v) { return Vec<3>(std::ldexp(double(v[0]), -10), std::ldexp(double(v[1]), -10), std::ldexp(double(v[2]), -10)); };
+  std::array<int, 3> seen{};  // inside, boundary, outside
+  int disagree = 0;
+  for (int t = 0; t < 20000; ++t) {
+    std::array<std::array<I, 3>, 3> v;
+    for (auto& c : v)
+      for (auto& x : c) x = coordinate(rng);
+    // a point on the line of edge (k, k+1) at an integer point of it, moved by a unit or none, and
+    // along the triangle's normal direction (rounded to integers: off the plane)
+    const int k = int(t % 3);
+    const auto& a = v[std::size_t(k)];
+    const auto& b = v[std::size_t((k + 1) % 3)];
+    std::array<I, 3> p;
+    const I s = I(t % 5) - 1;  // −1 … 3: before, at, on, at the end of, beyond the edge
+    for (int d = 0; d < 3; ++d) p[std::size_t(d)] = a[std::size_t(d)] + s * (b[std::size_t(d)] - a[std::size_t(d)]) / 2 + (t % 2 ? small(rng) : 0);
+    if (t % 4 >= 2) p[2] += height(rng);  // off the plane (along z: the projection moves too)
+    // (the halving of an odd difference rounds: the point is then beside the line, which is fine)
+    int sides[3] = {exact_side(p, v[0], v[1], v[2]), exact_side(p, v[1], v[2], v[0]), exact_side(p, v[2], v[0], v[1])};
+    const auto expected = (sides[0] < 0 || sides[1] < 0 || sides[2] < 0)
+                              ? geometry::Projection::outside
+                              : ((sides[0] == 0 || sides[1] == 0 || sides[2] == 0) ? geometry::Projection::boundary
+                                                                                   : geometry::Projection::inside);
+    const auto got = geometry::project_on_triangle(to_vec(p), to_vec(v[0]), to_vec(v[1]), to_vec(v[2]));
+    disagree += got != expected;
+    ++seen[std::size_t(expected)];
+  }
+  CHECK(disagree == 0);
+  CHECK(seen[0] > 1000);  // every outcome met, the boundary often
+  CHECK(seen[1] > 1000);
+  CHECK(seen[2] > 1000);
 }
 
 TEST_CASE("point-edge and point-face narrow phases: the seed's weights and the features", "[unit][contact]") {

@@ -97,6 +97,11 @@ class ContactDetector {
   /// The candidate lists of the last build (particle pairs, particle–facet pairs).
   [[nodiscard]] const std::vector<CandidatePair>& candidate_pairs() const { return grid_->pairs(); }
   [[nodiscard]] const std::vector<CandidatePair>& candidate_facets() const { return grid_->facet_pairs(); }
+  /// The candidate facets the pass walks: those of candidate_facets() that lay nearer than
+  /// r + skin to the particle at the build (triangles and edges by their distance; quads all).
+  /// Both move less than skin/2 before the next build, so no other can touch until then; the
+  /// stable-step bound still counts every candidate of the grid.
+  [[nodiscard]] const std::vector<CandidatePair>& reachable_facets() const { return reachable_facets_; }
 
   /// Stable-step data of the last build: the largest eigenvalue bound ω² over the particles and
   /// each node's contact share, assuming every candidate touches (so that they hold until the
@@ -367,6 +372,20 @@ class ContactDetector {
     partners_.offsets.clear();  // stale: the gather rebuilds it (only a gather on threads needs it)
     facet_boxes<Dim>(boundary, nodes.position, box_lo_, box_hi_);
     grid_->build_facets(x, r, box_lo_, box_hi_);
+    // the candidates within reach before the next build (distance now < r + skin), in the grid's order
+    const auto& facet_pairs = grid_->facet_pairs();
+    reachable_facets_.clear();
+    for (const auto& part : parallel::map_chunks<std::vector<CandidatePair>>(Index(facet_pairs.size()), threads_, [&](Index b, Index e) {
+           std::vector<CandidatePair> near;
+           for (Index c = b; c < e; ++c) {
+             const auto [i, f] = facet_pairs[std::size_t(c)];
+             if (!beyond_reach<Dim>(boundary.facets()[std::size_t(f)], p.position(ParticleId(i)), r[std::size_t(i)] + skin_,
+                                    nodes.position))
+               near.emplace_back(i, f);
+           }
+           return near;
+         }))
+      reachable_facets_.insert(reachable_facets_.end(), part.begin(), part.end());
     // wall candidates: closer than r + skin (a handful of walls: every particle against each)
     wall_pairs_.clear();
     if (!walls_.empty())
@@ -399,7 +418,7 @@ class ContactDetector {
     if (grid_) grid_->serialize(ar);
     ar(grid_lo_, grid_hi_, grid_skin_, pair_state_, wall_state_, old_pairs_, wall_pairs_, old_wall_pairs_, wall_force_,
        walls_changed_, block_contacts_, previous_, contacts_, contacts_stale_, matched_, node_x_at_build_, box_lo_,
-       box_hi_, stiffness_.lambda, stiffness_.node_lambda);
+       box_hi_, reachable_facets_, stiffness_.lambda, stiffness_.node_lambda);
     ar(stiffness_.particle_lambda, stiffness_.contact_omega2, stiffness_.stiffest_particle, build_seconds_, boundary_version_, built_particles_,
        first_pass_);
     if constexpr (Archive::loading) {
@@ -433,6 +452,7 @@ class ContactDetector {
   detail::PartnerIndex partners_;
   int threads_ = 1;
   std::vector<Real> node_x_at_build_, box_lo_, box_hi_;
+  std::vector<CandidatePair> reachable_facets_;
   CandidateStiffness stiffness_;
   Real steps_per_collision_ = -1;
   double build_seconds_ = 0;

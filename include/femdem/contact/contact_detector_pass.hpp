@@ -29,7 +29,7 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
   const auto w = p.angular_velocities();
   const auto m = p.mass();
   const auto& pairs = grid_->pairs();
-  const auto& facet_pairs = grid_->facet_pairs();
+  const auto& facet_pairs = reachable_facets_;
   std::size_t pair = detail::first_of_particle(pairs, lo, [](const CandidatePair& c) { return c.first; });
   std::size_t wall_pair = detail::first_of_particle(wall_pairs_, lo, [](const CandidatePair& c) { return c.first; });
   std::size_t facet = detail::first_of_particle(facet_pairs, lo, [](const CandidatePair& c) { return c.first; });

@@ -31,8 +31,9 @@ enum class Projection { inside, boundary, outside };
 
 /// Projection of p on the plane of triangle abc (non-degenerate): strictly inside, on an edge or
 /// vertex, or outside. Exact: the signs of [(b−a), (p−a), n] with n = (b−a)×(c−a), a degree-4
-/// polynomial, are filtered with interval arithmetic and settled with exact rationals when the
-/// interval straddles zero.
+/// polynomial, are taken from plain doubles where they clear a rigorous bound of their rounding
+/// (a sure negative ends the test), else filtered with interval arithmetic and settled with an
+/// exact ring number type (CGAL's Mpzf) when the interval straddles zero.
 [[nodiscard]] Projection project_on_triangle(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c);
 /// The same for a planar convex quadrilateral abcd (each edge judged with the plane of its
 /// two nodes and the next one).

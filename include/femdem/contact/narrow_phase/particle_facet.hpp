@@ -17,18 +17,19 @@ template <int Dim>
   return Eigen::Map<const Vec<Dim>>(position.data() + std::size_t(facet.nodes[std::size_t(a)]) * Dim);
 }
 
-/// Whether a triangle is clearly (by 1e-6 r, far above rounding) farther than r from x: the
-/// exact classification of nearest_point() is then not needed. False for edges and quads (and NaN).
+/// Whether a triangle or an edge is clearly (by 1e-6 r, far above rounding) farther than r from
+/// x: the exact classification of nearest_point() is then not needed. False for quads (the
+/// patch's nearest point comes from Newton, not a bound) and NaN.
 template <int Dim>
 [[nodiscard]] inline bool beyond_reach(const Facet& facet, const Vec<Dim>& x, Real r, std::span<const Real> position) {
+  const Real reach = r * (1 + 1e-6);
   if constexpr (Dim == 3) {
     if (facet.size != 3) return false;
-    const Real reach = r * (1 + 1e-6);
     return squared_distance_to_triangle(x, facet_node<3>(facet, 0, position), facet_node<3>(facet, 1, position),
                                         facet_node<3>(facet, 2, position)) > reach * reach;
   } else {
-    (void)facet, (void)x, (void)r, (void)position;
-    return false;
+    const Vec<2> a = facet_node<2>(facet, 0, position), b = facet_node<2>(facet, 1, position);
+    return (x - (a + geometry::segment_parameter<2>(x, a, b) * (b - a))).squaredNorm() > reach * reach;
   }
 }
 
