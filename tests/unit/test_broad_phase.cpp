@@ -258,9 +258,11 @@ TEMPLATE_TEST_CASE_SIG("a detector on BruteForcePairs gives the same lists and t
 
 namespace {
 /// Every (particle, facet) pair that touches at a pass — found by testing all pairs with the
-/// narrow phase — is in the detector's reachable_facets() of that pass, as a packing moves through
-/// a bumpy floor of facets whose nodes move too (so that lists are rebuilt for both reasons).
-/// Returns the touching pairs checked, and checks that the filter left out some candidates.
+/// narrow phase — is in the detector's reachable_facets() of that pass, and the pass's block
+/// contacts are exactly the features that testing all facets gives (so the pass's skipping of
+/// facets by their distance at the build loses none), as a packing moves through a bumpy floor
+/// of facets whose nodes move too (so that lists are rebuilt for both reasons). Returns the
+/// touching pairs checked, and checks that the filter left out some candidates.
 template <int Dim>
 std::size_t check_reachable_facets(int passes) {
   auto [x, r] = random_scene<Dim>(300, 23, 0.5);
@@ -312,20 +314,32 @@ std::size_t check_reachable_facets(int passes) {
   boundary.set(facets);
   std::vector<Real> inv(X.size(), 0), F(X.size(), 0);
   const Real dt = 2e-6;
-  std::size_t touching = 0, left_out = 0;
+  std::size_t touching = 0, left_out = 0, mismatched = 0;
   for (int s = 0; s < passes; ++s) {
     std::fill(p.forces().begin(), p.forces().end(), 0);
     std::fill(p.moments().begin(), p.moments().end(), 0);
     det.compute(p, boundary, NodeView::for_contact(X, V, inv, F), dt);
     const auto& reachable = det.reachable_facets();
     left_out = std::max(left_out, det.candidate_facets().size() - reachable.size());
-    for (Index i = 0; i < p.size(); ++i)
+    // the pass's block contacts, particle by particle, against all facets tested
+    std::vector<std::vector<std::array<Index, 4>>> found(std::size_t(p.size()));
+    for (const auto& c : det.contacts())
+      if (c.with_block()) found[std::size_t(c.particle)].push_back(c.block.nodes);
+    std::vector<BlockPoint<Dim>> hits, scratch;
+    for (Index i = 0; i < p.size(); ++i) {
+      hits.clear();
       for (Index f = 0; f < Index(facets.size()); ++f) {
-        const Real d = nearest_point<Dim>(facets[std::size_t(f)], p.position(ParticleId(i)), X).distance;
-        if (!(d < p.radius()[std::size_t(i)] && d > -p.radius()[std::size_t(i)])) continue;
+        BlockPoint<Dim> bp;
+        if (!contact::touching<Dim>(facets[std::size_t(f)], p.position(ParticleId(i)), p.radius()[std::size_t(i)], X, bp)) continue;
+        hits.push_back(bp);
         ++touching;
         CHECK(std::binary_search(reachable.begin(), reachable.end(), CandidatePair{i, f}));
       }
+      select_features(hits, scratch);
+      std::vector<std::array<Index, 4>> expected;
+      for (const auto& bp : hits) expected.push_back(bp.nodes);
+      mismatched += expected != found[std::size_t(i)];
+    }
     auto xs = p.positions();
     auto vs = p.velocities();
     for (std::size_t i = 0; i < p.radius().size(); ++i)
@@ -335,6 +349,7 @@ std::size_t check_reachable_facets(int passes) {
       }
     for (std::size_t q = 0; q < X.size(); ++q) X[q] += dt * V[q];
   }
+  CHECK(mismatched == 0);     // every pass found the contacts that testing every facet finds
   CHECK(det.n_builds() > 5);  // the lists were rebuilt along the way
   CHECK(left_out > 0);        // and the filter had candidates to leave out
   return touching;

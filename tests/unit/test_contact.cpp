@@ -347,6 +347,50 @@ TEST_CASE("a particle on a vertex or on two edges at once: one contact per featu
   }
 }
 
+TEST_CASE("a sphere over the diagonal two coplanar triangles share: one contact, at any offset down to zero",
+          "[unit][contact]") {
+  // the unit square 0-1-2-3 at z = 0 cut along its diagonal 0-2 (both triangles outward +z); the
+  // centre at height 0.09 (radius 0.1) moved off the diagonal by d, rounding-sized to clear
+  LinearSpringMohrCoulomb<3>::Parameters prm;
+  prm.normal_stiffness = 1e9;
+  prm.shear_stiffness = 1e8;
+  prm.friction_angle = 20;
+  const std::vector<Real> X{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  Facet lower, upper;
+  lower.size = upper.size = 3;
+  lower.nodes = {0, 1, 2, -1};
+  upper.nodes = {0, 2, 3, -1};
+  Real first_force = 0;  // the normal force, the same on the face, on the edge and across
+  for (const Real d : {-1e-3, -1e-9, -1e-12, -1e-15, 0.0, 1e-15, 1e-12, 1e-9, 1e-3}) {
+    ContactDetector<3, LinearSpringMohrCoulomb<3>> det(LinearSpringMohrCoulomb<3>(prm), 1.0, 0.01);
+    ParticleSet<3> p(1.0);
+    // along the diagonal at 0.4, moved by d across it (towards the lower triangle for d > 0)
+    p.add(Vec<3>(0.4 + d, 0.4 - d, 0.09), 0.1, 2000);
+    BlockBoundary<3> boundary;
+    boundary.set({lower, upper});
+    std::vector<Real> Xc = X, V(12, 0), inv(12, 1), F(12, 0);
+    det.compute(p, boundary, NodeView::for_contact(Xc, V, inv, F), 1e-6);
+    const auto& c = det.contacts();
+    INFO("offset " << d);
+    REQUIRE(c.size() == 1);
+    // on the diagonal itself, or within the band, the contact is the shared edge's; beyond, the
+    // triangle's own face
+    CHECK(c[0].block.feature == (std::abs(d) < 1e-10 ? Feature::edge : Feature::facet));
+    CHECK(c[0].normal[2] == Approx(1).epsilon(1e-12));
+    CHECK(c[0].overlap == Approx(0.01).epsilon(1e-9));
+    // the reaction on the nodes balances the particle's force, and is shared in proportion
+    Vec<3> sum(p.forces()[0], p.forces()[1], p.forces()[2]);
+    Real weights = 0;
+    for (int a = 0; a < c[0].block.n_nodes; ++a) weights += c[0].block.weights[std::size_t(a)];
+    for (std::size_t n = 0; n < 4; ++n) sum += Vec<3>(F[3 * n], F[3 * n + 1], F[3 * n + 2]);
+    CHECK(weights == Approx(1).epsilon(1e-12));
+    CHECK(sum.norm() < 1e-9 * std::abs(p.forces()[2]));
+    CHECK(p.forces()[2] > 0);
+    if (first_force == 0) first_force = p.forces()[2];
+    CHECK(p.forces()[2] == Approx(first_force).epsilon(1e-9));
+  }
+}
+
 TEST_CASE("pairs, plane walls and block facets together: each contact once, in key order, forces balance",
           "[unit][contact]") {
   auto det = detector_2d();

@@ -96,20 +96,27 @@ void gather_positions(std::span<const Index> nodes, std::span<const Real> positi
     }
 }
 
-/// Whether one of `nodes` moved farther than `distance` from where gather_positions() saw it.
+/// The largest squared distance one of `nodes` moved from where gather_positions() saw it.
 template <int Dim>
-[[nodiscard]] bool moved_beyond(std::span<const Index> nodes, std::span<const Real> position,
-                                std::span<const Real> at_gather, Real distance) {
-  const Real limit2 = distance * distance;
+[[nodiscard]] Real largest_squared_motion(std::span<const Index> nodes, std::span<const Real> position,
+                                          std::span<const Real> at_gather) {
+  Real largest = 0;
   for (std::size_t a = 0; a < nodes.size(); ++a) {
     Real d2 = 0;
     for (int k = 0; k < Dim; ++k) {
       const Real d = position[std::size_t(nodes[a]) * Dim + k] - at_gather[a * Dim + k];
       d2 += d * d;
     }
-    if (d2 > limit2) return true;
+    largest = std::max(largest, d2);
   }
-  return false;
+  return largest;
+}
+
+/// Whether one of `nodes` moved farther than `distance` from where gather_positions() saw it.
+template <int Dim>
+[[nodiscard]] bool moved_beyond(std::span<const Index> nodes, std::span<const Real> position,
+                                std::span<const Real> at_gather, Real distance) {
+  return largest_squared_motion<Dim>(nodes, position, at_gather) > distance * distance;
 }
 
 }  // namespace femdem::contact

@@ -219,11 +219,8 @@ class ContactDetector {
     for (auto& fw : wall_force_) fw.setZero();
     for (std::size_t q = 0; q < wall_pairs_.size(); ++q)
       if (wall_state_.active[q]) wall_force_[std::size_t(wall_pairs_[q].second)] -= wall_state_.output[q].force;
-    for (const Record& c : block_contacts_)
-      for (int a = 0; a < c.block.n_nodes; ++a) {
-        const std::size_t n = std::size_t(c.block.nodes[std::size_t(a)]);
-        for (int d = 0; d < Dim; ++d) nodes.force[n * Dim + d] -= c.block.weights[std::size_t(a)] * c.force[d];
-      }
+    if (threads_ > 1)  // (one thread: added by the pass, in this order)
+      for (const Record& c : block_contacts_) add_to_nodes(c, nodes);
     // block contacts whose feature the particle left (or that a conversion took away): one last
     // call of the law, apart, at the feature's points now, so that it books the last step of the
     // dashpot and releases the shear spring
@@ -290,7 +287,16 @@ class ContactDetector {
     Index n_pairs = 0, n_walls = 0;
     std::vector<Record> blocks;
     std::vector<BlockPoint<Dim>> hits, kept;  ///< a particle's candidate block points (scratch)
+    BlockPoint<Dim> point;                    ///< one candidate's (scratch: not built per candidate)
   };
+
+  /// A block contact's reaction on the nodes that carry its point, by their weights.
+  static void add_to_nodes(const Record& c, const NodeView& nodes) {
+    for (int a = 0; a < c.block.n_nodes; ++a) {
+      const std::size_t n = std::size_t(c.block.nodes[std::size_t(a)]);
+      for (int d = 0; d < Dim; ++d) nodes.force[n * Dim + d] -= c.block.weights[std::size_t(a)] * c.force[d];
+    }
+  }
 
   /// The contacts of particles [lo, hi): each pair (i, j > i) on i's side, with its walls and
   /// block contacts, added to the chunk's particles; the reactions on later chunks' particles
@@ -325,13 +331,16 @@ class ContactDetector {
     return h;
   }
 
-  bool needs_rebuild(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeView& nodes) const {
+  /// (and how far the boundary's nodes moved since the build, node_motion_, when not)
+  bool needs_rebuild(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeView& nodes) {
+    node_motion_ = 0;
     if (!grid_ || walls_changed_ || boundary.version() != boundary_version_ || p.size() != built_particles_) return true;
     // no particles (a block before its first conversion): nothing to touch, however the nodes move
     // (the skin is not set yet either: every step would rebuild)
     if (p.size() == 0) return false;
     if (grid_->needs_rebuild(p.positions())) return true;
-    return moved_beyond<Dim>(boundary.nodes(), nodes.position, node_x_at_build_, 0.5 * skin_);
+    node_motion_ = std::sqrt(largest_squared_motion<Dim>(boundary.nodes(), nodes.position, node_x_at_build_));
+    return node_motion_ > 0.5 * skin_;
   }
 
   void rebuild(const ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, const NodeView& nodes) {
@@ -372,20 +381,30 @@ class ContactDetector {
     partners_.offsets.clear();  // stale: the gather rebuilds it (only a gather on threads needs it)
     facet_boxes<Dim>(boundary, nodes.position, box_lo_, box_hi_);
     grid_->build_facets(x, r, box_lo_, box_hi_);
-    // the candidates within reach before the next build (distance now < r + skin), in the grid's order
+    // the candidates within reach before the next build (distance now < r + skin), in the grid's
+    // order, with their distance now (a lower bound), and where the particles are now
     const auto& facet_pairs = grid_->facet_pairs();
     reachable_facets_.clear();
-    for (const auto& part : parallel::map_chunks<std::vector<CandidatePair>>(Index(facet_pairs.size()), threads_, [&](Index b, Index e) {
-           std::vector<CandidatePair> near;
+    reachable_distance_.clear();
+    struct Reachable {
+      std::vector<CandidatePair> pairs;
+      std::vector<Real> distance;
+    };
+    for (const auto& part : parallel::map_chunks<Reachable>(Index(facet_pairs.size()), threads_, [&](Index b, Index e) {
+           Reachable near;
            for (Index c = b; c < e; ++c) {
              const auto [i, f] = facet_pairs[std::size_t(c)];
-             if (!beyond_reach<Dim>(boundary.facets()[std::size_t(f)], p.position(ParticleId(i)), r[std::size_t(i)] + skin_,
-                                    nodes.position))
-               near.emplace_back(i, f);
+             const Real d = distance_lower_bound<Dim>(boundary.facets()[std::size_t(f)], p.position(ParticleId(i)), nodes.position);
+             if (d > (r[std::size_t(i)] + skin_) * (1 + 1e-6)) continue;
+             near.pairs.emplace_back(i, f);
+             near.distance.push_back(d);
            }
            return near;
-         }))
-      reachable_facets_.insert(reachable_facets_.end(), part.begin(), part.end());
+         })) {
+      reachable_facets_.insert(reachable_facets_.end(), part.pairs.begin(), part.pairs.end());
+      reachable_distance_.insert(reachable_distance_.end(), part.distance.begin(), part.distance.end());
+    }
+    particle_x_at_build_.assign(x.begin(), x.end());
     // wall candidates: closer than r + skin (a handful of walls: every particle against each)
     wall_pairs_.clear();
     if (!walls_.empty())
@@ -418,7 +437,7 @@ class ContactDetector {
     if (grid_) grid_->serialize(ar);
     ar(grid_lo_, grid_hi_, grid_skin_, pair_state_, wall_state_, old_pairs_, wall_pairs_, old_wall_pairs_, wall_force_,
        walls_changed_, block_contacts_, previous_, contacts_, contacts_stale_, matched_, node_x_at_build_, box_lo_,
-       box_hi_, reachable_facets_, stiffness_.lambda, stiffness_.node_lambda);
+       box_hi_, reachable_facets_, reachable_distance_, particle_x_at_build_, node_motion_, stiffness_.lambda, stiffness_.node_lambda);
     ar(stiffness_.particle_lambda, stiffness_.contact_omega2, stiffness_.stiffest_particle, build_seconds_, boundary_version_, built_particles_,
        first_pass_);
     if constexpr (Archive::loading) {
@@ -453,6 +472,11 @@ class ContactDetector {
   int threads_ = 1;
   std::vector<Real> node_x_at_build_, box_lo_, box_hi_;
   std::vector<CandidatePair> reachable_facets_;
+  // each reachable facet's distance at the build (a lower bound), the particles' positions then,
+  // and how far the boundary's nodes have moved since (the largest): a facet farther than
+  // r + that motion + its particle's is passed over without its geometry
+  std::vector<Real> reachable_distance_, particle_x_at_build_;
+  Real node_motion_ = 0;
   CandidateStiffness stiffness_;
   Real steps_per_collision_ = -1;
   double build_seconds_ = 0;

@@ -22,6 +22,9 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
   // one thread: the reactions from other chunks are summed here too, without the gather's second
   // pass over the pairs (the same sums, so the same bits)
   const bool direct = threads_ == 1;
+  // the block contacts in particle order: on one thread the chunks run in order, so they go
+  // straight to the pass's list; on more, to the chunk's, joined in chunk order after the pass
+  std::vector<Record>& blocks = direct ? block_contacts_ : part.blocks;
   auto f = p.forces();
   auto moment = p.moments();
   const auto x = p.positions();
@@ -109,15 +112,18 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
     // block contacts: the nearest point of every candidate facet, one contact per feature
     if (facet == facet_pairs.size() || facet_pairs[facet].first != i) continue;
     part.hits.clear();
+    // how far i moved since the build: with the nodes' motion, what a facet's distance then can
+    // have shrunk by (a facet still farther than r is skipped, its geometry not computed)
+    const Real moved2 = (xi - Eigen::Map<const Vec<Dim>>(particle_x_at_build_.data() + std::size_t(i) * Dim)).squaredNorm();
     for (; facet < facet_pairs.size() && facet_pairs[facet].first == i; ++facet) {
-      // the facet lies within its box of the last build grown by skin/2 (its nodes moved less):
-      // a particle farther than r from that is not touching it
+      if (const Real slack = reachable_distance_[facet] - node_motion_ - ri * (1 + 1e-9); slack > 0 && slack * slack > moved2)
+        continue;
       const Index fi = facet_pairs[facet].second;
-      if (!box_within_skin<Dim>(x, r, i, box_lo_, box_hi_, fi, 0.5 * skin_)) continue;
       const Facet& facet_i = boundary.facets()[std::size_t(fi)];
-      if (beyond_reach<Dim>(facet_i, xi, ri, nodes.position)) continue;
-      const BlockPoint<Dim> bp = nearest_point<Dim>(facet_i, xi, nodes.position);
-      if (const Real d = bp.distance; d < ri && d > -ri) part.hits.push_back(bp);
+      // a quad has no cheap distance bound: its box of the last build grown by skin/2 (its nodes
+      // moved less) spares it when the particle is farther than r from that
+      if (facet_i.size == 4 && !box_within_skin<Dim>(x, r, i, box_lo_, box_hi_, fi, 0.5 * skin_)) continue;
+      if (touching<Dim>(facet_i, xi, ri, nodes.position, part.point)) part.hits.push_back(part.point);
     }
     select_features(part.hits, part.kept);
     // particle i's records of the last pass start here (the cursor may still be at an earlier
@@ -125,7 +131,7 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
     while (old < previous_.size() && previous_[old].particle < i) ++old;
     const std::size_t old_begin = old;
     for (const BlockPoint<Dim>& bp : part.hits) {
-      Record c;
+      Record& c = blocks.emplace_back();  // (built in place; dropped if the law separates it)
       c.particle = i;
       c.block = bp;
       const History* h = find_old(c);
@@ -136,12 +142,15 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
                                           vi - bp.distance * detail::spin_cross<Dim>(wi, bp.normal) - b.velocity,
                                           1 / (1 / mi + b.inverse_mass), ri, infinity, contact_area<Dim>(ri, thickness_),
                                           clock);
-      if (!pass.respond(c.history, k, c.force)) continue;
+      if (!pass.respond(c.history, k, c.force)) {
+        blocks.pop_back();
+        continue;
+      }
       c.normal = bp.normal;
       c.overlap = k.overlap;
       for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += c.force[d];
       detail::add_spin<Dim>(moment, i, detail::Spin<Dim>(-c.block.distance * detail::moment_of<Dim>(c.normal, c.force)));
-      part.blocks.push_back(c);
+      if (direct) add_to_nodes(c, nodes);  // (on more threads, after the pass: the same order)
     }
   }
   part.stored = pass.stored, part.slip = pass.slip, part.damping = pass.damping;

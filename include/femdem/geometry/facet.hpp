@@ -43,28 +43,76 @@ struct LoopPoint {
   return p.on_edge ? Vec<3>(c[a] + p.t * (c[b] - c[a])) : c[p.vertex];
 }
 
-/// The squared distance from x to triangle abc in plain doubles (the closest point by Voronoi
-/// regions: vertices, edges, interior) — the cheap test that spares the exact classification to
-/// the triangles a particle cannot touch. NaN for a degenerate triangle (then no test is spared).
-[[nodiscard]] inline Real squared_distance_to_triangle(const Vec<3>& x, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) {
+/// The point of triangle abc nearest to x in plain doubles, by its Voronoi regions (Ericson,
+/// Real-Time Collision Detection, 5.1.5): a corner (n = 1), an edge (n = 2, from corners[0] to
+/// corners[1]) or the interior (n = 3), with the weights of a, b and c. The interior is taken only
+/// when every barycentric coordinate exceeds `band`: a point inside but nearer an edge than that
+/// goes to the nearest edge or corner, so that two triangles sharing an edge never both claim a
+/// point on it through rounding (one or both report the edge instead). A degenerate triangle is
+/// its longest side.
+struct TrianglePoint {
+  Vec<3> point = Vec<3>::Zero();
+  std::array<Real, 3> weights{};  ///< of a, b, c
+  int n = 0;                      ///< 1: a corner, 2: an edge, 3: the interior
+  std::array<int, 2> corners{};   ///< the corner, or the edge's two corners (0 = a, 1 = b, 2 = c)
+};
+[[nodiscard, gnu::always_inline]] inline TrianglePoint nearest_on_triangle(const Vec<3>& x, const Vec<3>& a, const Vec<3>& b,
+                                                                         const Vec<3>& c, Real band = 0) {
+  TrianglePoint p;  // (one object, filled in place, returned by every path: no copies)
+  auto corner = [&p](int k, const Vec<3>& at) {
+    p.point = at, p.n = 1, p.corners = {k, k};
+    p.weights = {Real(k == 0), Real(k == 1), Real(k == 2)};
+  };
+  auto edge = [&p](int i, int j, const Vec<3>& from, const Vec<3>& to, Real t) {
+    p.point = from + t * (to - from), p.n = 2, p.corners = {i, j};
+    p.weights[std::size_t(3 - i - j)] = 0;
+    p.weights[std::size_t(i)] = 1 - t, p.weights[std::size_t(j)] = t;
+  };
   const Vec<3> ab = b - a, ac = c - a, ax = x - a;
   const Real d1 = ab.dot(ax), d2 = ac.dot(ax);
-  if (d1 <= 0 && d2 <= 0) return ax.squaredNorm();  // vertex a
+  if (d1 <= 0 && d2 <= 0) return corner(0, a), p;
   const Vec<3> bx = x - b;
   const Real d3 = ab.dot(bx), d4 = ac.dot(bx);
-  if (d3 >= 0 && d4 <= d3) return bx.squaredNorm();  // vertex b
+  if (d3 >= 0 && d4 <= d3) return corner(1, b), p;
   const Real vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (ax - d1 / (d1 - d3) * ab).squaredNorm();  // edge ab
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return edge(0, 1, a, b, d1 / (d1 - d3)), p;
   const Vec<3> cx = x - c;
   const Real d5 = ab.dot(cx), d6 = ac.dot(cx);
-  if (d6 >= 0 && d5 <= d6) return cx.squaredNorm();  // vertex c
+  if (d6 >= 0 && d5 <= d6) return corner(2, c), p;
   const Real vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (ax - d2 / (d2 - d6) * ac).squaredNorm();  // edge ac
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return edge(0, 2, a, c, d2 / (d2 - d6)), p;
   const Real va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)  // edge bc
-    return (bx - (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b)).squaredNorm();
-  const Real inv = 1 / (va + vb + vc);
-  return (ax - vb * inv * ab - vc * inv * ac).squaredNorm();  // interior
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return edge(1, 2, b, c, (d4 - d3) / ((d4 - d3) + (d5 - d6))), p;
+  const Real sum = va + vb + vc, margin = band * sum;
+  if (va > margin && vb > margin && vc > margin) {
+    const Real inv = 1 / sum;
+    p.weights = {va * inv, vb * inv, vc * inv};
+    p.point = a + p.weights[1] * ab + p.weights[2] * ac;
+    p.n = 3;
+    return p;
+  }
+  // inside within the band (or degenerate): the nearest of the three sides
+  const std::array<const Vec<3>*, 3> at{&a, &b, &c};
+  Real best = std::numeric_limits<Real>::infinity(), best_t = 0;
+  int best_i = 0;
+  for (int i = 0; i < 3; ++i) {
+    const Vec<3>& from = *at[std::size_t(i)];
+    const Vec<3>& to = *at[std::size_t((i + 1) % 3)];
+    const Real t = segment_parameter<3>(x, from, to);
+    const Real d = (x - (from + t * (to - from))).squaredNorm();
+    if (d < best) best = d, best_t = t, best_i = i;
+  }
+  const int i = best_i, j = (best_i + 1) % 3;
+  if (best_t <= 0) corner(i, *at[std::size_t(i)]);
+  else if (best_t >= 1) corner(j, *at[std::size_t(j)]);
+  else edge(i, j, *at[std::size_t(i)], *at[std::size_t(j)], best_t);
+  return p;
+}
+
+/// The squared distance from x to triangle abc in plain doubles — the cheap test that spares the
+/// narrow phase the triangles a particle cannot touch. NaN for a NaN corner (then none is spared).
+[[nodiscard]] inline Real squared_distance_to_triangle(const Vec<3>& x, const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) {
+  return (x - nearest_on_triangle(x, a, b, c).point).squaredNorm();
 }
 
 /// The nearest point of the bilinear patch X(ξ, η) = Σ N_a(ξ, η) c_a (corners in order) to x,

@@ -27,13 +27,23 @@ struct BlockPoint {
 };
 
 /// Sorts a feature's nodes (and their weights) so that the node list names the feature.
+/// (A sorting network of compare-exchanges without branches: the order of a facet's nodes is
+/// as good as random to a branch predictor, and this runs for every contact of every pass.)
 template <int Dim>
 inline void canonical_order(BlockPoint<Dim>& p) {
-  for (int a = 1; a < p.n_nodes; ++a)
-    for (int b = a; b > 0 && p.nodes[std::size_t(b)] < p.nodes[std::size_t(b - 1)]; --b) {
-      std::swap(p.nodes[std::size_t(b)], p.nodes[std::size_t(b - 1)]);
-      std::swap(p.weights[std::size_t(b)], p.weights[std::size_t(b - 1)]);
-    }
+  auto exchange = [&p](std::size_t a, std::size_t b) {
+    const bool swap = p.nodes[b] < p.nodes[a];
+    const Index na = p.nodes[a], nb = p.nodes[b];
+    const Real wa = p.weights[a], wb = p.weights[b];
+    p.nodes[a] = swap ? nb : na, p.nodes[b] = swap ? na : nb;
+    p.weights[a] = swap ? wb : wa, p.weights[b] = swap ? wa : wb;
+  };
+  switch (p.n_nodes) {
+    case 2: exchange(0, 1); break;
+    case 3: exchange(0, 1), exchange(1, 2), exchange(0, 1); break;
+    case 4: exchange(0, 1), exchange(2, 3), exchange(0, 2), exchange(1, 3), exchange(1, 2); break;
+    default: break;
+  }
 }
 
 /// Whether every node of `part` is a node of `whole` (both canonical).
@@ -52,6 +62,7 @@ template <int Dim>
 /// and sorts by the feature's nodes. `scratch` is working storage.
 template <int Dim>
 inline void select_features(std::vector<BlockPoint<Dim>>& hits, std::vector<BlockPoint<Dim>>& scratch) {
+  if (hits.size() < 2) return;  // (the common case: nothing to drop or merge)
   auto held = [&](const BlockPoint<Dim>& bp) {
     for (const auto& o : hits)
       if (int(o.feature) < int(bp.feature) && nodes_within(bp, o)) return true;

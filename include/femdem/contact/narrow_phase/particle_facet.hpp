@@ -7,6 +7,7 @@
 #include "femdem/contact/narrow_phase/particle_face.hpp"
 #include "femdem/mesh/mesh.hpp"
 
+#include <cmath>
 #include <span>
 
 namespace femdem::contact {
@@ -17,21 +18,42 @@ template <int Dim>
   return Eigen::Map<const Vec<Dim>>(position.data() + std::size_t(facet.nodes[std::size_t(a)]) * Dim);
 }
 
-/// Whether a triangle or an edge is clearly (by 1e-6 r, far above rounding) farther than r from
-/// x: the exact classification of nearest_point() is then not needed. False for quads (the
-/// patch's nearest point comes from Newton, not a bound) and NaN.
+/// The squared distance from x to a triangle or an edge in plain doubles; −1 for a quad (the
+/// patch's nearest point comes from Newton, not a bound). NaN for a NaN corner.
+template <int Dim>
+[[nodiscard]] inline Real squared_distance_or_none(const Facet& facet, const Vec<Dim>& x, std::span<const Real> position) {
+  if constexpr (Dim == 3) {
+    if (facet.size != 3) return -1;
+    return squared_distance_to_triangle(x, facet_node<3>(facet, 0, position), facet_node<3>(facet, 1, position),
+                                        facet_node<3>(facet, 2, position));
+  } else {
+    const Vec<2> a = facet_node<2>(facet, 0, position), b = facet_node<2>(facet, 1, position);
+    return (x - (a + geometry::segment_parameter<2>(x, a, b) * (b - a))).squaredNorm();
+  }
+}
+
+/// A lower bound of the distance from x to the facet: the distance less 1e-9 of it (far above
+/// its rounding); 0 for a quad.
+template <int Dim>
+[[nodiscard]] inline Real distance_lower_bound(const Facet& facet, const Vec<Dim>& x, std::span<const Real> position) {
+  const Real d2 = squared_distance_or_none<Dim>(facet, x, position);
+  return d2 > 0 ? std::sqrt(d2) * (1 - 1e-9) : 0;
+}
+
+/// Whether the facet is clearly (by 1e-6 r) farther than r from x: the test of the detector's
+/// reachable facets, and what spares an edge its nearest point. False for quads and NaN.
 template <int Dim>
 [[nodiscard]] inline bool beyond_reach(const Facet& facet, const Vec<Dim>& x, Real r, std::span<const Real> position) {
   const Real reach = r * (1 + 1e-6);
-  if constexpr (Dim == 3) {
-    if (facet.size != 3) return false;
-    return squared_distance_to_triangle(x, facet_node<3>(facet, 0, position), facet_node<3>(facet, 1, position),
-                                        facet_node<3>(facet, 2, position)) > reach * reach;
-  } else {
-    const Vec<2> a = facet_node<2>(facet, 0, position), b = facet_node<2>(facet, 1, position);
-    return (x - (a + geometry::segment_parameter<2>(x, a, b) * (b - a))).squaredNorm() > reach * reach;
-  }
+  return squared_distance_or_none<Dim>(facet, x, position) > reach * reach;
 }
+
+/// Whether x lies nearer than r to the facet (either side of a face); then `out` is the facet's
+/// nearest point (nearest_point()). Triangles in one pass; edges and quads spared by beyond_reach()
+/// where they can be.
+template <int Dim>
+[[nodiscard, gnu::always_inline]] inline bool touching(const Facet& facet, const Vec<Dim>& x, Real r, std::span<const Real> position,
+                                   BlockPoint<Dim>& out);
 
 /// The point of the facet nearest to x: its feature, nodes and weights.
 template <int Dim>
@@ -43,6 +65,17 @@ template <int Dim>
     if (facet.size == 3) return nearest_on_triangle(x, {at(0), at(1), at(2)}, {facet.nodes[0], facet.nodes[1], facet.nodes[2]});
     return nearest_on_quad(x, {at(0), at(1), at(2), at(3)}, facet.nodes);
   }
+}
+
+template <int Dim>
+[[gnu::always_inline]] inline bool touching(const Facet& facet, const Vec<Dim>& x, Real r, std::span<const Real> position, BlockPoint<Dim>& out) {
+  if constexpr (Dim == 3)
+    if (facet.size == 3)
+      return touching_triangle(x, r, {facet_node<3>(facet, 0, position), facet_node<3>(facet, 1, position), facet_node<3>(facet, 2, position)},
+                               {facet.nodes[0], facet.nodes[1], facet.nodes[2]}, out);
+  if (beyond_reach<Dim>(facet, x, r, position)) return false;
+  out = nearest_point<Dim>(facet, x, position);
+  return (out.distance < r) && (out.distance > -r);
 }
 
 }  // namespace femdem::contact
