@@ -7,6 +7,10 @@
 //                               2D, ~6 per sphere in 3D), linear spring + Coulomb law
 //   BM_ParticleEdge/N           N disks resting on a floor of boundary edges (2D point-edge)
 //   BM_ParticleFace/N           N spheres resting on a floor of triangles (3D point-face)
+//   BM_Particle{Edge,Face}Moved/N  the same, every particle and floor node then moved by a
+//                               quarter of the skin along the floor (the lists kept): the
+//                               average state between two rebuilds, where the pass can skip
+//                               fewer facets by their distance at the build than at rest
 //
 // items_per_second = contacts per second (one thread); counter particle_steps_per_second.
 #include <femdem/contact/contact_detector.hpp>
@@ -16,6 +20,7 @@
 
 #include <cmath>
 #include <random>
+#include <span>
 
 using namespace femdem;
 using namespace femdem::contact;
@@ -36,10 +41,30 @@ struct NoNodes {
   NodeView fields() { return NodeView::for_contact(x, v, inv, f); }
 };
 
+/// Moves each point (coordinates x, Dim each) by `distance` in a random direction along the
+/// floor (the first Dim − 1 axes: every resting particle keeps its overlap with the floor).
 template <int Dim>
-void run(benchmark::State& state, ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, NoNodes& nodes) {
-  ContactDetector<Dim, LinearSpringMohrCoulomb<Dim>> det(law<Dim>(), 1.0, 0.002);
+void displace(std::span<Real> x, Real distance, std::mt19937_64& rng) {
+  std::normal_distribution<Real> g;
+  for (std::size_t i = 0; i + Dim <= x.size(); i += Dim) {
+    Vec<Dim> d = Vec<Dim>::Zero();
+    for (int k = 0; k < Dim - 1; ++k) d[k] = g(rng);
+    d *= distance / d.norm();
+    for (int k = 0; k < Dim; ++k) x[i + std::size_t(k)] += d[k];
+  }
+}
+
+template <int Dim>
+void run(benchmark::State& state, ParticleSet<Dim>& p, const BlockBoundary<Dim>& boundary, NoNodes& nodes,
+         bool moved = false) {
+  const Real skin = 0.002;
+  ContactDetector<Dim, LinearSpringMohrCoulomb<Dim>> det(law<Dim>(), 1.0, skin);
   det.compute(p, boundary, nodes.fields(), 1e-6);  // builds the lists
+  if (moved) {  // everything a quarter skin from where the lists were built (no rebuild: under skin/2)
+    std::mt19937_64 rng(5);
+    displace<Dim>(p.positions(), 0.25 * skin, rng);
+    displace<Dim>(nodes.x, 0.25 * skin, rng);
+  }
   det.compute(p, boundary, nodes.fields(), 1e-6);  // both contact buffers at full size (steady state)
   Index contacts = 0;
   for (auto _ : state) {
@@ -78,7 +103,7 @@ void BM_ParticleParticle(benchmark::State& state) {
 
 /// N particles in a square (2D: a row) resting on a floor of facets of the particles' size.
 template <int Dim>
-void floor_scene(benchmark::State& state) {
+void floor_scene(benchmark::State& state, bool moved = false) {
   const Index n = Index(state.range(0));
   const Index side = Dim == 2 ? n : Index(std::ceil(std::sqrt(double(n))));
   const Real r = 0.01, cell = 0.025;
@@ -120,15 +145,19 @@ void floor_scene(benchmark::State& state) {
   }
   BlockBoundary<Dim> boundary;
   boundary.set(facets);
-  run<Dim>(state, p, boundary, nodes);
+  run<Dim>(state, p, boundary, nodes, moved);
 }
 
 void BM_ParticleEdge(benchmark::State& state) { floor_scene<2>(state); }
 void BM_ParticleFace(benchmark::State& state) { floor_scene<3>(state); }
+void BM_ParticleEdgeMoved(benchmark::State& state) { floor_scene<2>(state, true); }
+void BM_ParticleFaceMoved(benchmark::State& state) { floor_scene<3>(state, true); }
 }  // namespace
 
 BENCHMARK_TEMPLATE(BM_ParticleParticle, 2)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ParticleParticle, 3)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ParticleEdge)->RangeMultiplier(10)->Range(1000, 100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ParticleFace)->RangeMultiplier(10)->Range(1000, 100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ParticleEdgeMoved)->RangeMultiplier(10)->Range(1000, 100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ParticleFaceMoved)->RangeMultiplier(10)->Range(1000, 100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
