@@ -2,9 +2,11 @@
 /// \file geometry/facet.hpp
 /// The geometry of a boundary facet — a segment (2D), a triangle or a bilinear quadrilateral
 /// (3D) — that both the contact narrow phases and conversion need: the parameter of the nearest
-/// point of a segment (geometry/distance.hpp), the nearest point of a facet's boundary loop, of a bilinear patch, the
-/// distance to a triangle. Which side of an edge a projection falls is decided by the exact
-/// predicates (geometry/predicates.hpp); the distances are plain doubles.
+/// point of a segment (geometry/distance.hpp), the nearest point of a facet's boundary loop, of a
+/// bilinear patch, of a triangle and its distance. A triangle's nearest point comes from its
+/// Voronoi regions in plain doubles (with a band at its edges, below); for a loop and a patch,
+/// which side of an edge a projection falls is decided by the exact predicates
+/// (geometry/predicates.hpp).
 #include "femdem/core/types.hpp"
 #include "femdem/geometry/distance.hpp"
 #include "femdem/geometry/predicates.hpp"
