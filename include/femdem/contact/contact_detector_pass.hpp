@@ -115,8 +115,9 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
     // how far i moved since the build: with the nodes' motion, what a facet's distance then can
     // have shrunk by (a facet still farther than r is skipped, its geometry not computed)
     const Real moved2 = (xi - Eigen::Map<const Vec<Dim>>(particle_x_at_build_.data() + std::size_t(i) * Dim)).squaredNorm();
+    const Real reach = ri * (1 + 1e-9) + node_motion_;
     for (; facet < facet_pairs.size() && facet_pairs[facet].first == i; ++facet) {
-      if (const Real slack = reachable_distance_[facet] - node_motion_ - ri * (1 + 1e-9); slack > 0 && slack * slack > moved2)
+      if (const Real slack = reachable_distance_[facet] - reach; slack > 0 && slack * slack > moved2)
         continue;
       const Index fi = facet_pairs[facet].second;
       const Facet& facet_i = boundary.facets()[std::size_t(fi)];

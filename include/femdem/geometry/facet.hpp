@@ -94,20 +94,11 @@ struct TrianglePoint {
     return p;
   }
   // inside within the band (or degenerate): the nearest of the three sides
-  const std::array<const Vec<3>*, 3> at{&a, &b, &c};
-  Real best = std::numeric_limits<Real>::infinity(), best_t = 0;
-  int best_i = 0;
-  for (int i = 0; i < 3; ++i) {
-    const Vec<3>& from = *at[std::size_t(i)];
-    const Vec<3>& to = *at[std::size_t((i + 1) % 3)];
-    const Real t = segment_parameter<3>(x, from, to);
-    const Real d = (x - (from + t * (to - from))).squaredNorm();
-    if (d < best) best = d, best_t = t, best_i = i;
-  }
-  const int i = best_i, j = (best_i + 1) % 3;
-  if (best_t <= 0) corner(i, *at[std::size_t(i)]);
-  else if (best_t >= 1) corner(j, *at[std::size_t(j)]);
-  else edge(i, j, *at[std::size_t(i)], *at[std::size_t(j)], best_t);
+  const std::array<Vec<3>, 3> at{a, b, c};
+  const LoopPoint side = nearest_on_loop(x, at.data(), 3);
+  const int i = side.edge, j = (side.edge + 1) % 3;
+  if (side.on_edge) edge(i, j, at[std::size_t(i)], at[std::size_t(j)], side.t);
+  else corner(side.vertex, at[std::size_t(side.vertex)]);
   return p;
 }
 

@@ -27,8 +27,7 @@ template <int Dim>
     return squared_distance_to_triangle(x, facet_node<3>(facet, 0, position), facet_node<3>(facet, 1, position),
                                         facet_node<3>(facet, 2, position));
   } else {
-    const Vec<2> a = facet_node<2>(facet, 0, position), b = facet_node<2>(facet, 1, position);
-    return (x - (a + geometry::segment_parameter<2>(x, a, b) * (b - a))).squaredNorm();
+    return geometry::squared_distance_to_segment<2>(x, facet_node<2>(facet, 0, position), facet_node<2>(facet, 1, position));
   }
 }
 
@@ -48,13 +47,6 @@ template <int Dim>
   return squared_distance_or_none<Dim>(facet, x, position) > reach * reach;
 }
 
-/// Whether x lies nearer than r to the facet (either side of a face); then `out` is the facet's
-/// nearest point (nearest_point()). Triangles in one pass; edges and quads spared by beyond_reach()
-/// where they can be.
-template <int Dim>
-[[nodiscard, gnu::always_inline]] inline bool touching(const Facet& facet, const Vec<Dim>& x, Real r, std::span<const Real> position,
-                                   BlockPoint<Dim>& out);
-
 /// The point of the facet nearest to x: its feature, nodes and weights.
 template <int Dim>
 [[nodiscard]] inline BlockPoint<Dim> nearest_point(const Facet& facet, const Vec<Dim>& x, std::span<const Real> position) {
@@ -67,8 +59,11 @@ template <int Dim>
   }
 }
 
+/// Whether x lies nearer than r to the facet (either side of a face); then `out` is the facet's
+/// nearest point (nearest_point()). Triangles in one pass; edges and quads spared by beyond_reach()
+/// where they can be.
 template <int Dim>
-[[gnu::always_inline]] inline bool touching(const Facet& facet, const Vec<Dim>& x, Real r, std::span<const Real> position, BlockPoint<Dim>& out) {
+[[nodiscard, gnu::always_inline]] inline bool touching(const Facet& facet, const Vec<Dim>& x, Real r, std::span<const Real> position, BlockPoint<Dim>& out) {
   if constexpr (Dim == 3)
     if (facet.size == 3)
       return touching_triangle(x, r, {facet_node<3>(facet, 0, position), facet_node<3>(facet, 1, position), facet_node<3>(facet, 2, position)},
