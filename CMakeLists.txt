@@ -37,6 +37,18 @@ find_package(Threads REQUIRED)
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL 5.5 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
+# MPI (mpirun -np N femdem run SCENE) and METIS (the element partition), each used when found
+option(FEMDEM_MPI "Build with MPI when it is found (libopenmpi-dev)" ON)
+if(FEMDEM_MPI)
+  set(MPI_CXX_SKIP_MPICXX TRUE)  # the C interface only (no deprecated C++ bindings)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+find_path(FEMDEM_METIS_INCLUDE_DIR metis.h)
+find_library(FEMDEM_METIS_LIBRARY metis)
+if(FEMDEM_METIS_INCLUDE_DIR AND FEMDEM_METIS_LIBRARY)
+  set(FEMDEM_WITH_METIS ON)
+endif()
+message(STATUS "femdem: MPI ${MPI_CXX_FOUND}, METIS ${FEMDEM_WITH_METIS}")
 
 # ---- femdem::headers: the header-only core (templates on Dim and on the policies) ----------
 add_library(femdem_headers INTERFACE)
@@ -70,6 +82,8 @@ add_library(femdem
   src/mesh/skin.cpp
   src/mesh/crack.cpp
   src/mesh/generators.cpp
+  src/mesh/partition.cpp
+  src/core/communicator.cpp
   src/fem/boundary_conditions.cpp
   src/core/eigen_alignment.cpp
   src/io/atomic_file.cpp
@@ -97,6 +111,17 @@ add_library(femdem::femdem ALIAS femdem)
 set_target_properties(femdem PROPERTIES EXPORT_NAME femdem OUTPUT_NAME femdem
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 target_link_libraries(femdem PUBLIC femdem_headers PRIVATE $<LINK_ONLY:CGAL::CGAL> tomlplusplus::tomlplusplus)
+if(MPI_CXX_FOUND)
+  set_source_files_properties(src/core/communicator.cpp PROPERTIES COMPILE_DEFINITIONS FEMDEM_WITH_MPI)
+  target_link_libraries(femdem PRIVATE $<LINK_ONLY:MPI::MPI_CXX>)
+endif()
+if(FEMDEM_WITH_METIS)
+  set_source_files_properties(src/mesh/partition.cpp PROPERTIES COMPILE_DEFINITIONS FEMDEM_WITH_METIS)
+  if(NOT FEMDEM_METIS_INCLUDE_DIR STREQUAL "/usr/include")  # (-I/usr/include would break the C++ headers)
+    set_property(SOURCE src/mesh/partition.cpp APPEND PROPERTY INCLUDE_DIRECTORIES ${FEMDEM_METIS_INCLUDE_DIR})
+  endif()
+  target_link_libraries(femdem PRIVATE $<LINK_ONLY:${FEMDEM_METIS_LIBRARY}>)
+endif()
 femdem_set_warnings(femdem)
 
 add_executable(femdem_cli src/driver/main.cpp)

@@ -11,6 +11,8 @@ packages=(
   catch2                         # Catch2 2.13 (tests)
   libbenchmark-dev               # Google Benchmark (benchmarks/)
   gmsh                           # meshes .geo scripts at run time
+  libopenmpi-dev openmpi-bin     # MPI: mpirun -np N femdem run (core/communicator.hpp)
+  libmetis-dev                   # METIS: the element partition of a run over ranks
   python3 python3-numpy python3-matplotlib python3-meshio python3-vtk9  # charts; VTU read-back (meshio, and VTK: ParaView's reader) in tests
   "$@"
 )

@@ -1,0 +1,135 @@
+#pragma once
+/// \file core/communicator.hpp
+/// The ranks a run is spread over (MPI), as the few collective operations the step needs. Every
+/// operation is collective: every rank calls it, in the same order. Results never depend on
+/// timing — what is gathered comes in rank order, and sums are formed in rank order on every rank
+/// (not by MPI_Allreduce, whose order the library chooses), so every rank holds the same bits.
+///
+/// A Simulator without a communicator, or with `single_rank()`, is one process; `world()` is
+/// MPI_COMM_WORLD when femdem was built with MPI and the process was started by mpirun (see
+/// `start_ranks()`), else the single rank. The calls are per step, never per element: virtual.
+#include "femdem/core/error.hpp"
+#include "femdem/core/types.hpp"
+
+#include <array>
+#include <cstddef>
+#include <cstring>
+#include <exception>
+#include <span>
+#include <type_traits>
+#include <vector>
+
+namespace femdem::parallel {
+
+class Communicator {
+ public:
+  virtual ~Communicator() = default;
+  [[nodiscard]] virtual int rank() const = 0;
+  [[nodiscard]] virtual int size() const = 0;
+  /// Every rank's bytes, concatenated in rank order, on every rank; counts[q]: rank q's bytes.
+  virtual void all_gather(std::span<const std::byte> mine, std::vector<std::byte>& all,
+                          std::vector<std::size_t>& counts) const = 0;
+  /// all_gather() when every rank knows every rank's size beforehand (counts[q] bytes from rank
+  /// q; `all` holds their sum): one collective instead of two.
+  virtual void all_gather_known(std::span<const std::byte> mine, std::span<std::byte> all,
+                                std::span<const std::size_t> counts) const = 0;
+  /// Rank `root`'s bytes on every rank (the sizes agree beforehand).
+  virtual void broadcast(std::span<std::byte> bytes, int root) const = 0;
+  /// The largest of every rank's value (exact: no rounding).
+  [[nodiscard]] virtual long max(long mine) const = 0;
+
+  [[nodiscard]] bool distributed() const { return size() > 1; }
+};
+
+/// One process: the collectives are copies.
+class SingleRank final : public Communicator {
+ public:
+  [[nodiscard]] int rank() const override { return 0; }
+  [[nodiscard]] int size() const override { return 1; }
+  void all_gather(std::span<const std::byte> mine, std::vector<std::byte>& all, std::vector<std::size_t>& counts) const override {
+    all.assign(mine.begin(), mine.end());
+    counts.assign(1, mine.size());
+  }
+  void all_gather_known(std::span<const std::byte> mine, std::span<std::byte> all, std::span<const std::size_t>) const override {
+    std::memcpy(all.data(), mine.data(), mine.size());
+  }
+  void broadcast(std::span<std::byte>, int) const override {}
+  [[nodiscard]] long max(long mine) const override { return mine; }
+};
+
+/// The one-process communicator.
+[[nodiscard]] const Communicator& single_rank();
+/// MPI_COMM_WORLD after start_ranks() under mpirun; else single_rank().
+[[nodiscard]] const Communicator& world();
+/// Starts MPI when femdem was built with it and the process was launched by mpirun (or another
+/// MPI launcher: OMPI_*, PMI_* or PMIX_* in the environment); a plain run stays one process and
+/// never touches MPI. Call once, first thing in main(); stop_ranks() at its end.
+void start_ranks(int& argc, char**& argv);
+void stop_ranks();
+/// Ends every rank at once (after an error that only some ranks saw); never returns.
+[[noreturn]] void abort_ranks(int code);
+/// Whether this femdem was built with MPI.
+[[nodiscard]] bool built_with_mpi();
+
+// ------------------------------------------------------------------ typed helpers --------
+
+/// Every rank's values of a trivially copyable T, concatenated in rank order; counts[q]: rank q's.
+template <class T>
+[[nodiscard]] std::vector<T> all_gather(const Communicator& comm, std::span<const T> mine,
+                                        std::vector<std::size_t>* counts = nullptr) {
+  static_assert(std::is_trivially_copyable_v<T>, "femdem: all_gather sends the bytes of trivially copyable values");
+  std::vector<std::byte> all;
+  std::vector<std::size_t> bytes;
+  comm.all_gather(std::as_bytes(mine), all, bytes);
+  std::vector<T> out(all.size() / sizeof(T));
+  if (!all.empty()) std::memcpy(out.data(), all.data(), all.size());
+  if (counts) {
+    counts->resize(bytes.size());
+    for (std::size_t q = 0; q < bytes.size(); ++q) (*counts)[q] = bytes[q] / sizeof(T);
+  }
+  return out;
+}
+
+/// Σ over ranks of each of N values, added in rank order (the same bits on every rank).
+template <std::size_t N>
+[[nodiscard]] std::array<Real, N> sum_over_ranks(const Communicator& comm, const std::array<Real, N>& mine) {
+  if (!comm.distributed()) return mine;
+  const std::vector<Real> all = all_gather<Real>(comm, std::span<const Real>(mine.data(), N));
+  std::array<Real, N> total{};
+  for (std::size_t q = 0; q * N < all.size(); ++q)
+    for (std::size_t k = 0; k < N; ++k) total[k] += all[q * N + k];
+  return total;
+}
+
+/// Runs f on every rank (collective) and, when it threw on any rank, throws on every rank: the
+/// rank's own exception where it had one, elsewhere one of the same kind (InputError,
+/// NumericalError, OutputError, Error: the exit status) that points to the rank that failed.
+/// What only some ranks do — the first rank writing the outputs — would otherwise leave the
+/// others waiting for it in the next collective.
+template <class F>
+void agree_on_failure(const Communicator& comm, F&& f) {
+  if (!comm.distributed()) return f();
+  long kind = 0;  // 1 input, 2 numerical, 3 output, 4 any other
+  std::exception_ptr error;
+  try {
+    f();
+  } catch (const InputError&) {
+    kind = 1, error = std::current_exception();
+  } catch (const NumericalError&) {
+    kind = 2, error = std::current_exception();
+  } catch (const OutputError&) {
+    kind = 3, error = std::current_exception();
+  } catch (...) {
+    kind = 4, error = std::current_exception();
+  }
+  kind = comm.max(kind);
+  if (error) std::rethrow_exception(error);
+  const char* where = "MPI";
+  const char* what = "another rank failed (the first rank's message says why)";
+  if (kind == 1) throw InputError(where, what);
+  if (kind == 2) throw NumericalError(where, what);
+  if (kind == 3) throw OutputError(where, what);
+  if (kind == 4) throw Error(where, what);
+}
+
+}  // namespace femdem::parallel

@@ -1,0 +1,136 @@
+/// \file core/communicator.cpp
+/// The communicators of core/communicator.hpp: one process always; MPI_COMM_WORLD when femdem
+/// is built with MPI (FEMDEM_WITH_MPI) and the process was launched by an MPI launcher.
+#include "femdem/core/communicator.hpp"
+
+#include "femdem/core/error.hpp"
+
+#include <cstdlib>
+#include <limits>
+#include <string>
+
+#ifdef FEMDEM_WITH_MPI
+#include <mpi.h>
+#endif
+
+namespace femdem::parallel {
+
+const Communicator& single_rank() {
+  static const SingleRank one;
+  return one;
+}
+
+bool built_with_mpi() {
+#ifdef FEMDEM_WITH_MPI
+  return true;
+#else
+  return false;
+#endif
+}
+
+#ifdef FEMDEM_WITH_MPI
+namespace {
+
+/// MPI counts are ints: a message beyond 2 GiB is refused with a message, not truncated.
+int checked_count(std::size_t n) {
+  if (n > std::size_t(std::numeric_limits<int>::max()))
+    throw Error("MPI", "a rank's message exceeds 2 GiB", "use more ranks, so that each holds less");
+  return int(n);
+}
+
+class MpiWorld final : public Communicator {
+ public:
+  MpiWorld() {
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  }
+  [[nodiscard]] int rank() const override { return rank_; }
+  [[nodiscard]] int size() const override { return size_; }
+  void all_gather(std::span<const std::byte> mine, std::vector<std::byte>& all, std::vector<std::size_t>& counts) const override {
+    int n = checked_count(mine.size());
+    const auto ranks = static_cast<std::size_t>(size_);
+    std::vector<int> sizes(ranks, 0), offsets(ranks, 0);
+    MPI_Allgather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    std::size_t total = 0;
+    counts.resize(std::size_t(size_));
+    for (int q = 0; q < size_; ++q) {
+      offsets[std::size_t(q)] = checked_count(total);
+      counts[std::size_t(q)] = std::size_t(sizes[std::size_t(q)]);
+      total += counts[std::size_t(q)];
+    }
+    (void)checked_count(total);
+    all.resize(total);
+    MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), sizes.data(), offsets.data(), MPI_BYTE, MPI_COMM_WORLD);
+  }
+  void all_gather_known(std::span<const std::byte> mine, std::span<std::byte> all, std::span<const std::size_t> counts) const override {
+    const auto ranks = static_cast<std::size_t>(size_);
+    std::vector<int> sizes(ranks, 0), offsets(ranks, 0);
+    std::size_t total = 0;
+    for (std::size_t q = 0; q < ranks; ++q) {
+      offsets[q] = checked_count(total);
+      sizes[q] = checked_count(counts[q]);
+      total += counts[q];
+    }
+    if (total != all.size() || counts[std::size_t(rank_)] != mine.size())
+      throw Error("MPI all-gather", "the sizes the ranks agreed on differ from the buffers", "report this as a bug");
+    MPI_Allgatherv(mine.data(), sizes[std::size_t(rank_)], MPI_BYTE, all.data(), sizes.data(), offsets.data(), MPI_BYTE,
+                   MPI_COMM_WORLD);
+  }
+  void broadcast(std::span<std::byte> bytes, int root) const override {
+    MPI_Bcast(bytes.data(), checked_count(bytes.size()), MPI_BYTE, root, MPI_COMM_WORLD);
+  }
+  [[nodiscard]] long max(long mine) const override {
+    long out = 0;
+    MPI_Allreduce(&mine, &out, 1, MPI_LONG, MPI_MAX, MPI_COMM_WORLD);
+    return out;
+  }
+
+ private:
+  int rank_ = 0, size_ = 1;
+};
+
+bool launched_by_mpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "PMI_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+const MpiWorld* mpi_world = nullptr;
+
+}  // namespace
+
+void start_ranks(int& argc, char**& argv) {
+  if (mpi_world || !launched_by_mpi()) return;
+  // funneled: the ranks' own threads (ChunkPool) never call MPI
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  static const MpiWorld world_instance;
+  mpi_world = &world_instance;
+}
+
+void stop_ranks() {
+  int started = 0, finished = 0;
+  MPI_Initialized(&started);
+  MPI_Finalized(&finished);
+  if (started && !finished) MPI_Finalize();
+}
+
+void abort_ranks(int code) {
+  int started = 0;
+  MPI_Initialized(&started);
+  if (started && mpi_world && mpi_world->size() > 1) MPI_Abort(MPI_COMM_WORLD, code);
+  std::exit(code);
+}
+
+const Communicator& world() { return mpi_world ? static_cast<const Communicator&>(*mpi_world) : single_rank(); }
+
+#else
+
+void start_ranks(int&, char**&) {}
+void stop_ranks() {}
+void abort_ranks(int code) { std::exit(code); }
+const Communicator& world() { return single_rank(); }
+
+#endif
+
+}  // namespace femdem::parallel

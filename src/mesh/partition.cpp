@@ -1,0 +1,98 @@
+/// \file mesh/partition.cpp
+/// partition_elements(): METIS (FEMDEM_WITH_METIS) or contiguous runs of equal cost.
+#include "femdem/mesh/partition.hpp"
+
+#include "femdem/core/error.hpp"
+
+#include <fmt/format.h>
+
+#include <numeric>
+
+#ifdef FEMDEM_WITH_METIS
+#include <metis.h>
+#endif
+
+namespace femdem {
+
+bool built_with_metis() {
+#ifdef FEMDEM_WITH_METIS
+  return true;
+#else
+  return false;
+#endif
+}
+
+namespace {
+
+/// Element costs and connectivity (CSR) in element id order.
+template <int Dim>
+struct ElementGraph {
+  std::vector<Index> cost, offsets{0}, nodes;
+};
+
+template <int Dim>
+ElementGraph<Dim> element_graph(const Mesh<Dim>& mesh) {
+  ElementGraph<Dim> g;
+  g.cost.assign(std::size_t(mesh.n_elements()), 0);
+  std::vector<std::vector<Index>> nodes_of(std::size_t(mesh.n_elements()));
+  mesh.for_each_block([&](const auto& b) {
+    using S = typename std::decay_t<decltype(b)>::Shape;
+    for (Index e = 0; e < b.size(); ++e) {
+      g.cost[std::size_t(b.first + e)] = element_cost<S>();
+      nodes_of[std::size_t(b.first + e)].assign(b.nodes(e), b.nodes(e) + S::n_nodes);
+    }
+  });
+  for (const auto& n : nodes_of) {
+    g.nodes.insert(g.nodes.end(), n.begin(), n.end());
+    g.offsets.push_back(Index(g.nodes.size()));
+  }
+  return g;
+}
+
+/// Contiguous runs of the element order, each of about 1/parts of the cost.
+std::vector<int> by_order(const std::vector<Index>& cost, int parts) {
+  const double total = double(std::accumulate(cost.begin(), cost.end(), Index(0)));
+  std::vector<int> part(cost.size(), 0);
+  double before = 0;
+  for (std::size_t e = 0; e < cost.size(); ++e) {
+    // the part of the element's middle
+    part[e] = std::min(parts - 1, int((before + 0.5 * double(cost[e])) * parts / std::max(total, 1.0)));
+    before += double(cost[e]);
+  }
+  return part;
+}
+
+}  // namespace
+
+template <int Dim>
+std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::string* method) {
+  if (parts < 1) throw Error("partition_elements", fmt::format("{} parts asked for", parts), "ask for one part or more");
+  const ElementGraph<Dim> g = element_graph(mesh);
+  if (method) *method = "element order";
+  if (parts == 1 || mesh.n_elements() == 0) return std::vector<int>(std::size_t(mesh.n_elements()), 0);
+#ifdef FEMDEM_WITH_METIS
+  if (mesh.n_elements() >= parts) {
+    idx_t ne = idx_t(mesh.n_elements()), nn = idx_t(mesh.n_nodes()), nparts = parts, objval = 0;
+    // neighbours share a side: 2 nodes in 2D, 3 in 3D (a Hex8's face has 4, so 3 also joins them)
+    idx_t ncommon = Dim;
+    std::vector<idx_t> eptr(g.offsets.begin(), g.offsets.end()), eind(g.nodes.begin(), g.nodes.end()),
+        vwgt(g.cost.begin(), g.cost.end()), epart(static_cast<std::size_t>(ne), 0), npart(static_cast<std::size_t>(nn), 0);
+    idx_t options[METIS_NOPTIONS];
+    METIS_SetDefaultOptions(options);
+    options[METIS_OPTION_SEED] = 1;       // the same parts on every rank and every run
+    options[METIS_OPTION_NUMBERING] = 0;
+    const int status = METIS_PartMeshDual(&ne, &nn, eptr.data(), eind.data(), vwgt.data(), nullptr, &ncommon, &nparts,
+                                          nullptr, options, &objval, epart.data(), npart.data());
+    if (status == METIS_OK) {
+      if (method) *method = "metis";
+      return std::vector<int>(epart.begin(), epart.end());
+    }
+  }
+#endif
+  return by_order(g.cost, parts);
+}
+
+template std::vector<int> partition_elements<2>(const Mesh<2>&, int, std::string*);
+template std::vector<int> partition_elements<3>(const Mesh<3>&, int, std::string*);
+
+}  // namespace femdem
