@@ -9,6 +9,7 @@ set(femdem_unit_sources
   main.cpp
   unit/test_shapes.cpp
   unit/test_mesh.cpp
+  unit/test_partition.cpp
   unit/test_gmsh.cpp
   unit/test_scene.cpp
   unit/test_material.cpp
@@ -186,6 +187,30 @@ foreach(name end_time IN ZIP_LISTS determinism_cases determinism_end_times)
   set_tests_properties(validation.determinism_${name} PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "determinism .*: OK")
 endforeach()
 
+# ---- under mpirun on 2 and 3 ranks (oversubscribed on two cores), scenes cut short give the
+# one-process result (tests/cli_ranks.py): the same conversions at the same steps, VTU files and
+# probes the same bits, energies within 1e-9. The seed's UCS (face contact), its groove (particles
+# and walls), the tensile & shear example to 9 ms (239 conversions, particles, face contact), the
+# 3D example (Tet4), and the 3D tension prism of cli_3d.py (165 tetrahedra converted to spheres)
+if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  set(ranks_cases uniaxial_compression groove_impact tensile_shear uniaxial_compression_3d)
+  set(ranks_end_times 0.003 0.3 0.009 0.0008)
+  foreach(name end_time IN ZIP_LISTS ranks_cases ranks_end_times)
+    add_test(NAME validation.ranks_${name}
+      COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli> MPIRUN=${MPIEXEC_EXECUTABLE}
+              /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_ranks.py
+              ${PROJECT_SOURCE_DIR}/examples/${name}/scene.toml ${end_time} ${CMAKE_CURRENT_BINARY_DIR}/ranks_${name} 2 3)
+    set_tests_properties(validation.ranks_${name} PROPERTIES LABELS "validation;mpi" PASS_REGULAR_EXPRESSION "ranks .*: OK"
+      RUN_SERIAL TRUE)
+  endforeach()
+  add_test(NAME validation.ranks_tension_3d
+    COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli> MPIRUN=${MPIEXEC_EXECUTABLE}
+            /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_ranks.py
+            ${CMAKE_CURRENT_BINARY_DIR}/cli_3d_fracture/tension/scene.toml 0.012 ${CMAKE_CURRENT_BINARY_DIR}/ranks_tension_3d 2 3)
+  set_tests_properties(validation.ranks_tension_3d PROPERTIES LABELS "validation;mpi" PASS_REGULAR_EXPRESSION "ranks .*: OK"
+    RUN_SERIAL TRUE FIXTURES_REQUIRED cli_3d_fracture_scenes)
+endif()
+
 # ---- 3D scenes through the femdem command against closed forms (tests/cli_3d.py): elastic
 # uniaxial and confined compression (also of hexahedra), a [[crack]] across the prism pressed and
 # pulled, a sphere bouncing on a Tet4 block, Hondros' Brazilian disc under arc pressures; the rock's UCS and direct tension with tetrahedra converted into spheres
@@ -196,7 +221,8 @@ foreach(group cases IN ZIP_LISTS cli_3d_groups cli_3d_cases)
   add_test(NAME validation.cli_3d_${group}
     COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli>
             /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_3d.py ${CMAKE_CURRENT_BINARY_DIR}/cli_3d_${group} ${case_list})
-  set_tests_properties(validation.cli_3d_${group} PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "3d scenes: OK")
+  set_tests_properties(validation.cli_3d_${group} PROPERTIES LABELS validation PASS_REGULAR_EXPRESSION "3d scenes: OK"
+    FIXTURES_SETUP cli_3d_${group}_scenes)  # (the tension scene is run again under mpirun: validation.ranks_tension_3d)
 endforeach()
 
 # ---- beds of 1e5 spheres (settled, poured) on 1, 2, 3 and 7 threads: the same state bits

@@ -11,11 +11,12 @@ and its [time] end_time set to END_TIME. Prints "determinism NAME: OK" when all 
 import filecmp
 import json
 import os
-import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
+
+from cut_scene import cut_scene
 
 if len(sys.argv) < 4:
     sys.exit(__doc__)
@@ -26,19 +27,16 @@ name = scene.parent.name + "/" + scene.name
 # what describes the run, not the results
 RUN_KEYS = {"wall_seconds", "element_steps_per_second", "particle_steps_per_second", "profile", "threads", "warnings", "thread_pool"}
 
-copy = out / "scene"
 shutil.rmtree(out, ignore_errors=True)
-shutil.copytree(scene.parent, copy, ignore=shutil.ignore_patterns("out", "out_*", "*.msh"))
-text = (copy / scene.name).read_text()
-text, n = re.subn(r"(?m)^end_time\s*=\s*[0-9.eE+-]+", f"end_time = {end_time}", text)
-if n != 1:
-    sys.exit(f"determinism {name}: FAILED: the scene has {n} end_time lines, not one")
-(copy / scene.name).write_text(text)
+try:
+    cut = cut_scene(scene, end_time, out / "scene")
+except ValueError as e:
+    sys.exit(f"determinism {name}: FAILED: {e}")
 
 runs = {}
 for t in threads:
     run_dir = out / f"threads_{t}"
-    r = subprocess.run([femdem, "run", str(copy / scene.name), "--out", str(run_dir), "--quiet", "--threads", str(t)],
+    r = subprocess.run([femdem, "run", str(cut), "--out", str(run_dir), "--quiet", "--threads", str(t)],
                        capture_output=True, text=True)
     if r.returncode != 0:
         sys.exit(f"determinism {name}: FAILED: femdem on {t} threads exited {r.returncode}: {r.stderr.strip()}")

@@ -57,9 +57,21 @@ class ObserverList {
     return false;
   }
 
+  /// Whether observe_due(…, time, step, initial) would call an observer.
+  [[nodiscard]] bool due_now(Real time, Index step, bool initial) const {
+    for (const auto& e : entries_) {
+      const Schedule& s = e.observer.schedule;
+      if (initial && (s.seconds > 0 || s.steps > 0)) return true;
+      if (s.seconds > 0 && time >= e.next_time - 1e-9 * s.seconds) return true;
+      if (s.steps > 0 && step >= e.next_step) return true;
+    }
+    return false;
+  }
+
   /// Calls the observers due at (time, step) and moves their schedules on; `initial`: every
-  /// observer with a schedule is due (the state before the first step).
-  void observe_due(const SimulatorView<Dim>& view, Real time, Index step, bool initial) {
+  /// observer with a schedule is due (the state before the first step). `call` false: only the
+  /// schedules move (the ranks of a distributed run other than the first, which observes).
+  void observe_due(const SimulatorView<Dim>& view, Real time, Index step, bool initial, bool call = true) {
     for (auto& e : entries_) {
       const Schedule& s = e.observer.schedule;
       bool due = false;
@@ -72,7 +84,7 @@ class ObserverList {
         e.next_step = step + s.steps;
       }
       if (initial && (s.seconds > 0 || s.steps > 0)) due = true;
-      if (due && e.observer.observe) e.observer.observe(view);
+      if (due && call && e.observer.observe) e.observer.observe(view);
     }
   }
 

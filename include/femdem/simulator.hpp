@@ -26,6 +26,7 @@
 #include "femdem/fem/solid.hpp"
 #include "femdem/material/concepts.hpp"
 #include "femdem/mesh/mesh.hpp"
+#include "femdem/mesh/partition.hpp"
 #include "femdem/observer.hpp"
 #include "femdem/simulator_options.hpp"
 #include "femdem/simulator_slots.hpp"
@@ -206,8 +207,14 @@ class Simulator final : public SimulatorView<Dim> {
   /// Calls the observers' finish hooks (last outputs, collection files).
   void finish() {
     prepare();
-    observers_.finish(*this);
+    observe(Observation::finish);
   }
+  /// How the element pass is spread over the ranks (one rank: not distributed).
+  [[nodiscard]] const fem::ElementRanks& element_ranks() const { return solid_.ranks(); }
+  /// Distributed: brings every element's stress and state to every rank (collective: every rank
+  /// calls it). The observers get them so; a custom driver that reads stresses or states between
+  /// steps on any rank calls this first. Nothing on one rank.
+  void share_element_states() { solid_.share_all_states(mesh_); }
 
   // ------------------------------------------------------------------- checkpoints --------
   /// The run's state as a checkpoint (core/checkpoint.hpp): everything the steps change —
@@ -321,6 +328,16 @@ class Simulator final : public SimulatorView<Dim> {
   }
 
   void prepare_model();
+  /// Checkpoints hold one process's state: refused while the elements are split over ranks.
+  void refuse_on_ranks(std::string_view what) const {
+    if (options_.ranks && options_.ranks->distributed())
+      throw InputError(std::string(what), "checkpoints are not written or read while a run is spread over MPI ranks yet",
+                       "checkpoint a run of one rank");
+  }
+  enum class Observation { initial, after_step, finish };
+  /// The observers due (or the finish hooks). Distributed: every rank first gets every
+  /// element's state, the first rank calls the observers, and all ranks learn whether they failed.
+  void observe(Observation when);
   template <class Archive>
   void serialize(Archive& ar);
   void apply_initial_conditions();

@@ -6,6 +6,10 @@
 
 namespace femdem {
 
+namespace parallel {
+class Communicator;
+}
+
 template <int Dim>
 struct SimulatorOptions {
   Plane plane = Plane::strain;  ///< 2D only
@@ -13,6 +17,10 @@ struct SimulatorOptions {
   Vec<Dim> gravity = Vec<Dim>::Zero();
   int threads = 1;
   Real hourglass = default_hourglass_coefficient;  ///< ε of the one-point hexahedra (Hex8R)
+  /// The MPI ranks the run is spread over (core/communicator.hpp: parallel::world() under
+  /// mpirun); null or one rank: this process alone. Every rank builds the same Simulator; the
+  /// first rank calls the observers (fem/element_ranks.hpp says what is split).
+  const parallel::Communicator* ranks = nullptr;
 };
 
 /// The checks that stop a run (NumericalError, exit status 2) before it produces garbage.

@@ -112,7 +112,7 @@ FEMDEM_SIMULATOR_MEMBER
 void FEMDEM_SIMULATOR::prepare() {
   if (prepared_) return;
   prepare_model();
-  observers_.observe_due(*this, time_, step_, true);
+  observe(Observation::initial);
   check_time_step();  // after the initial observation: the outputs show the state that failed
 }
 
@@ -121,6 +121,8 @@ void FEMDEM_SIMULATOR::prepare_model() {
   solid_.check_materials(mesh_);
   bcs_.resolve(mesh_);
   nodes_.reset(mesh_.reference_positions());
+  if (options_.ranks && options_.ranks->distributed() && mesh_.n_elements() > 0)
+    solid_.distribute(*options_.ranks, partition_elements(mesh_, options_.ranks->size()));
   solid_.allocate(mesh_);
   solid_.add_masses(mesh_, nodes_);
   for (Index i = 0; i < mesh_.n_nodes(); ++i)
@@ -185,6 +187,7 @@ FEMDEM_SIMULATOR_MEMBER
 std::string FEMDEM_SIMULATOR::save_checkpoint(const CheckpointLabels& labels) const {
   if (!prepared_)
     throw InputError("save_checkpoint", "called before the run started", "call prepare() or step() first");
+  refuse_on_ranks("save_checkpoint");
   CheckpointWriter w;
   const_cast<Simulator&>(*this).serialize(w);  // serialize() reads the members when saving
   CheckpointHeader h;
@@ -200,6 +203,7 @@ FEMDEM_SIMULATOR_MEMBER
 CheckpointHeader FEMDEM_SIMULATOR::restore_checkpoint(std::string_view bytes, const std::string& source,
                                                       const CheckpointLabels& expected) {
   require_not_started("restore_checkpoint");
+  refuse_on_ranks("restore_checkpoint");
   const CheckpointContents c = check_checkpoint(bytes, source, expected);
   prepare_model();
   CheckpointReader r(c.payload, source);

@@ -227,8 +227,25 @@ void FEMDEM_SIMULATOR::step() {
     follow_stable_step();
   }
   lap(profile_.time_step);
-  observers_.observe_due(*this, time_, step_, false);
+  observe(Observation::after_step);
   lap(profile_.output);
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::observe(Observation when) {
+  auto call = [&](bool call_observers) {
+    if (when == Observation::finish) {
+      if (call_observers) observers_.finish(*this);
+    } else {
+      observers_.observe_due(*this, time_, step_, when == Observation::initial, call_observers);
+    }
+  };
+  const fem::ElementRanks& ranks = solid_.ranks();
+  if (!ranks.distributed()) return call(true);
+  if (when != Observation::finish && !observers_.due_now(time_, step_, when == Observation::initial)) return;
+  solid_.share_all_states(mesh_);
+  // the first rank observes (the others move the schedules on); a failure there ends every rank
+  parallel::agree_on_failure(ranks.communicator(), [&] { call(ranks.rank() == 0); });
 }
 
 /// prepare() without the initial observation and step check (what a restore builds on).
@@ -286,6 +303,7 @@ Real FEMDEM_SIMULATOR::start_up_offset(const StartUp& s) const {
 FEMDEM_SIMULATOR_MEMBER
 void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
   const auto started = Clock::now();
+  solid_.share_states(mesh_, ids);  // (ranks: what the elements hand over comes from their owners)
   const auto& X = mesh_.reference_positions();
   NodeSet<Dim>& n = nodes_;
   const Real release_time = converter_.release_time;

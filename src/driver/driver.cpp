@@ -6,6 +6,7 @@
 #include "output_directory.hpp"
 #include "run_summary.hpp"
 
+#include "femdem/core/communicator.hpp"
 #include "femdem/femdem.hpp"
 #include "femdem/io/atomic_file.hpp"
 #include "femdem/io/configure.hpp"
@@ -24,6 +25,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -31,6 +33,7 @@
 #include <sstream>
 #include <numbers>
 #include <ostream>
+#include <thread>
 #include <type_traits>
 
 #include <unistd.h>
@@ -68,12 +71,33 @@ class StopOnSignals {
 };
 
 
+/// The MPI ranks started on this machine (mpirun's OMPI_COMM_WORLD_LOCAL_SIZE; 1 without it).
+int ranks_on_this_machine() {
+  const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
+  return local ? std::max(1, std::atoi(local)) : 1;
+}
+
+/// The ranks an MPI launcher started (OMPI_COMM_WORLD_SIZE, PMI_SIZE; 1 without one).
+int ranks_launched() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+    if (const char* n = std::getenv(v)) return std::max(1, std::atoi(n));
+  return 1;
+}
+
+/// The cores this process may use — shared among the ranks on this machine when mpirun did not
+/// bind each to its own (--bind-to none): every core the process may use otherwise.
+int default_threads() {
+  const int cores = parallel::available_cores();
+  const int machine = int(std::max(1u, std::thread::hardware_concurrency()));
+  return cores >= machine ? std::max(1, cores / ranks_on_this_machine()) : cores;
+}
+
 struct Arguments {
   std::string command;
   fs::path scene;
   std::optional<fs::path> out;
   std::optional<fs::path> restart;  ///< a checkpoint to continue from
-  int threads = parallel::available_cores();  ///< by default, every core the process may use
+  int threads = default_threads();  ///< by default, every core the process may use (shared by its machine's ranks)
   bool quiet = false;
   bool profile = false;
 };
@@ -167,7 +191,15 @@ class Progress {
 template <int Dim, class M, class Conversion, class ContactLaw = NoContact>
 RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> materials, const Arguments& args,
                     const fs::path& out_dir, std::ostream& out, std::ostream& err) {
-  Simulator<Dim, M, ContactLaw, Conversion> sim(std::move(mesh), io::simulator_options<Dim>(sc, args.threads));
+  const parallel::Communicator& ranks = parallel::world();
+  const bool first_rank = ranks.rank() == 0;
+  if (ranks.distributed() && (args.restart || sc.checkpoint_interval > 0))
+    throw InputError(args.restart ? "--restart" : sc.file.string(),
+                     fmt::format("checkpoints are not written or read under mpirun yet (this run has {} ranks)", ranks.size()),
+                     "run with one rank to checkpoint or restart, or remove [output] checkpoint_interval");
+  SimulatorOptions<Dim> options = io::simulator_options<Dim>(sc, args.threads);
+  options.ranks = &ranks;
+  Simulator<Dim, M, ContactLaw, Conversion> sim(std::move(mesh), options);
   io::configure(sim, sc, materials);
   std::vector<io::Probe<Dim>> probes;
   for (const auto& p : sc.probes)
@@ -210,7 +242,10 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   const Real history_interval = sc.history_interval.value_or(sc.end_time ? end_time / 200 : 0);
   const Schedule history_schedule =
       sc.end_time || sc.history_interval ? every_seconds(history_interval) : every_steps(std::max<Index>(1, Index(*sc.steps / 200)));
-  prepare_output_directory(out_dir, restarting);  // validated: now the earlier run's outputs may go
+  // validated: now the earlier run's outputs may go (the first rank writes them)
+  parallel::agree_on_failure(ranks, [&] {
+    if (first_rank) prepare_output_directory(out_dir, restarting);
+  });
   io::VtkSeries<Dim> vtk(out_dir, sc.vtk_interval > 0 ? every_seconds(sc.vtk_interval) : at_end());
   io::HistoryRecorder<Dim> history(out_dir / "history.csv", history_schedule, probes);
   sim.add_observer(vtk);
@@ -256,7 +291,8 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     if (unstable_start) throw NumericalError("", *unstable_start);
     const Real t_last = end_time * (1 - 1e-12);
     while (sc.end_time ? sim.time() < t_last : sim.step_count() < *sc.steps) {
-      if (const int sig = stop_signal.load()) {
+      // (every rank stops after the same step: the signal any of them got)
+      if (const int sig = ranks.distributed() ? int(ranks.max(stop_signal.load())) : stop_signal.load()) {
         status = "interrupted";
         result = {128 + sig, fmt::format("stopped by signal {} ({}) after step {} (t = {:.6g} s)", sig,
                                          sig == SIGINT ? "SIGINT" : (sig == SIGTERM ? "SIGTERM" : "?"), sim.step_count(),
@@ -306,7 +342,12 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
                      "other where they close; ") +
          (sc.contact ? "set [contact] face_contact = true"
                      : "add [contact] (its normal_stiffness, shear_stiffness and friction_angle act between the faces)"));
-  if (const int cores = parallel::available_cores(); args.threads > cores)
+  if (const int local = ranks_on_this_machine(), machine = int(std::max(1u, std::thread::hardware_concurrency()));
+      local > 1 && local * args.threads > machine && args.threads <= parallel::available_cores())
+    warn(fmt::format("{} ranks × {} threads on this machine's {} cores: they share cores (the results are the same bits; "
+                     "the run is slower than with --threads {})",
+                     local, args.threads, machine, std::max(1, machine / local)));
+  else if (const int cores = parallel::available_cores(); args.threads > cores)
     warn(fmt::format("--threads {} is more than the {} core{} this process may use: threads share cores (the results are "
                      "the same bits; the run is slower than with --threads {})",
                      args.threads, cores, cores == 1 ? "" : "s", cores));
@@ -325,7 +366,11 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     }
   }
 
-  RunFacts facts{status, result.message, wall, args.threads, warnings,
+  const long long sent = static_cast<long long>(sim.element_ranks().values_sent());
+  const std::vector<long long> values_sent = parallel::all_gather<long long>(ranks, std::span<const long long>(&sent, 1));
+  RunFacts facts{status, result.message, wall, args.threads, ranks.size(), values_sent,
+                 static_cast<long long>(sim.element_ranks().shared_nodes()),
+                 static_cast<long long>(sim.element_ranks().shared_corners()), warnings,
                  restarting ? fs::absolute(*args.restart).string() : std::string(), n_checkpoints, last_checkpoint.string(),
                  last_ratio, ratio_lower_quartile, {}};
   for (const auto& [name, value] : history.last_probe_values()) facts.probe_values.set(name, value);
@@ -339,10 +384,10 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
                  "particles were made smaller to start without overlap{}\n",
                  sim.n_conversions_limited(), sim.n_converted(),
                  face_contact_count(sim) >= 0 ? "" : " (face contact is off: faces that slide into each other are not stopped)");
-    write_conversions<Dim>(out_dir / "conversions.csv", sim);
+    if (first_rank) write_conversions<Dim>(out_dir / "conversions.csv", sim);
   }
   try {
-    io::write_file_atomically(out_dir / "summary.json", summary.dump() + "\n");
+    if (first_rank) io::write_file_atomically(out_dir / "summary.json", summary.dump() + "\n");
   } catch (const OutputError& e) {
     fmt::print(err, "femdem: output failure: {}\n", e.what());
     return {3, e.what()};
@@ -402,14 +447,16 @@ RunResult run_scene(const io::Scene& sc, const Arguments& args, const fs::path& 
                      "add [contact] with normal_stiffness (of the order of E / h per unit area: 1e13 Pa/m for "
                      "rock of 30 GPa and 3 mm elements), shear_stiffness and friction_angle");
   // The mesh of a .geo scene is made in the output directory (run) or a scratch one (check).
-  fs::path work = args.command == "check" ? fs::temp_directory_path() / fmt::format("femdem-check-{}", ::getpid()) : out_dir;
+  // (Under mpirun every rank meshes alike; all but the first in a scratch directory of their own.)
+  const bool scratch = args.command == "check" || parallel::world().rank() != 0;
+  fs::path work = scratch ? fs::temp_directory_path() / fmt::format("femdem-{}-{}", args.command, ::getpid()) : out_dir;
   Mesh<Dim> mesh = [&] {
     try {
       Mesh<Dim> m = io::scene_mesh<Dim>(sc, work);
-      if (args.command == "check") fs::remove_all(work);
+      if (scratch) fs::remove_all(work);
       return m;
     } catch (...) {
-      if (args.command == "check") fs::remove_all(work);
+      if (scratch) fs::remove_all(work);
       throw;
     }
   }();
@@ -447,6 +494,10 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
       fmt::print(out, "{}", usage);
       return 0;
     }
+    if (!parallel::built_with_mpi() && ranks_launched() > 1)
+      throw InputError("femdem", fmt::format("started as one of {} MPI ranks, but this femdem was built without MPI (each "
+                                             "rank would run the whole scene into the same outputs)", ranks_launched()),
+                       "install libopenmpi-dev and build again (tools/build.sh), or run without mpirun");
     const io::Scene sc = io::read_scene(a.scene);
     const fs::path out_dir = a.out ? fs::absolute(*a.out) : sc.output_directory;
     const RunResult r = sc.dimension == 2 ? run_scene<2>(sc, a, out_dir, out, err) : run_scene<3>(sc, a, out_dir, out, err);

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 namespace femdem::cli {
 
@@ -21,6 +22,9 @@ struct RunFacts {
   std::string status, message;
   double wall_seconds = 0;               ///< of this run and those it continues
   int threads = 1;
+  int ranks = 1;                         ///< MPI processes (mpirun -np N)
+  std::vector<long long> values_sent;    ///< per rank: the doubles it sends per step (fem/element_ranks.hpp)
+  long long shared_nodes = 0, shared_corners = 0;  ///< on the parts' boundaries (fem/element_ranks.hpp)
   std::string warnings;                  ///< "; "-separated
   std::string restarted_from;            ///< the checkpoint (absolute), "" for a fresh run
   long n_checkpoints = 0;
@@ -75,7 +79,7 @@ template <class Conversion, class Sim>
   summary.set("unbalanced_force_ratio", sim.failed() ? f.last_ratio : sim.unbalanced_force_ratio());
   summary.set("energy_step", static_cast<long long>(sim.energy_step()));
   summary.set("unbalanced_force_ratio_lower_quartile", f.ratio_lower_quartile);
-  summary.set("threads", f.threads).set("femdem_version", FEMDEM_VERSION_STRING).set("warnings", f.warnings);
+  summary.set("threads", f.threads).set("ranks", f.ranks).set("femdem_version", FEMDEM_VERSION_STRING).set("warnings", f.warnings);
   // how the threads fared: loops the pool ran alone because its workers did not get the cores
   const auto pool = parallel::ChunkPool::instance().statistics();
   io::JsonObject thread_pool;
@@ -83,6 +87,12 @@ template <class Conversion, class Sim>
   thread_pool.set("loops_backed_off", static_cast<long long>(pool.loops_backed_off));
   thread_pool.set("back_offs", static_cast<long long>(pool.back_offs));
   summary.set("thread_pool", thread_pool);
+  if (f.ranks > 1) {  // what the ranks exchange per step
+    long long total = 0;
+    for (long long v : f.values_sent) total += v;
+    summary.set("exchange_bytes_per_step", total * static_cast<long long>(sizeof(Real)));
+    summary.set("shared_nodes", f.shared_nodes).set("shared_corners", f.shared_corners);
+  }
   summary.set("restarted_from", f.restarted_from);
   summary.set("n_checkpoints", static_cast<long long>(f.n_checkpoints));
   summary.set("last_checkpoint", f.last_checkpoint);

@@ -297,17 +297,21 @@ struct ForceGather {
 
 /// f_int[i] = Σ (in slot order) of the element forces on node i.
 template <int Dim>
+inline void gather_node(const ForceGather& g, const Real* element_forces, Real* internal_force, Index i) {
+  Real acc[Dim] = {};
+  for (Index s = g.offsets[std::size_t(i)]; s < g.offsets[std::size_t(i) + 1]; ++s) {
+    const Real* f = element_forces + g.slots[std::size_t(s)];
+    for (int k = 0; k < Dim; ++k) acc[k] += f[k];
+  }
+  for (int k = 0; k < Dim; ++k) internal_force[std::size_t(i) * Dim + k] = acc[k];
+}
+
+/// gather_node() for every node.
+template <int Dim>
 void gather_forces(const ForceGather& g, const Real* element_forces, Real* internal_force,
                    Index n_nodes, int threads) {
   parallel::for_chunks(n_nodes, threads, [&](Index lo, Index hi) {
-    for (Index i = lo; i < hi; ++i) {
-      Real acc[Dim] = {};
-      for (Index s = g.offsets[std::size_t(i)]; s < g.offsets[std::size_t(i) + 1]; ++s) {
-        const Real* f = element_forces + g.slots[std::size_t(s)];
-        for (int k = 0; k < Dim; ++k) acc[k] += f[k];
-      }
-      for (int k = 0; k < Dim; ++k) internal_force[std::size_t(i) * Dim + k] = acc[k];
-    }
+    for (Index i = lo; i < hi; ++i) gather_node<Dim>(g, element_forces, internal_force, i);
   });
 }
 

@@ -7,6 +7,7 @@
 /// owns them, conversion changes them.
 #include "femdem/core/error.hpp"
 #include "femdem/core/parallel.hpp"
+#include "femdem/fem/element_ranks.hpp"
 #include "femdem/fem/internal_force.hpp"
 #include "femdem/fem/mass.hpp"
 #include "femdem/fem/node_set.hpp"
@@ -17,6 +18,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
+#include <span>
 #include <string_view>
 #include <tuple>
 #include <utility>
@@ -106,6 +109,12 @@ class Solid {
       if (e.value >= b.first && e.value < b.first + b.size()) f(b, bs, e.value - b.first);
     });
   }
+  template <class F>
+  void with_element_mut(const Mesh<Dim>& mesh, ElementId e, F&& f) {
+    for_each_block_mut(mesh, [&](const auto& b, auto& bs) {
+      if (e.value >= b.first && e.value < b.first + b.size()) f(b, bs, e.value - b.first);
+    });
+  }
   template <ElementShape S>
   [[nodiscard]] static Corners<S> gather(const std::vector<Real>& field, const Index* nodes) {
     Corners<S> m;
@@ -147,32 +156,50 @@ class Solid {
       }
       buffer += std::size_t(b.size()) * S::n_nodes * Dim;
     });
-    if (settings_.threads > 1) {
+    if (buffered()) {
       element_forces_.assign(buffer, 0);
       build_gather(mesh);
     }
   }
 
-  /// node -> (element force slot) in ascending element id, for the threaded pass's gather.
+  /// Spreads the element pass over the communicator's ranks: element e is computed by rank
+  /// owner[e] (fem/element_ranks.hpp). Before allocate().
+  void distribute(const parallel::Communicator& comm, std::vector<int> owner) { ranks_ = fem::ElementRanks(comm, std::move(owner)); }
+  [[nodiscard]] const fem::ElementRanks& ranks() const { return ranks_; }
+  /// Whether element forces go through the buffer and the gather (threads or ranks).
+  [[nodiscard]] bool buffered() const { return settings_.threads > 1 || ranks_.distributed(); }
+
+  /// node -> (element force slot) in ascending element id, for the threaded pass's gather (and
+  /// the ranks' exchange).
   void build_gather(const Mesh<Dim>& mesh) {
-    if (settings_.threads <= 1) return;
+    if (!buffered()) return;
     std::int64_t offset = 0;
-    std::vector<std::pair<Index, std::int64_t>> entries;
+    struct Entry {
+      Index node;
+      std::int64_t slot;
+      Index element;
+    };
+    std::vector<Entry> entries;
     for_each_block(mesh, [&](const auto& b, const auto&) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       for (Index e = 0; e < b.size(); ++e) {
         if (mesh.alive(ElementId(b.first + e)))
           for (int a = 0; a < S::n_nodes; ++a)
-            entries.emplace_back(b.nodes(e)[a], offset + (std::int64_t(e) * S::n_nodes + a) * Dim);
+            entries.push_back({b.nodes(e)[a], offset + (std::int64_t(e) * S::n_nodes + a) * Dim, b.first + e});
       }
       offset += std::int64_t(b.size()) * S::n_nodes * Dim;
     });
-    std::stable_sort(entries.begin(), entries.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
+    std::stable_sort(entries.begin(), entries.end(), [](const Entry& p, const Entry& q) { return p.node < q.node; });
     gather_.offsets.assign(std::size_t(mesh.n_nodes()) + 1, 0);
-    for (const auto& en : entries) ++gather_.offsets[std::size_t(en.first) + 1];
+    for (const auto& en : entries) ++gather_.offsets[std::size_t(en.node) + 1];
     for (std::size_t i = 1; i < gather_.offsets.size(); ++i) gather_.offsets[i] += gather_.offsets[i - 1];
     gather_.slots.resize(entries.size());
-    for (std::size_t i = 0; i < entries.size(); ++i) gather_.slots[i] = entries[i].second;
+    for (std::size_t i = 0; i < entries.size(); ++i) gather_.slots[i] = entries[i].slot;
+    if (ranks_.distributed()) {
+      std::vector<Index> slot_element(entries.size());
+      for (std::size_t i = 0; i < entries.size(); ++i) slot_element[i] = entries[i].element;
+      ranks_.template plan<Dim>(gather_, slot_element, mesh.n_nodes());
+    }
   }
 
   /// Adds the alive elements' lumped masses (and the weighed part, and the element count) to
@@ -216,13 +243,14 @@ class Solid {
     fem::ElementPassResult total;
     const NodeView nodes = n.view();
     std::size_t offset = 0;
-    const bool buffered = settings_.threads > 1;
+    const bool buffered = this->buffered();
+    const std::uint8_t* computed = ranks_.distributed() ? ranks_.active(mesh.alive_flags()) : mesh.alive_flags().data();
     for_each_block_mut(mesh, [&](const auto& b, auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       if (b.size() > 0) {
         Real* buf = buffered ? element_forces_.data() + offset : nullptr;
         auto run = [&]<fem::PlaneMode P>() {
-          return fem::element_pass<S, Dim, P, Energy>(b.first, b.size(), b.connectivity.data(), mesh.alive_flags().data(),
+          return fem::element_pass<S, Dim, P, Energy>(b.first, b.size(), b.connectivity.data(), computed,
                                                       bs, materials_.data(), nodes, dt, settings_.thickness,
                                                       settings_.threads, buf);
         };
@@ -234,8 +262,80 @@ class Solid {
       }
       offset += std::size_t(b.size()) * S::n_nodes * Dim;
     });
+    if (ranks_.distributed()) {
+      ranks_.template complete_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), settings_.threads);
+      return over_ranks(total);
+    }
     if (buffered) fem::gather_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), mesh.n_nodes(), settings_.threads);
     return total;
+  }
+
+  /// The pass's results of every rank together: the energies summed in rank order, the
+  /// elements that reached their limit in ascending id, the first inverted element.
+  [[nodiscard]] fem::ElementPassResult over_ranks(const fem::ElementPassResult& mine) const {
+    const parallel::Communicator& comm = ranks_.communicator();
+    fem::ElementPassResult all;
+    const auto sums = parallel::sum_over_ranks<5>(comm, {mine.strain_energy, mine.shadow, mine.plastic_work,
+                                                         mine.hourglass_energy, mine.hourglass_shadow});
+    all.strain_energy = sums[0], all.shadow = sums[1], all.plastic_work = sums[2];
+    all.hourglass_energy = sums[3], all.hourglass_shadow = sums[4];
+    // one message: this rank's first inverted element, then its elements at the limit
+    std::vector<Index> mine_ids{mine.inverted};
+    mine_ids.insert(mine_ids.end(), mine.reached_limit.begin(), mine.reached_limit.end());
+    std::vector<std::size_t> counts;
+    const std::vector<Index> ids = parallel::all_gather<Index>(comm, mine_ids, &counts);
+    std::size_t at = 0;
+    for (std::size_t count : counts) {
+      const Index inverted = ids[at];
+      if (inverted >= 0 && (all.inverted < 0 || inverted < all.inverted)) all.inverted = inverted;
+      all.reached_limit.insert(all.reached_limit.end(), ids.begin() + std::ptrdiff_t(at + 1), ids.begin() + std::ptrdiff_t(at + count));
+      at += count;
+    }
+    std::sort(all.reached_limit.begin(), all.reached_limit.end());
+    return all;
+  }
+
+  /// Brings the stresses and states of the listed elements (ascending, or any order every rank
+  /// shares) from their owners to every rank; nothing on one rank.
+  void share_states(const Mesh<Dim>& mesh, std::span<const Index> elements) {
+    if (!ranks_.distributed()) return;
+    std::vector<std::byte> mine;
+    auto each_field = [&](Index id, auto&& f) {
+      with_element_mut(mesh, ElementId(id), [&](const auto& b, auto& bs, Index local) {
+        using S = typename std::decay_t<decltype(b)>::Shape;
+        f(bs.stress.data() + std::size_t(local) * S::n_points * voigt_size<Dim>, std::size_t(S::n_points * voigt_size<Dim>));
+        if constexpr (std::decay_t<decltype(bs)>::stores_state)
+          f(bs.state.data() + std::size_t(local) * S::n_points, std::size_t(S::n_points));
+        if constexpr (std::decay_t<decltype(bs)>::has_hourglass)
+          f(bs.hourglass.data() + std::size_t(local) * fem::hex8r::n_hourglass, std::size_t(fem::hex8r::n_hourglass));
+      });
+    };
+    for (Index id : elements)
+      if (ranks_.owns(id))
+        each_field(id, [&](const auto* p, std::size_t n) {
+          const auto* bytes = reinterpret_cast<const std::byte*>(p);
+          mine.insert(mine.end(), bytes, bytes + n * sizeof(*p));
+        });
+    std::vector<std::byte> all;
+    std::vector<std::size_t> counts;
+    ranks_.communicator().all_gather(mine, all, counts);
+    std::vector<std::size_t> at(counts.size(), 0);
+    for (std::size_t q = 1; q < counts.size(); ++q) at[q] = at[q - 1] + counts[q - 1];
+    for (Index id : elements) {
+      const std::size_t q = std::size_t(ranks_.owner(id));
+      each_field(id, [&](auto* p, std::size_t n) {
+        if (int(q) != ranks_.rank()) std::memcpy(static_cast<void*>(p), all.data() + at[q], n * sizeof(*p));
+        at[q] += n * sizeof(*p);
+      });
+    }
+  }
+  /// share_states() of every alive element.
+  void share_all_states(const Mesh<Dim>& mesh) {
+    if (!ranks_.distributed()) return;
+    std::vector<Index> alive;
+    for (Index e = 0; e < mesh.n_elements(); ++e)
+      if (mesh.alive(ElementId(e))) alive.push_back(e);
+    share_states(mesh, alive);
   }
 
   /// The internal forces of one element from its stored stresses (and hourglass resultants) on
@@ -271,14 +371,14 @@ class Solid {
       const auto part = parallel::sum_chunks<1>(b.size(), settings_.threads, [&](Index lo, Index hi) {
         std::array<Real, 1> acc{};
         for (Index e = lo; e < hi; ++e) {
-          if (!mesh.alive(ElementId(b.first + e))) continue;
+          if (!mesh.alive(ElementId(b.first + e)) || !ranks_.owns(b.first + e)) continue;
           acc[0] += element_strain_energy<S>(bs, e, gather<S>(x, b.nodes(e)));
         }
         return acc;
       });
       total += part[0];
     });
-    return total;
+    return parallel::sum_over_ranks<1>(ranks_.communicator(), {total})[0];
   }
   /// Σ |Q|² / 2κ of one element's hourglass resultants (0 for shapes without hourglass modes).
   template <class BS>
@@ -301,9 +401,9 @@ class Solid {
     for_each_block(mesh, [&](const auto& b, const auto& bs) {
       if constexpr (std::decay_t<decltype(bs)>::has_hourglass)
         for (Index e = 0; e < b.size(); ++e)
-          if (mesh.alive(ElementId(b.first + e))) total += element_hourglass_energy(bs, e);
+          if (mesh.alive(ElementId(b.first + e)) && ranks_.owns(b.first + e)) total += element_hourglass_energy(bs, e);
     });
-    return total;
+    return parallel::sum_over_ranks<1>(ranks_.communicator(), {total})[0];
   }
   /// Below this an energy is round-off: 1e-14 × the largest Young's modulus × the volume.
   [[nodiscard]] Real energy_floor(const Mesh<Dim>& mesh) const {
@@ -399,6 +499,7 @@ class Solid {
   Blocks blocks_;
   std::vector<Real> element_forces_;  ///< per element slot, for the threaded pass
   fem::ForceGather gather_;
+  fem::ElementRanks ranks_;
 };
 
 }  // namespace femdem

@@ -1,0 +1,132 @@
+#pragma once
+/// \file fem/element_ranks.hpp
+/// The element pass spread over ranks (MPI): each rank computes the elements it owns (a part of
+/// mesh/partition.hpp) and the ranks then complete every node's internal force with one
+/// all-gather. A node whose elements all belong to one rank is summed there (its force is sent
+/// whole); a node on a boundary between parts is summed by every rank from its elements' forces,
+/// which their owners send. Both sums run over the node's elements in ascending id, as on one
+/// rank — the same bits for any number of ranks. What is sent per step: about one force per node
+/// plus one per element corner on the parts' boundaries.
+///
+/// The nodes and particles stay whole on every rank (each rank integrates all of them from the
+/// same forces, so they agree bit for bit); only the elements' stresses and states are split, and
+/// share_states() brings a set of them to every rank when the whole model is read (outputs,
+/// conversion, the end of a run).
+#include "femdem/core/communicator.hpp"
+#include "femdem/core/parallel.hpp"
+#include "femdem/fem/internal_force.hpp"
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace femdem::fem {
+
+class ElementRanks {
+ public:
+  ElementRanks() = default;
+  ElementRanks(const parallel::Communicator& comm, std::vector<int> owner) : comm_(&comm), owner_(std::move(owner)) {}
+
+  [[nodiscard]] bool distributed() const { return comm_ && comm_->distributed(); }
+  [[nodiscard]] const parallel::Communicator& communicator() const { return comm_ ? *comm_ : parallel::single_rank(); }
+  [[nodiscard]] int rank() const { return communicator().rank(); }
+  [[nodiscard]] int owner(Index element) const { return owner_.empty() ? 0 : owner_[std::size_t(element)]; }
+  [[nodiscard]] bool owns(Index element) const { return owner(element) == rank(); }
+  [[nodiscard]] const std::vector<int>& owners() const { return owner_; }
+
+  /// The alive elements this rank computes (alive ∧ owned), for the element kernels.
+  [[nodiscard]] const std::uint8_t* active(const std::vector<std::uint8_t>& alive) {
+    active_.resize(alive.size());
+    const int me = rank();
+    for (std::size_t e = 0; e < alive.size(); ++e) active_[e] = std::uint8_t(alive[e] && owner_[e] == me);
+    return active_.data();
+  }
+
+  /// The exchange for a gather whose slot s belongs to element slot_element[s].
+  template <int Dim>
+  void plan(const ForceGather& g, const std::vector<Index>& slot_element, Index n_nodes) {
+    const int ranks = communicator().size(), me = rank();
+    own_nodes_.clear(), shared_nodes_.clear(), send_slots_.clear();
+    boundary_nodes_ = 0;
+    whole_.assign(std::size_t(ranks), {}), slots_.assign(std::size_t(ranks), {});
+    for (Index i = 0; i < n_nodes; ++i) {
+      const Index b = g.offsets[std::size_t(i)], e = g.offsets[std::size_t(i) + 1];
+      int only = b < e ? owner(slot_element[std::size_t(b)]) : -1;
+      for (Index s = b; s < e && only >= 0; ++s)
+        if (owner(slot_element[std::size_t(s)]) != only) only = -1;
+      if (only >= 0) {
+        whole_[std::size_t(only)].push_back(i);
+        if (only == me) own_nodes_.push_back(i);
+        continue;
+      }
+      shared_nodes_.push_back(i);  // (a node without elements too: its sum is 0 everywhere)
+      if (b < e) ++boundary_nodes_;
+      for (Index s = b; s < e; ++s) {
+        const int q = owner(slot_element[std::size_t(s)]);
+        slots_[std::size_t(q)].push_back(g.slots[std::size_t(s)]);
+      }
+    }
+    send_slots_ = slots_[std::size_t(me)];
+    bytes_.resize(std::size_t(ranks));
+    std::size_t total = 0;
+    for (std::size_t q = 0; q < std::size_t(ranks); ++q) {
+      bytes_[q] = (whole_[q].size() + slots_[q].size()) * Dim * sizeof(Real);
+      total += bytes_[q];
+    }
+    received_.resize(total / sizeof(Real));
+  }
+
+  /// After this rank's pass put its elements' forces in element_forces: every node's f_int.
+  template <int Dim>
+  void complete_forces(const ForceGather& g, Real* element_forces, Real* f_int, int threads) {
+    parallel::for_chunks(Index(own_nodes_.size()), threads, [&](Index lo, Index hi) {
+      for (Index k = lo; k < hi; ++k) gather_node<Dim>(g, element_forces, f_int, own_nodes_[std::size_t(k)]);
+    });
+    send_.clear();
+    for (Index i : own_nodes_) send_.insert(send_.end(), f_int + std::size_t(i) * Dim, f_int + std::size_t(i) * Dim + Dim);
+    for (std::int64_t s : send_slots_) send_.insert(send_.end(), element_forces + s, element_forces + s + Dim);
+    communicator().all_gather_known(std::as_bytes(std::span<const Real>(send_)), std::as_writable_bytes(std::span<Real>(received_)),
+                                    bytes_);
+    const std::vector<Real>& all = received_;
+    std::size_t at = 0;
+    for (std::size_t q = 0; q < whole_.size(); ++q) {
+      const bool mine = int(q) == rank();
+      for (Index i : whole_[q]) {
+        if (!mine)
+          for (int k = 0; k < Dim; ++k) f_int[std::size_t(i) * Dim + k] = all[at + std::size_t(k)];
+        at += Dim;
+      }
+      for (std::int64_t s : slots_[q]) {
+        if (!mine)
+          for (int k = 0; k < Dim; ++k) element_forces[s + k] = all[at + std::size_t(k)];
+        at += Dim;
+      }
+    }
+    for (Index i : shared_nodes_) gather_node<Dim>(g, element_forces, f_int, i);
+  }
+
+  /// Values this rank sent in the last step (for the run's summary).
+  [[nodiscard]] std::size_t values_sent() const { return send_.size(); }
+  /// Nodes whose elements lie on more than one rank (every rank sums them), and the element
+  /// corners there: what a halo exchange between neighbouring parts would carry.
+  [[nodiscard]] std::size_t shared_nodes() const { return boundary_nodes_; }
+  [[nodiscard]] std::size_t shared_corners() const {
+    std::size_t n = 0;
+    for (const auto& s : slots_) n += s.size();
+    return n;
+  }
+
+ private:
+  const parallel::Communicator* comm_ = nullptr;
+  std::vector<int> owner_;
+  std::vector<std::uint8_t> active_;
+  std::vector<Index> own_nodes_, shared_nodes_;  ///< summed here alone; summed by every rank
+  std::size_t boundary_nodes_ = 0;               ///< of shared_nodes_, those with elements
+  std::vector<std::vector<Index>> whole_;          ///< per rank: the nodes it sums whole
+  std::vector<std::vector<std::int64_t>> slots_;   ///< per rank: its element slots at shared nodes
+  std::vector<std::int64_t> send_slots_;
+  std::vector<Real> send_, received_;
+  std::vector<std::size_t> bytes_;  ///< per rank: what it sends per step
+};
+
+}  // namespace femdem::fem
