@@ -44,7 +44,7 @@ except ValueError as e:
 launcher = [mpirun, "--oversubscribe", "--bind-to", "none"]
 if hasattr(os, "geteuid") and os.geteuid() == 0:
     launcher.append("--allow-run-as-root")
-env = dict(os.environ, OMPI_MCA_btl_vader_single_copy_mechanism="none", OMPI_MCA_rmaps_base_oversubscribe="1")
+env = dict(os.environ, OMPI_MCA_btl_vader_single_copy_mechanism="none")
 
 
 def run(ranks):

@@ -5,6 +5,7 @@
 
 #include "femdem/core/error.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <limits>
 #include <string>
@@ -14,6 +15,17 @@
 #endif
 
 namespace femdem::parallel {
+
+int launched_ranks() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+    if (const char* n = std::getenv(v)) return std::max(1, std::atoi(n));
+  return 1;
+}
+
+int launched_ranks_on_this_machine() {
+  const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
+  return local ? std::max(1, std::atoi(local)) : 1;
+}
 
 const Communicator& single_rank() {
   static const SingleRank one;
@@ -76,9 +88,6 @@ class MpiWorld final : public Communicator {
     MPI_Allgatherv(mine.data(), sizes[std::size_t(rank_)], MPI_BYTE, all.data(), sizes.data(), offsets.data(), MPI_BYTE,
                    MPI_COMM_WORLD);
   }
-  void broadcast(std::span<std::byte> bytes, int root) const override {
-    MPI_Bcast(bytes.data(), checked_count(bytes.size()), MPI_BYTE, root, MPI_COMM_WORLD);
-  }
   [[nodiscard]] long max(long mine) const override {
     long out = 0;
     MPI_Allreduce(&mine, &out, 1, MPI_LONG, MPI_MAX, MPI_COMM_WORLD);
@@ -89,11 +98,7 @@ class MpiWorld final : public Communicator {
   int rank_ = 0, size_ = 1;
 };
 
-bool launched_by_mpi() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "PMI_RANK"})
-    if (std::getenv(v)) return true;
-  return false;
-}
+bool launched_by_mpi() { return launched_ranks() > 1 || std::getenv("PMIX_RANK") || std::getenv("PMI_RANK"); }
 
 const MpiWorld* mpi_world = nullptr;
 
@@ -115,20 +120,12 @@ void stop_ranks() {
   if (started && !finished) MPI_Finalize();
 }
 
-void abort_ranks(int code) {
-  int started = 0;
-  MPI_Initialized(&started);
-  if (started && mpi_world && mpi_world->size() > 1) MPI_Abort(MPI_COMM_WORLD, code);
-  std::exit(code);
-}
-
 const Communicator& world() { return mpi_world ? static_cast<const Communicator&>(*mpi_world) : single_rank(); }
 
 #else
 
 void start_ranks(int&, char**&) {}
 void stop_ranks() {}
-void abort_ranks(int code) { std::exit(code); }
 const Communicator& world() { return single_rank(); }
 
 #endif

@@ -71,25 +71,12 @@ class StopOnSignals {
 };
 
 
-/// The MPI ranks started on this machine (mpirun's OMPI_COMM_WORLD_LOCAL_SIZE; 1 without it).
-int ranks_on_this_machine() {
-  const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
-  return local ? std::max(1, std::atoi(local)) : 1;
-}
-
-/// The ranks an MPI launcher started (OMPI_COMM_WORLD_SIZE, PMI_SIZE; 1 without one).
-int ranks_launched() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
-    if (const char* n = std::getenv(v)) return std::max(1, std::atoi(n));
-  return 1;
-}
-
 /// The cores this process may use — shared among the ranks on this machine when mpirun did not
 /// bind each to its own (--bind-to none): every core the process may use otherwise.
 int default_threads() {
   const int cores = parallel::available_cores();
   const int machine = int(std::max(1u, std::thread::hardware_concurrency()));
-  return cores >= machine ? std::max(1, cores / ranks_on_this_machine()) : cores;
+  return cores >= machine ? std::max(1, cores / parallel::launched_ranks_on_this_machine()) : cores;
 }
 
 struct Arguments {
@@ -342,7 +329,7 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
                      "other where they close; ") +
          (sc.contact ? "set [contact] face_contact = true"
                      : "add [contact] (its normal_stiffness, shear_stiffness and friction_angle act between the faces)"));
-  if (const int local = ranks_on_this_machine(), machine = int(std::max(1u, std::thread::hardware_concurrency()));
+  if (const int local = parallel::launched_ranks_on_this_machine(), machine = int(std::max(1u, std::thread::hardware_concurrency()));
       local > 1 && local * args.threads > machine && args.threads <= parallel::available_cores())
     warn(fmt::format("{} ranks × {} threads on this machine's {} cores: they share cores (the results are the same bits; "
                      "the run is slower than with --threads {})",
@@ -366,9 +353,8 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     }
   }
 
-  const long long sent = static_cast<long long>(sim.element_ranks().values_sent());
-  const std::vector<long long> values_sent = parallel::all_gather<long long>(ranks, std::span<const long long>(&sent, 1));
-  RunFacts facts{status, result.message, wall, args.threads, ranks.size(), values_sent,
+  RunFacts facts{status, result.message, wall, args.threads, ranks.size(),
+                 static_cast<long long>(sim.element_ranks().bytes_per_step()),
                  static_cast<long long>(sim.element_ranks().shared_nodes()),
                  static_cast<long long>(sim.element_ranks().shared_corners()), warnings,
                  restarting ? fs::absolute(*args.restart).string() : std::string(), n_checkpoints, last_checkpoint.string(),
@@ -494,9 +480,9 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
       fmt::print(out, "{}", usage);
       return 0;
     }
-    if (!parallel::built_with_mpi() && ranks_launched() > 1)
+    if (!parallel::built_with_mpi() && parallel::launched_ranks() > 1)
       throw InputError("femdem", fmt::format("started as one of {} MPI ranks, but this femdem was built without MPI (each "
-                                             "rank would run the whole scene into the same outputs)", ranks_launched()),
+                                             "rank would run the whole scene into the same outputs)", parallel::launched_ranks()),
                        "install libopenmpi-dev and build again (tools/build.sh), or run without mpirun");
     const io::Scene sc = io::read_scene(a.scene);
     const fs::path out_dir = a.out ? fs::absolute(*a.out) : sc.output_directory;

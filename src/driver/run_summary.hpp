@@ -23,7 +23,7 @@ struct RunFacts {
   double wall_seconds = 0;               ///< of this run and those it continues
   int threads = 1;
   int ranks = 1;                         ///< MPI processes (mpirun -np N)
-  std::vector<long long> values_sent;    ///< per rank: the doubles it sends per step (fem/element_ranks.hpp)
+  long long exchange_bytes = 0;          ///< all ranks send per step (fem/element_ranks.hpp)
   long long shared_nodes = 0, shared_corners = 0;  ///< on the parts' boundaries (fem/element_ranks.hpp)
   std::string warnings;                  ///< "; "-separated
   std::string restarted_from;            ///< the checkpoint (absolute), "" for a fresh run
@@ -88,9 +88,7 @@ template <class Conversion, class Sim>
   thread_pool.set("back_offs", static_cast<long long>(pool.back_offs));
   summary.set("thread_pool", thread_pool);
   if (f.ranks > 1) {  // what the ranks exchange per step
-    long long total = 0;
-    for (long long v : f.values_sent) total += v;
-    summary.set("exchange_bytes_per_step", total * static_cast<long long>(sizeof(Real)));
+    summary.set("exchange_bytes_per_step", f.exchange_bytes);
     summary.set("shared_nodes", f.shared_nodes).set("shared_corners", f.shared_corners);
   }
   summary.set("restarted_from", f.restarted_from);

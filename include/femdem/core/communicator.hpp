@@ -33,8 +33,6 @@ class Communicator {
   /// q; `all` holds their sum): one collective instead of two.
   virtual void all_gather_known(std::span<const std::byte> mine, std::span<std::byte> all,
                                 std::span<const std::size_t> counts) const = 0;
-  /// Rank `root`'s bytes on every rank (the sizes agree beforehand).
-  virtual void broadcast(std::span<std::byte> bytes, int root) const = 0;
   /// The largest of every rank's value (exact: no rounding).
   [[nodiscard]] virtual long max(long mine) const = 0;
 
@@ -53,7 +51,6 @@ class SingleRank final : public Communicator {
   void all_gather_known(std::span<const std::byte> mine, std::span<std::byte> all, std::span<const std::size_t>) const override {
     std::memcpy(all.data(), mine.data(), mine.size());
   }
-  void broadcast(std::span<std::byte>, int) const override {}
   [[nodiscard]] long max(long mine) const override { return mine; }
 };
 
@@ -66,8 +63,10 @@ class SingleRank final : public Communicator {
 /// never touches MPI. Call once, first thing in main(); stop_ranks() at its end.
 void start_ranks(int& argc, char**& argv);
 void stop_ranks();
-/// Ends every rank at once (after an error that only some ranks saw); never returns.
-[[noreturn]] void abort_ranks(int code);
+/// The ranks an MPI launcher started this process among (OMPI_COMM_WORLD_SIZE, PMI_SIZE in the
+/// environment), and those on this machine (OMPI_COMM_WORLD_LOCAL_SIZE); 1 without a launcher.
+[[nodiscard]] int launched_ranks();
+[[nodiscard]] int launched_ranks_on_this_machine();
 /// Whether this femdem was built with MPI.
 [[nodiscard]] bool built_with_mpi();
 

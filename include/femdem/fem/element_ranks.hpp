@@ -32,21 +32,19 @@ class ElementRanks {
   [[nodiscard]] int rank() const { return communicator().rank(); }
   [[nodiscard]] int owner(Index element) const { return owner_.empty() ? 0 : owner_[std::size_t(element)]; }
   [[nodiscard]] bool owns(Index element) const { return owner(element) == rank(); }
-  [[nodiscard]] const std::vector<int>& owners() const { return owner_; }
 
-  /// The alive elements this rank computes (alive ∧ owned), for the element kernels.
-  [[nodiscard]] const std::uint8_t* active(const std::vector<std::uint8_t>& alive) {
-    active_.resize(alive.size());
-    const int me = rank();
-    for (std::size_t e = 0; e < alive.size(); ++e) active_[e] = std::uint8_t(alive[e] && owner_[e] == me);
-    return active_.data();
-  }
+  /// Per element: alive and computed by this rank — the kernels' and the energy sums' flags,
+  /// set by plan() (the alive flags change only with the topology, which plans again).
+  [[nodiscard]] const std::uint8_t* active() const { return active_.data(); }
 
-  /// The exchange for a gather whose slot s belongs to element slot_element[s].
+  /// The exchange for a gather whose slot s belongs to element slot_element[s], and the active
+  /// elements, for the topology whose alive flags are given.
   template <int Dim>
-  void plan(const ForceGather& g, const std::vector<Index>& slot_element, Index n_nodes) {
+  void plan(const ForceGather& g, const std::vector<Index>& slot_element, Index n_nodes, const std::vector<std::uint8_t>& alive) {
     const int ranks = communicator().size(), me = rank();
-    own_nodes_.clear(), shared_nodes_.clear(), send_slots_.clear();
+    active_.resize(alive.size());
+    for (std::size_t e = 0; e < alive.size(); ++e) active_[e] = std::uint8_t(alive[e] && owner_[e] == me);
+    own_nodes_.clear(), shared_nodes_.clear();
     boundary_nodes_ = 0;
     whole_.assign(std::size_t(ranks), {}), slots_.assign(std::size_t(ranks), {});
     for (Index i = 0; i < n_nodes; ++i) {
@@ -66,7 +64,6 @@ class ElementRanks {
         slots_[std::size_t(q)].push_back(g.slots[std::size_t(s)]);
       }
     }
-    send_slots_ = slots_[std::size_t(me)];
     bytes_.resize(std::size_t(ranks));
     std::size_t total = 0;
     for (std::size_t q = 0; q < std::size_t(ranks); ++q) {
@@ -84,7 +81,7 @@ class ElementRanks {
     });
     send_.clear();
     for (Index i : own_nodes_) send_.insert(send_.end(), f_int + std::size_t(i) * Dim, f_int + std::size_t(i) * Dim + Dim);
-    for (std::int64_t s : send_slots_) send_.insert(send_.end(), element_forces + s, element_forces + s + Dim);
+    for (std::int64_t s : slots_[std::size_t(rank())]) send_.insert(send_.end(), element_forces + s, element_forces + s + Dim);
     communicator().all_gather_known(std::as_bytes(std::span<const Real>(send_)), std::as_writable_bytes(std::span<Real>(received_)),
                                     bytes_);
     const std::vector<Real>& all = received_;
@@ -105,8 +102,12 @@ class ElementRanks {
     for (Index i : shared_nodes_) gather_node<Dim>(g, element_forces, f_int, i);
   }
 
-  /// Values this rank sent in the last step (for the run's summary).
-  [[nodiscard]] std::size_t values_sent() const { return send_.size(); }
+  /// The bytes all ranks send per step (for the run's summary).
+  [[nodiscard]] std::size_t bytes_per_step() const {
+    std::size_t total = 0;
+    for (std::size_t b : bytes_) total += b;
+    return total;
+  }
   /// Nodes whose elements lie on more than one rank (every rank sums them), and the element
   /// corners there: what a halo exchange between neighbouring parts would carry.
   [[nodiscard]] std::size_t shared_nodes() const { return boundary_nodes_; }
@@ -124,7 +125,6 @@ class ElementRanks {
   std::size_t boundary_nodes_ = 0;               ///< of shared_nodes_, those with elements
   std::vector<std::vector<Index>> whole_;          ///< per rank: the nodes it sums whole
   std::vector<std::vector<std::int64_t>> slots_;   ///< per rank: its element slots at shared nodes
-  std::vector<std::int64_t> send_slots_;
   std::vector<Real> send_, received_;
   std::vector<std::size_t> bytes_;  ///< per rank: what it sends per step
 };

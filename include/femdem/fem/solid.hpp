@@ -166,6 +166,10 @@ class Solid {
   /// owner[e] (fem/element_ranks.hpp). Before allocate().
   void distribute(const parallel::Communicator& comm, std::vector<int> owner) { ranks_ = fem::ElementRanks(comm, std::move(owner)); }
   [[nodiscard]] const fem::ElementRanks& ranks() const { return ranks_; }
+  /// Per element: whether this process computes it (alive, and on ranks its own).
+  [[nodiscard]] const std::uint8_t* computed_here(const Mesh<Dim>& mesh) const {
+    return ranks_.distributed() ? ranks_.active() : mesh.alive_flags().data();
+  }
   /// Whether element forces go through the buffer and the gather (threads or ranks).
   [[nodiscard]] bool buffered() const { return settings_.threads > 1 || ranks_.distributed(); }
 
@@ -198,7 +202,7 @@ class Solid {
     if (ranks_.distributed()) {
       std::vector<Index> slot_element(entries.size());
       for (std::size_t i = 0; i < entries.size(); ++i) slot_element[i] = entries[i].element;
-      ranks_.template plan<Dim>(gather_, slot_element, mesh.n_nodes());
+      ranks_.template plan<Dim>(gather_, slot_element, mesh.n_nodes(), mesh.alive_flags());
     }
   }
 
@@ -244,7 +248,7 @@ class Solid {
     const NodeView nodes = n.view();
     std::size_t offset = 0;
     const bool buffered = this->buffered();
-    const std::uint8_t* computed = ranks_.distributed() ? ranks_.active(mesh.alive_flags()) : mesh.alive_flags().data();
+    const std::uint8_t* computed = computed_here(mesh);
     for_each_block_mut(mesh, [&](const auto& b, auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       if (b.size() > 0) {
@@ -365,13 +369,14 @@ class Solid {
   }
   /// Σ w(σ) dV of the current stresses on the configuration x.
   [[nodiscard]] Real strain_energy(const Mesh<Dim>& mesh, const std::vector<Real>& x) const {
+    const std::uint8_t* computed = computed_here(mesh);
     Real total = 0;
     for_each_block(mesh, [&](const auto& b, const auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       const auto part = parallel::sum_chunks<1>(b.size(), settings_.threads, [&](Index lo, Index hi) {
         std::array<Real, 1> acc{};
         for (Index e = lo; e < hi; ++e) {
-          if (!mesh.alive(ElementId(b.first + e)) || !ranks_.owns(b.first + e)) continue;
+          if (!computed[b.first + e]) continue;
           acc[0] += element_strain_energy<S>(bs, e, gather<S>(x, b.nodes(e)));
         }
         return acc;
@@ -397,11 +402,12 @@ class Solid {
   }
   /// The energy the hourglass stiffness of the alive one-point hexahedra holds.
   [[nodiscard]] Real hourglass_energy(const Mesh<Dim>& mesh) const {
+    const std::uint8_t* computed = computed_here(mesh);
     Real total = 0;
     for_each_block(mesh, [&](const auto& b, const auto& bs) {
       if constexpr (std::decay_t<decltype(bs)>::has_hourglass)
         for (Index e = 0; e < b.size(); ++e)
-          if (mesh.alive(ElementId(b.first + e)) && ranks_.owns(b.first + e)) total += element_hourglass_energy(bs, e);
+          if (computed[b.first + e]) total += element_hourglass_energy(bs, e);
     });
     return parallel::sum_over_ranks<1>(ranks_.communicator(), {total})[0];
   }
