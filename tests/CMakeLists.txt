@@ -10,6 +10,7 @@ set(femdem_unit_sources
   unit/test_shapes.cpp
   unit/test_mesh.cpp
   unit/test_partition.cpp
+  unit/test_ranks.cpp
   unit/test_gmsh.cpp
   unit/test_scene.cpp
   unit/test_material.cpp

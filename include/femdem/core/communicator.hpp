@@ -93,7 +93,9 @@ template <class T>
 template <std::size_t N>
 [[nodiscard]] std::array<Real, N> sum_over_ranks(const Communicator& comm, const std::array<Real, N>& mine) {
   if (!comm.distributed()) return mine;
-  const std::vector<Real> all = all_gather<Real>(comm, std::span<const Real>(mine.data(), N));
+  std::vector<Real> all(std::size_t(comm.size()) * N);
+  const std::vector<std::size_t> counts(std::size_t(comm.size()), N * sizeof(Real));
+  comm.all_gather_known(std::as_bytes(std::span<const Real>(mine)), std::as_writable_bytes(std::span<Real>(all)), counts);
   std::array<Real, N> total{};
   for (std::size_t q = 0; q * N < all.size(); ++q)
     for (std::size_t k = 0; k < N; ++k) total[k] += all[q * N + k];

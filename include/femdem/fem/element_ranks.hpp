@@ -16,6 +16,7 @@
 #include "femdem/core/parallel.hpp"
 #include "femdem/fem/internal_force.hpp"
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -67,27 +68,35 @@ class ElementRanks {
     bytes_.resize(std::size_t(ranks));
     std::size_t total = 0;
     for (std::size_t q = 0; q < std::size_t(ranks); ++q) {
-      bytes_[q] = (whole_[q].size() + slots_[q].size()) * Dim * sizeof(Real);
+      bytes_[q] = (n_pass_values + (whole_[q].size() + slots_[q].size()) * Dim) * sizeof(Real);
       total += bytes_[q];
     }
     received_.resize(total / sizeof(Real));
   }
 
-  /// After this rank's pass put its elements' forces in element_forces: every node's f_int.
+  /// Values of a rank's pass that travel with its forces (its energies, its first inverted
+  /// element, how many elements reached their limit): the step needs one collective, not three.
+  static constexpr std::size_t n_pass_values = 7;
+
+  /// After this rank's pass put its elements' forces in element_forces: every node's f_int; and
+  /// every rank's pass values, rank after rank (pass_values()).
   template <int Dim>
-  void complete_forces(const ForceGather& g, Real* element_forces, Real* f_int, int threads) {
+  void complete_forces(const ForceGather& g, Real* element_forces, Real* f_int, int threads,
+                       const std::array<Real, n_pass_values>& pass) {
     parallel::for_chunks(Index(own_nodes_.size()), threads, [&](Index lo, Index hi) {
       for (Index k = lo; k < hi; ++k) gather_node<Dim>(g, element_forces, f_int, own_nodes_[std::size_t(k)]);
     });
-    send_.clear();
+    send_.assign(pass.begin(), pass.end());
     for (Index i : own_nodes_) send_.insert(send_.end(), f_int + std::size_t(i) * Dim, f_int + std::size_t(i) * Dim + Dim);
     for (std::int64_t s : slots_[std::size_t(rank())]) send_.insert(send_.end(), element_forces + s, element_forces + s + Dim);
     communicator().all_gather_known(std::as_bytes(std::span<const Real>(send_)), std::as_writable_bytes(std::span<Real>(received_)),
                                     bytes_);
     const std::vector<Real>& all = received_;
     std::size_t at = 0;
+    pass_values_.resize(whole_.size() * n_pass_values);
     for (std::size_t q = 0; q < whole_.size(); ++q) {
       const bool mine = int(q) == rank();
+      for (std::size_t k = 0; k < n_pass_values; ++k) pass_values_[q * n_pass_values + k] = all[at++];
       for (Index i : whole_[q]) {
         if (!mine)
           for (int k = 0; k < Dim; ++k) f_int[std::size_t(i) * Dim + k] = all[at + std::size_t(k)];
@@ -108,6 +117,8 @@ class ElementRanks {
     for (std::size_t b : bytes_) total += b;
     return total;
   }
+  /// Every rank's pass values of the last complete_forces(), n_pass_values per rank in rank order.
+  [[nodiscard]] const std::vector<Real>& pass_values() const { return pass_values_; }
   /// Nodes whose elements lie on more than one rank (every rank sums them), and the element
   /// corners there: what a halo exchange between neighbouring parts would carry.
   [[nodiscard]] std::size_t shared_nodes() const { return boundary_nodes_; }
@@ -125,7 +136,7 @@ class ElementRanks {
   std::size_t boundary_nodes_ = 0;               ///< of shared_nodes_, those with elements
   std::vector<std::vector<Index>> whole_;          ///< per rank: the nodes it sums whole
   std::vector<std::vector<std::int64_t>> slots_;   ///< per rank: its element slots at shared nodes
-  std::vector<Real> send_, received_;
+  std::vector<Real> send_, received_, pass_values_;
   std::vector<std::size_t> bytes_;  ///< per rank: what it sends per step
 };
 

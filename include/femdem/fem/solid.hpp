@@ -267,35 +267,35 @@ class Solid {
       offset += std::size_t(b.size()) * S::n_nodes * Dim;
     });
     if (ranks_.distributed()) {
-      ranks_.template complete_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), settings_.threads);
+      ranks_.template complete_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), settings_.threads,
+                                           {total.strain_energy, total.shadow, total.plastic_work, total.hourglass_energy,
+                                            total.hourglass_shadow, Real(total.inverted), Real(total.reached_limit.size())});
       return over_ranks(total);
     }
     if (buffered) fem::gather_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), mesh.n_nodes(), settings_.threads);
     return total;
   }
 
-  /// The pass's results of every rank together: the energies summed in rank order, the
-  /// elements that reached their limit in ascending id, the first inverted element.
+  /// The pass's results of every rank together (their values came with the forces): the
+  /// energies summed in rank order, the first inverted element, the elements that reached their
+  /// limit in ascending id (gathered only in a step where some did).
   [[nodiscard]] fem::ElementPassResult over_ranks(const fem::ElementPassResult& mine) const {
-    const parallel::Communicator& comm = ranks_.communicator();
+    const std::vector<Real>& v = ranks_.pass_values();
+    constexpr std::size_t n = fem::ElementRanks::n_pass_values;
     fem::ElementPassResult all;
-    const auto sums = parallel::sum_over_ranks<5>(comm, {mine.strain_energy, mine.shadow, mine.plastic_work,
-                                                         mine.hourglass_energy, mine.hourglass_shadow});
-    all.strain_energy = sums[0], all.shadow = sums[1], all.plastic_work = sums[2];
-    all.hourglass_energy = sums[3], all.hourglass_shadow = sums[4];
-    // one message: this rank's first inverted element, then its elements at the limit
-    std::vector<Index> mine_ids{mine.inverted};
-    mine_ids.insert(mine_ids.end(), mine.reached_limit.begin(), mine.reached_limit.end());
-    std::vector<std::size_t> counts;
-    const std::vector<Index> ids = parallel::all_gather<Index>(comm, mine_ids, &counts);
-    std::size_t at = 0;
-    for (std::size_t count : counts) {
-      const Index inverted = ids[at];
+    Real reached = 0;
+    for (std::size_t q = 0; q * n < v.size(); ++q) {
+      const Real* r = v.data() + q * n;
+      all.strain_energy += r[0], all.shadow += r[1], all.plastic_work += r[2];
+      all.hourglass_energy += r[3], all.hourglass_shadow += r[4];
+      const Index inverted = Index(r[5]);
       if (inverted >= 0 && (all.inverted < 0 || inverted < all.inverted)) all.inverted = inverted;
-      all.reached_limit.insert(all.reached_limit.end(), ids.begin() + std::ptrdiff_t(at + 1), ids.begin() + std::ptrdiff_t(at + count));
-      at += count;
+      reached += r[6];
     }
-    std::sort(all.reached_limit.begin(), all.reached_limit.end());
+    if (reached > 0) {
+      all.reached_limit = parallel::all_gather<Index>(ranks_.communicator(), mine.reached_limit);
+      std::sort(all.reached_limit.begin(), all.reached_limit.end());
+    }
     return all;
   }
 

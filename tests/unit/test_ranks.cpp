@@ -1,0 +1,174 @@
+// The element pass spread over ranks (fem/element_ranks.hpp) gives the one-process bits. The
+// ranks here are threads of this process that talk through an in-process communicator (the
+// same collectives as MPI's, in rank order), so that the exchange is tested in the unit suite and
+// under the sanitizers; tests/cli_ranks.py runs the command under mpirun.
+#include "femdem/core/communicator.hpp"
+#include "femdem/femdem.hpp"
+#include "support_burst.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <condition_variable>
+#include <cmath>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+using namespace femdem;
+
+namespace {
+
+/// A barrier of n threads on a mutex and a condition variable (libstdc++ 12's std::barrier can
+/// miss a wake-up and hang: it did under ctest here).
+class Barrier {
+ public:
+  explicit Barrier(int n) : n_(n) {}
+  void arrive_and_wait() {
+    std::unique_lock lock(mutex_);
+    const long generation = generation_;
+    if (++arrived_ == n_) {
+      arrived_ = 0, ++generation_;
+      woken_.notify_all();
+      return;
+    }
+    woken_.wait(lock, [&] { return generation_ != generation; });
+  }
+
+ private:
+  int n_, arrived_ = 0;
+  long generation_ = 0;
+  std::mutex mutex_;
+  std::condition_variable woken_;
+};
+
+/// N ranks in one process: each collective waits for all, reads the others' parts, waits again.
+class InProcessRanks {
+  class Rank final : public parallel::Communicator {
+   public:
+    Rank(InProcessRanks& all, int rank) : all_(&all), rank_(rank) {}
+    [[nodiscard]] int rank() const override { return rank_; }
+    [[nodiscard]] int size() const override { return all_->n_; }
+    void all_gather(std::span<const std::byte> mine, std::vector<std::byte>& all, std::vector<std::size_t>& counts) const override {
+      all_->parts_[std::size_t(rank_)].assign(mine.begin(), mine.end());
+      all_->sync_.arrive_and_wait();
+      all.clear(), counts.clear();
+      for (const auto& p : all_->parts_) all.insert(all.end(), p.begin(), p.end()), counts.push_back(p.size());
+      all_->sync_.arrive_and_wait();
+    }
+    void all_gather_known(std::span<const std::byte> mine, std::span<std::byte> all, std::span<const std::size_t> counts) const override {
+      std::vector<std::byte> joined;
+      std::vector<std::size_t> sizes;
+      all_gather(mine, joined, sizes);
+      if (!std::equal(sizes.begin(), sizes.end(), counts.begin(), counts.end()))
+        throw std::logic_error("all_gather_known: the ranks' sizes differ from the agreed ones");
+      std::copy(joined.begin(), joined.end(), all.begin());
+    }
+    [[nodiscard]] long max(long mine) const override {
+      std::vector<std::byte> joined;
+      std::vector<std::size_t> sizes;
+      all_gather(std::as_bytes(std::span<const long>(&mine, 1)), joined, sizes);
+      long m = mine;
+      for (std::size_t q = 0; q < sizes.size(); ++q) m = std::max(m, reinterpret_cast<const long*>(joined.data())[q]);
+      return m;
+    }
+
+   private:
+    InProcessRanks* all_;
+    int rank_;
+  };
+
+ public:
+  explicit InProcessRanks(int n) : n_(n), sync_(n), parts_(std::size_t(n)) {
+    for (int r = 0; r < n; ++r) ranks_.push_back(std::make_unique<Rank>(*this, r));
+  }
+  /// Runs f(rank's communicator, rank) on n threads at once; rethrows the first failure.
+  template <class F>
+  void run(F&& f) {
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(n_));
+    std::vector<std::thread> threads;
+    for (int r = 0; r < n_; ++r)
+      threads.emplace_back([&, r] {
+        try {
+          f(static_cast<const parallel::Communicator&>(*ranks_[std::size_t(r)]), r);
+        } catch (...) {
+          errors[std::size_t(r)] = std::current_exception();
+        }
+      });
+    for (auto& t : threads) t.join();
+    for (auto& e : errors)
+      if (e) std::rethrow_exception(e);
+  }
+
+ private:
+  int n_;
+  Barrier sync_;
+  std::vector<std::vector<std::byte>> parts_;
+  std::vector<std::unique_ptr<Rank>> ranks_;
+};
+
+/// The burst of support_burst.hpp run `steps` steps on the given ranks (null: one process); its
+/// fingerprint after every rank got every element's state.
+template <int Dim, class Rule>
+std::vector<Real> burst(const parallel::Communicator* ranks, Index steps, bool hexahedra) {
+  SimulatorOptions<Dim> opt;
+  opt.gravity[Dim - 1] = -9.81;
+  opt.ranks = ranks;
+  test::RockSim<Dim, Rule> sim(test::block<Dim>(hexahedra), opt);
+  test::set_up(sim);
+  for (Index s = 0; s < steps; ++s) sim.step();
+  sim.share_element_states();
+  return test::fingerprint(sim);
+}
+
+/// The fingerprint's last 17 values are the ledger and the run's counts (support_burst.hpp): its
+/// element sums are added per rank and then in rank order, so they may differ in the last bits.
+constexpr std::size_t ledger_values = 17;
+
+template <int Dim, class Rule>
+void check_ranks(Index steps, Real min_conversions, bool hexahedra = false) {
+  const std::vector<Real> one = burst<Dim, Rule>(nullptr, steps, hexahedra);
+  REQUIRE(one.size() > ledger_values);
+  const Real converted = one[one.size() - 3];
+  CHECK(converted >= min_conversions);
+  for (int n : {2, 3}) {
+    InProcessRanks ranks(n);
+    std::vector<std::vector<Real>> got(static_cast<std::size_t>(n));
+    ranks.run([&](const parallel::Communicator& comm, int r) { got[std::size_t(r)] = burst<Dim, Rule>(&comm, steps, hexahedra); });
+    for (int r = 0; r < n; ++r) {
+      INFO(Dim << "D, " << n << " ranks, rank " << r);
+      const auto& f = got[std::size_t(r)];
+      REQUIRE(f.size() == one.size());
+      const std::size_t state = one.size() - ledger_values;
+      CHECK(test::same_bits(std::span<const Real>(f.data(), state), std::span<const Real>(one.data(), state)));
+      for (std::size_t k = state; k < one.size(); ++k)
+        CHECK(std::abs(f[k] - one[k]) <= 1e-12 * std::max<Real>(1, std::abs(one[k])));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("a conversion burst over 2 and 3 ranks gives the one-process bits (2D clusters, 3D spheres, Hex8R)",
+          "[unit][ranks]") {
+  check_ranks<2, ParticleCluster>(500, 10);
+  check_ranks<3, InscribedParticle>(400, 10);
+  check_ranks<3, InscribedParticle>(400, 1, true);
+}
+
+TEST_CASE("an error on one rank ends every rank with the same kind of error", "[unit][ranks]") {
+  InProcessRanks ranks(3);
+  std::vector<int> kinds(3, 0);
+  ranks.run([&](const parallel::Communicator& comm, int r) {
+    try {
+      parallel::agree_on_failure(comm, [&] {
+        if (r == 0) throw OutputError("out", "disk full");
+      });
+    } catch (const OutputError& e) {
+      kinds[std::size_t(r)] = std::string(e.what()).find("disk full") != std::string::npos ? 1 : 2;
+    }
+  });
+  CHECK(kinds == std::vector<int>{1, 2, 2});  // the first rank its own error, the others the same kind
+}
