@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include <mutex>
 #include <numeric>
 
 #ifdef FEMDEM_WITH_METIS
@@ -77,6 +78,10 @@ std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::strin
     idx_t ncommon = Dim;
     std::vector<idx_t> eptr(g.offsets.begin(), g.offsets.end()), eind(g.nodes.begin(), g.nodes.end()),
         vwgt(g.cost.begin(), g.cost.end()), epart(static_cast<std::size_t>(ne), 0), npart(static_cast<std::size_t>(nn), 0);
+    // METIS' memory core is not thread-local in every build: one call at a time (ranks that
+    // are threads of one process, unit/test_ranks.cpp, partition at once)
+    static std::mutex metis;
+    const std::lock_guard one_at_a_time(metis);
     idx_t options[METIS_NOPTIONS];
     METIS_SetDefaultOptions(options);
     options[METIS_OPTION_SEED] = 1;       // the same parts on every rank and every run
