@@ -222,12 +222,15 @@ class Simulator final : public SimulatorView<Dim> {
   /// the ledger, the step, the observers' schedules and their own state — so that a Simulator
   /// set up the same way and restored from it continues to the same bits. `labels` say what it
   /// belongs to (restore_checkpoint() compares them). Call between steps, after prepare().
+  /// Spread over ranks, every rank calls it (the elements' states travel from their owners) and
+  /// gets the whole state; the checkpoint restores on any number of ranks and threads.
   [[nodiscard]] std::string save_checkpoint(const CheckpointLabels& labels = {}) const;
   /// Restores the state saved by save_checkpoint() into this Simulator, which must be set up as
   /// the one that saved it was (mesh, materials, conditions, particles, contact law, observers in
   /// the same order) and not yet started; the next step() continues the saved run. Throws
   /// InputError (source names the checkpoint) for a damaged file, another dimension or policy,
-  /// a label that differs from `expected` (naming it), or a model of other sizes.
+  /// a label that differs from `expected` (naming it), or a model of other sizes. Spread over
+  /// ranks, every rank restores the whole state (and computes its own elements from it).
   CheckpointHeader restore_checkpoint(std::string_view bytes, const std::string& source,
                                       const CheckpointLabels& expected = {});
   /// The checks of restore_checkpoint() that need no restoring (the framing, the dimension, the
@@ -328,12 +331,6 @@ class Simulator final : public SimulatorView<Dim> {
   }
 
   void prepare_model();
-  /// Checkpoints hold one process's state: refused while the elements are split over ranks.
-  void refuse_on_ranks(std::string_view what) const {
-    if (options_.ranks && options_.ranks->distributed())
-      throw InputError(std::string(what), "checkpoints are not written or read while a run is spread over MPI ranks yet",
-                       "checkpoint a run of one rank");
-  }
   enum class Observation { initial, after_step, finish };
   /// The observers due (or the finish hooks). Distributed: every rank first gets every
   /// element's state, the first rank calls the observers, and all ranks learn whether they failed.

@@ -187,7 +187,9 @@ FEMDEM_SIMULATOR_MEMBER
 std::string FEMDEM_SIMULATOR::save_checkpoint(const CheckpointLabels& labels) const {
   if (!prepared_)
     throw InputError("save_checkpoint", "called before the run started", "call prepare() or step() first");
-  refuse_on_ranks("save_checkpoint");
+  // (ranks: every rank calls it — the elements' states come from their owners — and gets the
+  // whole state; one of them writes it)
+  const_cast<Simulator&>(*this).solid_.share_all_states(mesh_);
   CheckpointWriter w;
   const_cast<Simulator&>(*this).serialize(w);  // serialize() reads the members when saving
   CheckpointHeader h;
@@ -203,12 +205,12 @@ FEMDEM_SIMULATOR_MEMBER
 CheckpointHeader FEMDEM_SIMULATOR::restore_checkpoint(std::string_view bytes, const std::string& source,
                                                       const CheckpointLabels& expected) {
   require_not_started("restore_checkpoint");
-  refuse_on_ranks("restore_checkpoint");
   const CheckpointContents c = check_checkpoint(bytes, source, expected);
   prepare_model();
   CheckpointReader r(c.payload, source);
   serialize(r);
   r.expect_end();
+  solid_.fit_force_buffer(mesh_);  // (for this run's threads and ranks and the restored topology)
   return c.header;
 }
 

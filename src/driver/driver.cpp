@@ -180,10 +180,6 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
                     const fs::path& out_dir, std::ostream& out, std::ostream& err) {
   const parallel::Communicator& ranks = parallel::world();
   const bool first_rank = ranks.rank() == 0;
-  if (ranks.distributed() && (args.restart || sc.checkpoint_interval > 0))
-    throw InputError(args.restart ? "--restart" : sc.file.string(),
-                     fmt::format("checkpoints are not written or read under mpirun yet (this run has {} ranks)", ranks.size()),
-                     "run with one rank to checkpoint or restart, or remove [output] checkpoint_interval");
   SimulatorOptions<Dim> options = io::simulator_options<Dim>(sc, args.threads);
   options.ranks = &ranks;
   Simulator<Dim, M, ContactLaw, Conversion> sim(std::move(mesh), options);
@@ -198,10 +194,11 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   std::string checkpoint_bytes;
   CheckpointLabels labels;
   if (restarting || sc.checkpoint_interval > 0) labels = checkpoint_labels(sc);
-  if (restarting) {
-    checkpoint_bytes = io::read_input_file(*args.restart, io::checkpoint_file);
-    (void)Sim::check_checkpoint(checkpoint_bytes, args.restart->string(), labels);
-  }
+  if (restarting)  // (every rank reads it: a rank that cannot ends them all)
+    parallel::agree_on_failure(ranks, [&] {
+      checkpoint_bytes = io::read_input_file(*args.restart, io::checkpoint_file);
+      (void)Sim::check_checkpoint(checkpoint_bytes, args.restart->string(), labels);
+    });
   std::optional<std::string> unstable_start;
   if (!restarting) try {
     in_scene(sc, 0, "the model", [&] { sim.prepare(); });
@@ -235,8 +232,14 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   });
   io::VtkSeries<Dim> vtk(out_dir, sc.vtk_interval > 0 ? every_seconds(sc.vtk_interval) : at_end());
   io::HistoryRecorder<Dim> history(out_dir / "history.csv", history_schedule, probes);
-  sim.add_observer(vtk);
-  sim.add_observer(history);
+  // every rank holds the same observers (their schedules decide when states are shared), but
+  // only the first writes: the others' files do not go on from a restart's checkpoint
+  auto written_by_first_rank = [&](Observer<Dim> o) {
+    if (!first_rank) o.restore = {};
+    return o;
+  };
+  sim.add_observer(written_by_first_rank(vtk));
+  sim.add_observer(written_by_first_rank(history));
 
   // Quasi-static runs (local damping) watch the unbalanced-force ratio. Its lower quartile over the
   // run measures the loading phase (failure itself is dynamic and raises the ratio for a while):
@@ -300,7 +303,10 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
         ++n_checkpoints;
         const double wall_earlier = wall_before;
         wall_before += elapsed();  // what a run restarted from it has behind it
-        last_checkpoint = write_checkpoint(out_dir, sim.step_count(), sim.save_checkpoint(labels), sc.checkpoint_keep);
+        const std::string bytes = sim.save_checkpoint(labels);  // (on every rank)
+        parallel::agree_on_failure(ranks, [&] {
+          if (first_rank) last_checkpoint = write_checkpoint(out_dir, sim.step_count(), bytes, sc.checkpoint_keep);
+        });
         wall_before = wall_earlier;
       }
       progress.update(sim.step_count(), sim.time(), fraction(), elapsed(), sim.n_converted(), sim.n_contacts());

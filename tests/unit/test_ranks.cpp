@@ -7,6 +7,7 @@
 #include "support_burst.hpp"
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <condition_variable>
@@ -15,6 +16,7 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 using namespace femdem;
@@ -109,16 +111,34 @@ class InProcessRanks {
   std::vector<std::unique_ptr<Rank>> ranks_;
 };
 
-/// The burst of support_burst.hpp run `steps` steps on the given ranks (null: one process); its
-/// fingerprint after every rank got every element's state.
+/// How burst() runs: to `steps`, from a checkpoint (restore), saving one after checkpoint_at steps.
+struct BurstRun {
+  Index steps = 0;
+  bool hexahedra = false;
+  int threads = 1;
+  const std::string* restore = nullptr;
+  Index checkpoint_at = -1;
+  std::string* checkpoint = nullptr;  ///< (every rank saves; the first rank's bytes land here)
+};
+
+/// The burst of support_burst.hpp run on the given ranks (null: one process); its fingerprint
+/// after every rank got every element's state.
 template <int Dim, class Rule>
-std::vector<Real> burst(const parallel::Communicator* ranks, Index steps, bool hexahedra) {
+std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how) {
   SimulatorOptions<Dim> opt;
   opt.gravity[Dim - 1] = -9.81;
   opt.ranks = ranks;
-  test::RockSim<Dim, Rule> sim(test::block<Dim>(hexahedra), opt);
+  opt.threads = how.threads;
+  test::RockSim<Dim, Rule> sim(test::block<Dim>(how.hexahedra), opt);
   test::set_up(sim);
-  for (Index s = 0; s < steps; ++s) sim.step();
+  if (how.restore) sim.restore_checkpoint(*how.restore, "checkpoint");
+  while (sim.step_count() < how.steps) {
+    sim.step();
+    if (sim.step_count() == how.checkpoint_at) {
+      std::string bytes = sim.save_checkpoint();
+      if (!ranks || ranks->rank() == 0) *how.checkpoint = std::move(bytes);
+    }
+  }
   sim.share_element_states();
   return test::fingerprint(sim);
 }
@@ -127,26 +147,56 @@ std::vector<Real> burst(const parallel::Communicator* ranks, Index steps, bool h
 /// element sums are added per rank and then in rank order, so they may differ in the last bits.
 constexpr std::size_t ledger_values = 17;
 
+/// Every rank's fingerprint against the one-process one: the state the same bits, the ledger
+/// within 1e-12.
+void check_same(const std::vector<Real>& one, const std::vector<std::vector<Real>>& got, const std::string& what) {
+  for (std::size_t r = 0; r < got.size(); ++r) {
+    INFO(what << ", rank " << r);
+    const auto& f = got[r];
+    REQUIRE(f.size() == one.size());
+    const std::size_t state = one.size() - ledger_values;
+    CHECK(test::same_bits(std::span<const Real>(f.data(), state), std::span<const Real>(one.data(), state)));
+    for (std::size_t k = state; k < one.size(); ++k)
+      CHECK(std::abs(f[k] - one[k]) <= 1e-12 * std::max<Real>(1, std::abs(one[k])));
+  }
+}
+
+/// burst() on n in-process ranks: every rank's fingerprint.
+template <int Dim, class Rule>
+std::vector<std::vector<Real>> on_ranks(int n, const BurstRun& how) {
+  InProcessRanks ranks(n);
+  std::vector<std::vector<Real>> got(static_cast<std::size_t>(n));
+  ranks.run([&](const parallel::Communicator& comm, int r) { got[std::size_t(r)] = burst<Dim, Rule>(&comm, how); });
+  return got;
+}
+
 template <int Dim, class Rule>
 void check_ranks(Index steps, Real min_conversions, bool hexahedra = false) {
-  const std::vector<Real> one = burst<Dim, Rule>(nullptr, steps, hexahedra);
+  const std::vector<Real> one = burst<Dim, Rule>(nullptr, {.steps = steps, .hexahedra = hexahedra});
   REQUIRE(one.size() > ledger_values);
   const Real converted = one[one.size() - 3];
   CHECK(converted >= min_conversions);
-  for (int n : {2, 3}) {
-    InProcessRanks ranks(n);
-    std::vector<std::vector<Real>> got(static_cast<std::size_t>(n));
-    ranks.run([&](const parallel::Communicator& comm, int r) { got[std::size_t(r)] = burst<Dim, Rule>(&comm, steps, hexahedra); });
-    for (int r = 0; r < n; ++r) {
-      INFO(Dim << "D, " << n << " ranks, rank " << r);
-      const auto& f = got[std::size_t(r)];
-      REQUIRE(f.size() == one.size());
-      const std::size_t state = one.size() - ledger_values;
-      CHECK(test::same_bits(std::span<const Real>(f.data(), state), std::span<const Real>(one.data(), state)));
-      for (std::size_t k = state; k < one.size(); ++k)
-        CHECK(std::abs(f[k] - one[k]) <= 1e-12 * std::max<Real>(1, std::abs(one[k])));
-    }
-  }
+  for (int n : {2, 3})
+    check_same(one, on_ranks<Dim, Rule>(n, {.steps = steps, .hexahedra = hexahedra}), fmt::format("{}D, {} ranks", Dim, n));
+}
+
+/// A checkpoint saved on 2 ranks halfway through the burst restores on 3 ranks, on one process
+/// and on 2 threads, and each goes on to the one-process bits (so does one saved on one process
+/// restored on 2 ranks).
+template <int Dim, class Rule>
+void check_ranks_restart(Index steps, Real min_conversions_after) {
+  const std::vector<Real> one = burst<Dim, Rule>(nullptr, {.steps = steps});
+  std::string of_ranks, of_one;
+  check_same(one, on_ranks<Dim, Rule>(2, {.steps = steps, .checkpoint_at = steps / 2, .checkpoint = &of_ranks}),
+             fmt::format("{}D, 2 ranks saving", Dim));
+  const std::vector<Real> half = burst<Dim, Rule>(nullptr, {.steps = steps / 2, .checkpoint_at = steps / 2, .checkpoint = &of_one});
+  CHECK(one[one.size() - 3] - half[half.size() - 3] >= min_conversions_after);  // conversions after the checkpoint
+  REQUIRE(!of_ranks.empty());
+  check_same(one, on_ranks<Dim, Rule>(3, {.steps = steps, .restore = &of_ranks}), fmt::format("{}D, 3 ranks from 2", Dim));
+  check_same(one, {burst<Dim, Rule>(nullptr, {.steps = steps, .restore = &of_ranks})}, fmt::format("{}D, 1 rank from 2", Dim));
+  check_same(one, {burst<Dim, Rule>(nullptr, {.steps = steps, .threads = 2, .restore = &of_ranks})},
+             fmt::format("{}D, 2 threads from 2 ranks", Dim));
+  check_same(one, on_ranks<Dim, Rule>(2, {.steps = steps, .restore = &of_one}), fmt::format("{}D, 2 ranks from 1", Dim));
 }
 
 }  // namespace
@@ -156,6 +206,11 @@ TEST_CASE("a conversion burst over 2 and 3 ranks gives the one-process bits (2D 
   check_ranks<2, ParticleCluster>(500, 10);
   check_ranks<3, InscribedParticle>(400, 10);
   check_ranks<3, InscribedParticle>(400, 1, true);
+}
+
+TEST_CASE("a checkpoint of 2 ranks restores on 3 ranks, one process and 2 threads to the one-process bits", "[unit][ranks]") {
+  check_ranks_restart<2, ParticleCluster>(500, 5);
+  check_ranks_restart<3, InscribedParticle>(400, 5);
 }
 
 TEST_CASE("an error on one rank ends every rank with the same kind of error", "[unit][ranks]") {

@@ -130,7 +130,6 @@ class Solid {
   // ----------------------------------------------------------------------- set-up --------
   /// Stresses zero, material states initial, the force buffer of a threaded pass.
   void allocate(const Mesh<Dim>& mesh) {
-    std::size_t buffer = 0;
     for_each_block_mut(mesh, [&](const auto& b, auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       const std::size_t np = std::size_t(b.size()) * S::n_points;
@@ -154,12 +153,19 @@ class Solid {
               gather<S>(mesh.reference_positions(), b.nodes(e)), materials_[bs.material[std::size_t(e)]].elastic_moduli(),
               settings_.hourglass);
       }
-      buffer += std::size_t(b.size()) * S::n_nodes * Dim;
     });
-    if (buffered()) {
-      element_forces_.assign(buffer, 0);
-      build_gather(mesh);
-    }
+    fit_force_buffer(mesh);
+  }
+
+  /// The force buffer and the gather (with the ranks' exchange) for this process's threads and
+  /// ranks and the mesh's alive elements. After a checkpoint is read: it may come from a run of
+  /// other threads or ranks, and the buffer only carries values within a pass.
+  void fit_force_buffer(const Mesh<Dim>& mesh) {
+    if (!buffered()) return element_forces_.clear();
+    std::size_t slots = 0;
+    mesh.for_each_block([&](const auto& b) { slots += std::size_t(b.size()) * std::decay_t<decltype(b)>::Shape::n_nodes * Dim; });
+    element_forces_.assign(slots, 0);
+    build_gather(mesh);
   }
 
   /// Spreads the element pass over the communicator's ranks: element e is computed by rank
