@@ -193,11 +193,13 @@ endforeach()
 # probes the same bits, energies within 1e-9. The seed's UCS (face contact), its groove (particles
 # and walls), the tensile & shear example to 9 ms (239 conversions, particles, face contact), the
 # 3D example (Tet4), and the 3D tension prism of cli_3d.py (165 tetrahedra converted to spheres).
-# The groove and the 3D tension also write checkpoints on 2 ranks and restart the first on 2, 3 and 1.
+# The groove and the 3D tension also write checkpoints on 2 ranks and restart the first on 2, 3 and 1;
+# the UCS and the 3D tension write the blocks as pieces on 1, 2 and 3 ranks ([output] vtk_pieces).
 if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   set(ranks_cases uniaxial_compression groove_impact tensile_shear uniaxial_compression_3d)
   set(ranks_end_times 0.003 0.3 0.009 0.0008)
   set(ranks_restart_groove_impact --restart)
+  set(ranks_restart_uniaxial_compression --pieces)
   foreach(name end_time IN ZIP_LISTS ranks_cases ranks_end_times)
     add_test(NAME validation.ranks_${name}
       COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli> MPIRUN=${MPIEXEC_EXECUTABLE}
@@ -211,7 +213,7 @@ if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
     COMMAND ${CMAKE_COMMAND} -E env FEMDEM=$<TARGET_FILE:femdem_cli> MPIRUN=${MPIEXEC_EXECUTABLE}
             /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_ranks.py
             ${CMAKE_CURRENT_BINARY_DIR}/cli_3d_fracture/tension/scene.toml 0.012 ${CMAKE_CURRENT_BINARY_DIR}/ranks_tension_3d 2 3
-            --restart)
+            --restart --pieces)
   set_tests_properties(validation.ranks_tension_3d PROPERTIES LABELS "validation;mpi" PASS_REGULAR_EXPRESSION "ranks .*: OK"
     RUN_SERIAL TRUE FIXTURES_REQUIRED cli_3d_fracture_scenes)
 endif()

@@ -13,9 +13,15 @@ and 0.9 of the time), and the first is restarted on every RANKS count and on one
 each restarted run must give the serial run's outputs as above (a checkpoint holds the whole
 state, whatever the ranks that wrote it).
 
-Usage: FEMDEM=path/to/femdem MPIRUN=mpirun /usr/bin/python3 cli_ranks.py SCENE.toml END_TIME OUT_DIR [RANKS...] [--restart]
+With --pieces, the blocks as pieces too ([output] vtk_pieces = true, at the scene's VTK times):
+on one rank and on every RANKS count, blocks.pvd lists .pvtu files whose pieces (one per rank,
+declaring the arrays the .pvtu declares) hold every alive element once, with the cell data, the
+connectivity (through node_id) and the nodes' point data of the serial run's single .vtu, bit for bit.
+
+Usage: FEMDEM=path/to/femdem MPIRUN=mpirun /usr/bin/python3 cli_ranks.py SCENE.toml END_TIME OUT_DIR [RANKS...] [--restart] [--pieces]
 RANKS defaults to 2 3. Prints "ranks NAME: OK" when every run agrees with the serial one.
 """
+import base64
 import csv
 import filecmp
 import json
@@ -23,14 +29,15 @@ import math
 import os
 import re
 import shutil
+import struct
 import subprocess
 import sys
 from pathlib import Path
 
 from cut_scene import cut_scene
 
-args = [a for a in sys.argv[1:] if a != "--restart"]
-with_restart = len(args) < len(sys.argv) - 1
+args = [a for a in sys.argv[1:] if a not in ("--restart", "--pieces")]
+with_restart, with_pieces = "--restart" in sys.argv, "--pieces" in sys.argv
 if len(args) < 3:
     sys.exit(__doc__)
 scene, end_time, out = Path(args[0]).resolve(), args[1], Path(args[2])
@@ -159,6 +166,105 @@ if with_restart:
         notes.append(f"checkpoints of {writer} ranks at steps {[int(c.stem.split('_')[1]) for c in checkpoints]}, "
                      f"the first restarted on {', '.join(map(str, [*rank_counts, 1]))} rank(s) "
                      f"({after} conversions after it)")
+
+VTK_TYPES = {"Float64": "d", "Int64": "q", "Int32": "i", "UInt8": "B"}
+
+
+def read_vtu(path):
+    """{section: {array name: (type, components, values)}} of a binary .vtu (UInt64 headers);
+    the sections PointData, CellData, Points (the array named ''), Cells."""
+    text = path.read_text()
+    out = {}
+    for section in ("PointData", "CellData", "Points", "Cells"):
+        m = re.search(rf"<{section}[^>]*>(.*?)</{section}>", text, re.S)
+        arrays = {}
+        for a in re.finditer(r'<DataArray type="(\w+)"(?: Name="([^"]*)")? NumberOfComponents="(\d+)" format="binary">\s*(\S*)\s*</DataArray>',
+                             m.group(1) if m else ""):
+            kind, array_name, comps, encoded = a.group(1), a.group(2) or "", int(a.group(3)), a.group(4)
+            n_bytes = struct.unpack("<Q", base64.b64decode(encoded[:12]))[0]
+            raw = base64.b64decode(encoded[12:]) if n_bytes else b""
+            code = VTK_TYPES[kind]
+            arrays[array_name] = (kind, comps, struct.unpack(f"<{n_bytes // struct.calcsize(code)}{code}", raw))
+        out[section] = arrays
+    return out
+
+
+def pvd_entries(path):
+    return re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', path.read_text())
+
+
+def tuples(values, comps, k):
+    return values[k * comps:(k + 1) * comps]
+
+
+def compare_pieces(what, ranks, run_dir):
+    """The pieces of run_dir's blocks.pvd against the serial run's single files."""
+    base_entries, entries = pvd_entries(base_dir / "blocks.pvd"), pvd_entries(run_dir / "blocks.pvd")
+    if [t for t, _ in entries] != [t for t, _ in base_entries] or not all(f.endswith(".pvtu") for _, f in entries):
+        failures.append(f"blocks.pvd of {what} lists {entries}, the serial one {base_entries}")
+        return 0
+    cells_checked = 0
+    for (_, base_file), (_, file) in zip(base_entries, entries):
+        whole = read_vtu(base_dir / base_file)
+        pvtu = (run_dir / file).read_text()
+        sources = re.findall(r'<Piece Source="([^"]+)"/>', pvtu)
+        declared = re.findall(r'<PDataArray type="(\w+)"(?: Name="([^"]*)")? NumberOfComponents="(\d+)"/>', pvtu)
+        if len(sources) != ranks:
+            failures.append(f"{file} of {what} joins {len(sources)} pieces, not {ranks}")
+            continue
+        base_ids = whole["CellData"]["element_id"][2]
+        base_cell = {eid: k for k, eid in enumerate(base_ids)}
+        offsets = whole["Cells"]["offsets"][2]
+        connectivity = whole["Cells"]["connectivity"][2]
+        seen = set()
+        for source in sources:
+            piece = read_vtu((run_dir / file).parent / source)
+            arrays = [(kind, array_name, str(comps)) for section in ("PointData", "CellData", "Points")
+                      for array_name, (kind, comps, _) in piece[section].items()]
+            if sorted(arrays) != sorted(declared):
+                failures.append(f"{source} of {what} has the arrays {arrays}; its .pvtu declares {declared}")
+                return cells_checked
+            node_ids = piece["PointData"]["node_id"][2]
+            for section, key in (("PointData", "displacement"), ("PointData", "velocity"), ("PointData", "reaction"), ("Points", "")):
+                _, comps, values = piece[section][key]
+                _, base_comps, base_values = whole[section][key]
+                for k, node in enumerate(node_ids):
+                    if tuples(values, comps, k) != tuples(base_values, base_comps, node):
+                        failures.append(f"{source} of {what}: {key or 'position'} of node {node} differs from the serial run's")
+                        return cells_checked
+            piece_offsets, piece_connectivity = piece["Cells"]["offsets"][2], piece["Cells"]["connectivity"][2]
+            for k, eid in enumerate(piece["CellData"]["element_id"][2]):
+                b = base_cell.get(eid)
+                if b is None or eid in seen:
+                    failures.append(f"{source} of {what}: element {eid} is {'twice in the pieces' if eid in seen else 'not alive in the serial run'}")
+                    return cells_checked
+                seen.add(eid)
+                for array_name, (_, comps, values) in piece["CellData"].items():
+                    if tuples(values, comps, k) != tuples(whole["CellData"][array_name][2], comps, b):
+                        failures.append(f"{source} of {what}: '{array_name}' of element {eid} differs from the serial run's")
+                        return cells_checked
+                nodes = [node_ids[c] for c in piece_connectivity[(piece_offsets[k - 1] if k else 0):piece_offsets[k]]]
+                if nodes != list(connectivity[(offsets[b - 1] if b else 0):offsets[b]]):
+                    failures.append(f"{source} of {what}: the nodes of element {eid} differ from the serial run's")
+                    return cells_checked
+                cells_checked += 1
+        if len(seen) != len(base_ids):
+            failures.append(f"{file} of {what}: the pieces hold {len(seen)} elements, the serial file {len(base_ids)}")
+    return cells_checked
+
+
+if with_pieces:
+    text = cut.read_text()
+    text, n = re.subn(r"(?m)^\[output\][^\n]*\n", lambda m: m.group(0) + "vtk_pieces = true\n", text)
+    if n != 1:
+        text += "\n[output]\nvtk_pieces = true\n"
+    pieces_scene = cut.with_name("pieces.toml")
+    pieces_scene.write_text(text)
+    for ranks in [1, *rank_counts]:
+        run_dir, _, summary = run(ranks, pieces_scene, f"pieces_{ranks}")
+        checked = compare_pieces(f"{ranks} rank(s) writing pieces", ranks, run_dir)
+        notes.append(f"{ranks} rank(s) writing pieces: {checked} cells in {len(pvd_entries(run_dir / 'blocks.pvd'))} states "
+                     f"the serial file's bits")
 
 s = base_summary
 print(f"ranks {name}: to t = {end_time} s, {s['steps']} steps, {s.get('n_conversions', 0)} conversions, "

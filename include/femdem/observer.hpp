@@ -34,11 +34,16 @@ struct Observer {
   std::function<void(CheckpointReader&)> restore;
 };
 
+/// Where an observer is called in a run spread over ranks: on the first rank (which then sees
+/// every element's state; the outputs written once), or on every rank (a collective writer,
+/// each rank writing its own part: SimulatorView::owns_element()).
+enum class ObservedOn { first_rank, every_rank };
+
 /// The observers of a run with their schedules' next due time and step.
 template <int Dim>
 class ObserverList {
  public:
-  void add(Observer<Dim> o) { entries_.push_back({std::move(o), 0, 0}); }
+  void add(Observer<Dim> o, ObservedOn on = ObservedOn::first_rank) { entries_.push_back({std::move(o), 0, 0, on}); }
   [[nodiscard]] std::size_t size() const { return entries_.size(); }
 
   /// Every schedule starts again at time 0 and step 0 (the run starts).
@@ -69,9 +74,10 @@ class ObserverList {
   }
 
   /// Calls the observers due at (time, step) and moves their schedules on; `initial`: every
-  /// observer with a schedule is due (the state before the first step). `call` false: only the
-  /// schedules move (the ranks of a distributed run other than the first, which observes).
-  void observe_due(const SimulatorView<Dim>& view, Real time, Index step, bool initial, bool call = true) {
+  /// observer with a schedule is due (the state before the first step). `first_rank` false (the
+  /// other ranks of a distributed run): only the every-rank observers are called, the others'
+  /// schedules move on.
+  void observe_due(const SimulatorView<Dim>& view, Real time, Index step, bool initial, bool first_rank = true) {
     for (auto& e : entries_) {
       const Schedule& s = e.observer.schedule;
       bool due = false;
@@ -84,14 +90,14 @@ class ObserverList {
         e.next_step = step + s.steps;
       }
       if (initial && (s.seconds > 0 || s.steps > 0)) due = true;
-      if (due && call && e.observer.observe) e.observer.observe(view);
+      if (due && called_here(e, first_rank) && e.observer.observe) e.observer.observe(view);
     }
   }
 
-  /// Calls the finish hooks (last outputs, collection files).
-  void finish(const SimulatorView<Dim>& view) {
+  /// Calls the finish hooks (last outputs, collection files); `first_rank` as for observe_due().
+  void finish(const SimulatorView<Dim>& view, bool first_rank = true) {
     for (auto& e : entries_)
-      if (e.observer.finish) e.observer.finish(view);
+      if (called_here(e, first_rank) && e.observer.finish) e.observer.finish(view);
   }
 
   /// The schedules and each observer's own state as one string (its hooks may be absent).
@@ -126,7 +132,9 @@ class ObserverList {
     Observer<Dim> observer;
     Real next_time;
     Index next_step;
+    ObservedOn on;
   };
+  static bool called_here(const Entry& e, bool first_rank) { return first_rank || e.on == ObservedOn::every_rank; }
   std::vector<Entry> entries_;
 };
 

@@ -175,7 +175,9 @@ class Simulator final : public SimulatorView<Dim> {
   void set_checks(const NumericalChecks& c) { checks_ = c; }
   [[nodiscard]] const NumericalChecks& checks() const { return checks_; }
 
-  void add_observer(Observer<Dim> o) { observers_.add(std::move(o)); }
+  /// Spread over ranks, an observer is called on the first rank (`on` first_rank: the default)
+  /// or on every rank (a collective writer of each rank's part).
+  void add_observer(Observer<Dim> o, ObservedOn on = ObservedOn::first_rank) { observers_.add(std::move(o), on); }
   void add_observer(Schedule s, std::function<void(const SimulatorView<Dim>&)> f) {
     add_observer(Observer<Dim>{s, std::move(f), {}, {}, {}});
   }
@@ -292,6 +294,9 @@ class Simulator final : public SimulatorView<Dim> {
   /// Elements whose material reached its limit so far (removed or not, per the conversion rule).
   [[nodiscard]] Index n_reached_limit() const { return converter_.n_reached_limit; }
   bool element_reached_limit(ElementId e) const override { return solid_.reached_limit(mesh_, e); }
+  int rank() const override { return solid_.ranks().rank(); }
+  int n_ranks() const override { return solid_.ranks().communicator().size(); }
+  bool owns_element(ElementId e) const override { return solid_.ranks().owns(e.value); }
   Index n_particles() const override {
     if constexpr (has_contact) return dem_.particles.size();
     else return 0;

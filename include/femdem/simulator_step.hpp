@@ -233,18 +233,19 @@ void FEMDEM_SIMULATOR::step() {
 
 FEMDEM_SIMULATOR_MEMBER
 void FEMDEM_SIMULATOR::observe(Observation when) {
-  auto call = [&](bool call_observers) {
+  auto call = [&](bool first_rank) {
     if (when == Observation::finish) {
-      if (call_observers) observers_.finish(*this);
+      observers_.finish(*this, first_rank);
     } else {
-      observers_.observe_due(*this, time_, step_, when == Observation::initial, call_observers);
+      observers_.observe_due(*this, time_, step_, when == Observation::initial, first_rank);
     }
   };
   const fem::ElementRanks& ranks = solid_.ranks();
   if (!ranks.distributed()) return call(true);
   if (when != Observation::finish && !observers_.due_now(time_, step_, when == Observation::initial)) return;
   solid_.share_all_states(mesh_);
-  // the first rank observes (the others move the schedules on); a failure there ends every rank
+  // the first rank observes (the others call only the every-rank observers and move the
+  // schedules on); a failure on any rank ends every rank
   parallel::agree_on_failure(ranks.communicator(), [&] { call(ranks.rank() == 0); });
 }
 

@@ -47,6 +47,13 @@ class SimulatorView {
   [[nodiscard]] virtual Index n_contacts() const = 0;
   /// The particles of a model with a contact slot; nullptr for a pure FEM model.
   [[nodiscard]] virtual const ParticleSet<Dim>* particle_set() const { return nullptr; }
+  /// In a run spread over ranks (MPI): this process's rank, the number of ranks, and whether
+  /// this rank computes element e — an observer called on every rank (ObservedOn::every_rank)
+  /// writes those elements; observers on the first rank see every element's state. One process:
+  /// rank 0 of 1, owning every element.
+  [[nodiscard]] virtual int rank() const { return 0; }
+  [[nodiscard]] virtual int n_ranks() const { return 1; }
+  [[nodiscard]] virtual bool owns_element(ElementId) const { return true; }
   /// Whether the last step failed a numerical check: the fields may hold NaN then, and
   /// observers that write the final state skip it (energy() is the last checked ledger).
   [[nodiscard]] virtual bool failed() const { return false; }

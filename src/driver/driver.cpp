@@ -230,16 +230,15 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   parallel::agree_on_failure(ranks, [&] {
     if (first_rank) prepare_output_directory(out_dir, restarting);
   });
-  io::VtkSeries<Dim> vtk(out_dir, sc.vtk_interval > 0 ? every_seconds(sc.vtk_interval) : at_end());
+  io::VtkSeries<Dim> vtk(out_dir, sc.vtk_interval > 0 ? every_seconds(sc.vtk_interval) : at_end(),
+                         sc.vtk_pieces ? io::VtkLayout::pieces : io::VtkLayout::one_file, ranks.rank());
   io::HistoryRecorder<Dim> history(out_dir / "history.csv", history_schedule, probes);
   // every rank holds the same observers (their schedules decide when states are shared), but
-  // only the first writes: the others' files do not go on from a restart's checkpoint
-  auto written_by_first_rank = [&](Observer<Dim> o) {
-    if (!first_rank) o.restore = {};
-    return o;
-  };
-  sim.add_observer(written_by_first_rank(vtk));
-  sim.add_observer(written_by_first_rank(history));
+  // only the first writes the history: the others' do not go on from a restart's checkpoint
+  Observer<Dim> history_observer = history;
+  if (!first_rank) history_observer.restore = {};
+  sim.add_observer(vtk, vtk.observed_on());
+  sim.add_observer(std::move(history_observer));
 
   // Quasi-static runs (local damping) watch the unbalanced-force ratio. Its lower quartile over the
   // run measures the loading phase (failure itself is dynamic and raises the ratio for a while):

@@ -60,7 +60,8 @@ void prepare_output_directory(const fs::path& dir, bool restarting) {
   clean(dir / "vtk", [&](const fs::path& f) {
     const std::string name = f.filename().string();
     return is_run_output(f) ||
-           (!restarting && (name.starts_with("blocks_") || name.starts_with("particles_")) && f.extension() == ".vtu");
+           (!restarting && (name.starts_with("blocks_") || name.starts_with("particles_")) &&
+           (f.extension() == ".vtu" || f.extension() == ".pvtu"));
   });
   clean(dir / "checkpoints", [&](const fs::path& f) { return is_run_output(f) || (!restarting && checkpoint_step(f) >= 0); });
 }

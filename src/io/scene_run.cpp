@@ -55,9 +55,11 @@ void read_time(const SceneSource& src, Scene& sc) {
 void read_output(const SceneSource& src, Scene& sc) {
   sc.output_directory = sc.directory / "out";
   if (const toml::table* t = src.top.table("output")) {
-    Section s(*t, "[output]", src.file, {"directory", "vtk_interval", "history_interval", "checkpoint_interval", "checkpoint_keep"});
+    Section s(*t, "[output]", src.file, {"directory", "vtk_interval", "vtk_pieces", "history_interval", "checkpoint_interval",
+                                                  "checkpoint_keep"});
     if (const auto d = s.string("directory")) sc.output_directory = src.absolute(sc.directory, *d);
     sc.vtk_interval = s.non_negative("vtk_interval", 0, "give the interval in s of simulated time (0: the last state only)");
+    sc.vtk_pieces = s.boolean("vtk_pieces").value_or(false);
     if (s.has("history_interval")) sc.history_interval = s.positive("history_interval", "give the interval in s");
     sc.checkpoint_interval =
         s.non_negative("checkpoint_interval", 0, "give the interval in s of simulated time between checkpoints (0: none)");

@@ -52,8 +52,16 @@ const char* vtk_type<std::uint8_t>() { return "UInt8"; }
 template <>
 const char* vtk_type<std::int32_t>() { return "Int32"; }
 
+/// What a piece declares of its arrays (the .pvtu repeats it).
+struct DeclaredArray {
+  std::string type, name;
+  int components;
+};
+
 template <class T>
-void array(std::string& out, const std::string& name, int components, const std::vector<T>& v) {
+void array(std::string& out, const std::string& name, int components, const std::vector<T>& v,
+           std::vector<DeclaredArray>* declared = nullptr) {
+  if (declared) declared->push_back({vtk_type<T>(), name, components});
   out += fmt::format("        <DataArray type=\"{}\"{} NumberOfComponents=\"{}\" format=\"binary\">\n", vtk_type<T>(),
                      name.empty() ? std::string{} : fmt::format(" Name=\"{}\"", name), components);
   out += "          " + encode(v) + "\n        </DataArray>\n";
@@ -119,8 +127,17 @@ Voigt<Dim> element_green_lagrange_strain(const Mesh<Dim>& mesh, std::span<const 
   return out;
 }
 
+namespace {
+
+/// The point and cell arrays of a blocks file, for the .pvtu of its pieces.
+struct BlocksArrays {
+  std::vector<DeclaredArray> point, cell;
+};
+
+/// The blocks as one .vtu: every alive element and every node, or (`own_part`) the alive
+/// elements this rank owns and the nodes they use, numbered in ascending id, with `node_id`.
 template <int Dim>
-void write_blocks_vtu(const SimulatorView<Dim>& sim, const std::filesystem::path& file) {
+BlocksArrays write_blocks(const SimulatorView<Dim>& sim, const std::filesystem::path& file, bool own_part) {
   const Mesh<Dim>& mesh = sim.mesh();
   std::vector<std::int64_t> connectivity, offsets, tags;
   std::vector<std::uint8_t> types;
@@ -129,12 +146,24 @@ void write_blocks_vtu(const SimulatorView<Dim>& sim, const std::filesystem::path
   const auto field_names = sim.state_field_names();
   std::vector<std::vector<double>> fields(field_names.size());
   std::vector<std::int32_t> status;
+  // the nodes written: all, or those of the part's elements (local number, -1: not written)
+  std::vector<std::int64_t> local(own_part ? std::size_t(mesh.n_nodes()) : 0, -1), node_ids;
+  auto in_part = [&](ElementId id) { return mesh.alive(id) && (!own_part || sim.owns_element(id)); };
+  if (own_part) {
+    mesh.for_each_block([&](const auto& b) {
+      for (Index e = 0; e < b.size(); ++e)
+        if (in_part(ElementId(b.first + e)))
+          for (int a = 0; a < std::decay_t<decltype(b)>::Shape::n_nodes; ++a) local[std::size_t(b.nodes(e)[a])] = 0;
+    });
+    for (Index i = 0; i < mesh.n_nodes(); ++i)
+      if (local[std::size_t(i)] == 0) local[std::size_t(i)] = std::int64_t(node_ids.size()), node_ids.push_back(i);
+  }
   mesh.for_each_block([&](const auto& b) {
     using S = typename std::decay_t<decltype(b)>::Shape;
     for (Index e = 0; e < b.size(); ++e) {
       const ElementId id(b.first + e);
-      if (!mesh.alive(id)) continue;
-      for (int a = 0; a < S::n_nodes; ++a) connectivity.push_back(b.nodes(e)[a]);
+      if (!in_part(id)) continue;
+      for (int a = 0; a < S::n_nodes; ++a) connectivity.push_back(own_part ? local[std::size_t(b.nodes(e)[a])] : b.nodes(e)[a]);
       offsets.push_back(std::int64_t(connectivity.size()));
       types.push_back(std::uint8_t(S::vtk_type));
       ids.push_back(id.value);
@@ -145,11 +174,21 @@ void write_blocks_vtu(const SimulatorView<Dim>& sim, const std::filesystem::path
       status.push_back(sim.element_reached_limit(id) ? 1 : 0);
     }
   });
-  std::vector<double> reaction(std::size_t(mesh.n_nodes()) * 3, 0.0);
+  // point fields padded to 3 components, of the nodes written
+  auto points = [&](std::span<const Real> a) {
+    std::vector<double> all = padded<Dim>(a);
+    if (!own_part) return all;
+    std::vector<double> part(node_ids.size() * 3);
+    for (std::size_t k = 0; k < node_ids.size(); ++k)
+      for (int c = 0; c < 3; ++c) part[k * 3 + std::size_t(c)] = all[std::size_t(node_ids[k]) * 3 + std::size_t(c)];
+    return part;
+  };
+  std::vector<Real> reaction(std::size_t(mesh.n_nodes()) * Dim, 0.0);
   for (Index i = 0; i < mesh.n_nodes(); ++i) {
     const Vec<Dim> r = sim.reaction(NodeId(i));
-    for (int k = 0; k < Dim; ++k) reaction[std::size_t(i) * 3 + k] = r[k];
+    for (int k = 0; k < Dim; ++k) reaction[std::size_t(i) * Dim + k] = r[k];
   }
+  BlocksArrays declared;
   std::string out;
   out += "<?xml version=\"1.0\"?>\n";
   out += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
@@ -157,22 +196,24 @@ void write_blocks_vtu(const SimulatorView<Dim>& sim, const std::filesystem::path
   out += fmt::format("      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:.17g}</DataArray>\n",
                      sim.time());
   out += "    </FieldData>\n";
-  out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", mesh.n_nodes(), types.size());
+  out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", own_part ? Index(node_ids.size()) : mesh.n_nodes(),
+                     types.size());
   out += "      <PointData Vectors=\"displacement\">\n";
-  array(out, "displacement", 3, padded<Dim>(sim.displacements()));
-  array(out, "velocity", 3, padded<Dim>(sim.velocities()));
-  array(out, "reaction", 3, reaction);
+  array(out, "displacement", 3, points(sim.displacements()), &declared.point);
+  array(out, "velocity", 3, points(sim.velocities()), &declared.point);
+  array(out, "reaction", 3, points(reaction), &declared.point);
+  if (own_part) array(out, "node_id", 1, node_ids, &declared.point);
   out += "      </PointData>\n";
   out += "      <CellData Tensors=\"stress\">\n";
-  array(out, "stress", 9, stress);
-  array(out, "strain", 9, strain);
-  for (std::size_t f = 0; f < fields.size(); ++f) array(out, xml_escape(std::string(field_names[f])), 1, fields[f]);
-  array(out, "status", 1, status);
-  array(out, "element_id", 1, ids);
-  array(out, "element_tag", 1, tags);
+  array(out, "stress", 9, stress, &declared.cell);
+  array(out, "strain", 9, strain, &declared.cell);
+  for (std::size_t f = 0; f < fields.size(); ++f) array(out, xml_escape(std::string(field_names[f])), 1, fields[f], &declared.cell);
+  array(out, "status", 1, status, &declared.cell);
+  array(out, "element_id", 1, ids, &declared.cell);
+  array(out, "element_tag", 1, tags, &declared.cell);
   out += "      </CellData>\n";
   out += "      <Points>\n";
-  array(out, "", 3, padded<Dim>(sim.positions()));
+  array(out, "", 3, points(sim.positions()));
   out += "      </Points>\n";
   out += "      <Cells>\n";
   array(out, "connectivity", 1, connectivity);
@@ -181,6 +222,32 @@ void write_blocks_vtu(const SimulatorView<Dim>& sim, const std::filesystem::path
   out += "      </Cells>\n";
   out += "    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
   write_file_atomically(file, out);
+  return declared;
+}
+
+/// The .pvtu that joins the pieces (names relative to it) whose arrays are `declared`.
+void write_pvtu(const std::filesystem::path& file, const BlocksArrays& declared, const std::vector<std::string>& pieces) {
+  auto declare = [](std::string& out, const std::vector<DeclaredArray>& arrays) {
+    for (const auto& a : arrays)
+      out += fmt::format("      <PDataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\"/>\n", a.type, a.name, a.components);
+  };
+  std::string out = "<?xml version=\"1.0\"?>\n";
+  out += "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
+  out += "  <PUnstructuredGrid GhostLevel=\"0\">\n    <PPointData Vectors=\"displacement\">\n";
+  declare(out, declared.point);
+  out += "    </PPointData>\n    <PCellData Tensors=\"stress\">\n";
+  declare(out, declared.cell);
+  out += "    </PCellData>\n    <PPoints>\n      <PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n    </PPoints>\n";
+  for (const auto& p : pieces) out += fmt::format("    <Piece Source=\"{}\"/>\n", xml_escape(p));
+  out += "  </PUnstructuredGrid>\n</VTKFile>\n";
+  write_file_atomically(file, out);
+}
+
+}  // namespace
+
+template <int Dim>
+void write_blocks_vtu(const SimulatorView<Dim>& sim, const std::filesystem::path& file) {
+  (void)write_blocks<Dim>(sim, file, false);
 }
 
 template <int Dim>
@@ -226,9 +293,9 @@ void write_particles_vtu(const ParticleSet<Dim>& p, double time, const std::file
   write_file_atomically(file, out);
 }
 
-void PvdCollection::add(double time, const std::string& relative_file) {
+void PvdCollection::add(double time, const std::string& relative_file, bool write_file) {
   entries_.emplace_back(time, relative_file);
-  write();
+  if (write_file) write();
 }
 
 void PvdCollection::write() const {
@@ -240,18 +307,34 @@ void PvdCollection::write() const {
 }
 
 template <int Dim>
-VtkSeries<Dim>::VtkSeries(std::filesystem::path directory, Schedule schedule)
+VtkSeries<Dim>::VtkSeries(std::filesystem::path directory, Schedule schedule, VtkLayout layout, int rank)
     : schedule_(schedule),
-      state_(std::make_shared<State>(
-          State{directory, PvdCollection(directory / "blocks.pvd"), PvdCollection(directory / "particles.pvd"), -1})) {}
+      layout_(layout),
+      state_(std::make_shared<State>(State{directory, PvdCollection(directory / "blocks.pvd"),
+                                           PvdCollection(directory / "particles.pvd"), -1, layout, rank})) {}
 
 template <int Dim>
 void VtkSeries<Dim>::State::write(const SimulatorView<Dim>& sim) {
   if (last_step == sim.step_count()) return;
+  const bool first = sim.rank() == 0;  // (one process: always)
   if (sim.mesh().n_elements() > 0 || sim.particle_set() == nullptr) {
-    const std::string name = fmt::format("vtk/blocks_{:06d}.vtu", pvd.size());
-    write_blocks_vtu<Dim>(sim, directory / name);
-    pvd.add(sim.time(), name);
+    const std::string stem = fmt::format("blocks_{:06d}", pvd.size());
+    if (layout == VtkLayout::one_file) {
+      write_blocks_vtu<Dim>(sim, directory / "vtk" / (stem + ".vtu"));
+      pvd.add(sim.time(), "vtk/" + stem + ".vtu");
+    } else {  // every rank its piece; the first the .pvtu that joins them
+      const BlocksArrays declared = write_blocks<Dim>(sim, directory / "vtk" / fmt::format("{}_{}.vtu", stem, sim.rank()), true);
+      if (first) {
+        std::vector<std::string> pieces;
+        for (int r = 0; r < sim.n_ranks(); ++r) pieces.push_back(fmt::format("{}_{}.vtu", stem, r));
+        write_pvtu(directory / "vtk" / (stem + ".pvtu"), declared, pieces);
+      }
+      pvd.add(sim.time(), "vtk/" + stem + ".pvtu", first);
+    }
+  }
+  if (!first) {
+    last_step = sim.step_count();
+    return;
   }
   if (const ParticleSet<Dim>* p = sim.particle_set()) {
     const std::string name = fmt::format("vtk/particles_{:06d}.vtu", particles_pvd.size());
@@ -278,21 +361,35 @@ void VtkSeries<Dim>::State::restore(CheckpointReader& r) {
   const fs::path from(saved_dir);
   std::error_code ec;
   const bool elsewhere = !fs::equivalent(from, directory, ec);
+  if (rank != 0) return;  // (the first rank keeps the files of a run spread over ranks)
+  auto copy_earlier = [&](const fs::path& name) {
+    const fs::path here = directory / name, there = from / name;
+    if (elsewhere && !fs::exists(here, ec) && fs::is_regular_file(there, ec)) {
+      fs::create_directories(here.parent_path(), ec);
+      fs::copy_file(there, here, ec);
+      if (ec)
+        throw OutputError(here.string(), fmt::format("cannot copy the earlier state {}: {}", there.string(), ec.message()),
+                          "check the output directory's space and permissions");
+    }
+  };
+  // a state's files: NAME.vtu, or NAME.pvtu and its pieces NAME_0.vtu, NAME_1.vtu, … (of the
+  // ranks that wrote it, which may be more or fewer than this run's)
+  auto pieces_of = [](const fs::path& pvtu, int r) { return pvtu.parent_path() / fmt::format("{}_{}.vtu", pvtu.stem().string(), r); };
   auto continue_series = [&](const PvdCollection& c, const std::string& prefix) {
     for (const auto& [time, name] : c.entries()) {
-      const fs::path here = directory / name, there = from / name;
-      if (elsewhere && !fs::exists(here, ec) && fs::is_regular_file(there, ec)) {
-        fs::create_directories(here.parent_path(), ec);
-        fs::copy_file(there, here, ec);
-        if (ec)
-          throw OutputError(here.string(), fmt::format("cannot copy the earlier state {}: {}", there.string(), ec.message()),
-                            "check the output directory's space and permissions");
-      }
+      copy_earlier(name);
+      if (fs::path(name).extension() == ".pvtu")
+        for (int r = 0; fs::is_regular_file(from / pieces_of(name, r), ec); ++r) copy_earlier(pieces_of(name, r));
     }
     // the files after the checkpoint's (of the run that went on from it) leave the series
     for (std::size_t i = c.size();; ++i) {
-      const fs::path later = directory / fmt::format("vtk/{}_{:06d}.vtu", prefix, i);
-      if (!fs::remove(later, ec)) break;
+      const fs::path later = directory / fmt::format("vtk/{}_{:06d}", prefix, i);
+      bool any = fs::remove(later.string() + ".vtu", ec);
+      if (fs::remove(later.string() + ".pvtu", ec)) {
+        any = true;
+        for (int r = 0; fs::remove(pieces_of(later.string() + ".pvtu", r), ec); ++r) {}
+      }
+      if (!any) break;
     }
     if (c.size() > 0) c.write();
   };

@@ -188,6 +188,27 @@ TEST_CASE("ObserverList: due by seconds and by steps, initial, finish", "[unit][
   CHECK(finished == 1);
 }
 
+TEST_CASE("ObserverList on the ranks after the first: only every-rank observers are called, all schedules move", "[unit][parts]") {
+  Simulator<2, LinearElastic> sim(structured_rectangle(Vec<2>(1, 1), 1, 1));
+  ObserverList<2> list;
+  int first_only = 0, every = 0, finished_first = 0, finished_every = 0;
+  list.add({every_steps(2), [&](const SimulatorView<2>&) { ++first_only; }, [&](const SimulatorView<2>&) { ++finished_first; }, {}, {}});
+  list.add({every_steps(2), [&](const SimulatorView<2>&) { ++every; }, [&](const SimulatorView<2>&) { ++finished_every; }, {}, {}},
+           ObservedOn::every_rank);
+  list.restart();
+  for (Index s = 0; s <= 10; ++s) list.observe_due(sim, 0, s, s == 0, false);  // a rank after the first
+  CHECK(first_only == 0);
+  CHECK(every == 6);  // steps 0, 2, 4, 6, 8, 10
+  list.finish(sim, false);
+  CHECK(finished_first == 0);
+  CHECK(finished_every == 1);
+  list.observe_due(sim, 0, 11, false, true);  // the schedules moved on there too: step 12 is next
+  CHECK(first_only == 0);
+  list.observe_due(sim, 0, 12, false, true);
+  CHECK(first_only == 1);
+  CHECK(every == 7);
+}
+
 TEST_CASE("facet geometry: nearest points of segments, loops, bilinear patches, distance to a triangle", "[unit][parts]") {
   using geometry::segment_parameter;
   CHECK(segment_parameter<2>(Vec<2>(0.25, 1), Vec<2>(0, 0), Vec<2>(1, 0)) == 0.25);

@@ -121,6 +121,7 @@ struct Scene {
   // [output]
   std::filesystem::path output_directory;  ///< absolute
   Real vtk_interval = 0;
+  bool vtk_pieces = false;  ///< [output] vtk_pieces: the blocks as one piece per rank (io::VtkLayout)
   std::optional<Real> history_interval;
   Real checkpoint_interval = 0;  ///< s of simulated time between checkpoints (0: none)
   long checkpoint_keep = 2;      ///< the checkpoints kept (the oldest go)

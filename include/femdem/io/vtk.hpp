@@ -24,7 +24,9 @@ void write_blocks_vtu(const SimulatorView<Dim>& sim, const std::filesystem::path
 class PvdCollection {
  public:
   explicit PvdCollection(std::filesystem::path file) : file_(std::move(file)) {}
-  void add(double time, const std::string& relative_file);
+  /// Adds an entry and writes the file (unless write_file is false: a rank that keeps count
+  /// of the series the first rank writes).
+  void add(double time, const std::string& relative_file, bool write_file = true);
   [[nodiscard]] std::size_t size() const { return entries_.size(); }
   [[nodiscard]] const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
   /// Writes the file with the entries so far.
@@ -40,6 +42,12 @@ class PvdCollection {
   std::vector<std::pair<double, std::string>> entries_;
 };
 
+/// How a VtkSeries writes the blocks: one .vtu per state, or (pieces) one piece per rank —
+/// DIR/vtk/blocks_NNNNNN_R.vtu with the alive elements rank R computes and their nodes (point
+/// data `node_id`: the node's id in the mesh), written by that rank — joined by
+/// DIR/vtk/blocks_NNNNNN.pvtu, which blocks.pvd lists. One process writes one piece.
+enum class VtkLayout { one_file, pieces };
+
 /// An observer that writes DIR/vtk/blocks_NNNNNN.vtu at every scheduled time and keeps
 /// DIR/blocks.pvd up to date; finish() writes the final state if it is not saved yet.
 /// A schedule of at_end() saves the final state only. Restored from a checkpoint, the series
@@ -48,10 +56,16 @@ class PvdCollection {
 template <int Dim>
 class VtkSeries {
  public:
-  VtkSeries(std::filesystem::path directory, Schedule schedule);
+  /// `rank`: this process's in a run spread over ranks (the first writes the collection files
+  /// and the particles, and alone keeps the files on a restart).
+  VtkSeries(std::filesystem::path directory, Schedule schedule, VtkLayout layout = VtkLayout::one_file, int rank = 0);
   /// The Observer to give Simulator::add_observer (it shares this series' state).
   [[nodiscard]] Observer<Dim> observer() const;
   operator Observer<Dim>() const { return observer(); }  // NOLINT: reads like the design card
+  /// Where the observer is called: pieces are written by every rank.
+  [[nodiscard]] ObservedOn observed_on() const {
+    return layout_ == VtkLayout::pieces ? ObservedOn::every_rank : ObservedOn::first_rank;
+  }
 
  private:
   struct State {
@@ -59,11 +73,14 @@ class VtkSeries {
     PvdCollection pvd;
     PvdCollection particles_pvd;
     Index last_step = -1;
+    VtkLayout layout = VtkLayout::one_file;
+    int rank = 0;
     void write(const SimulatorView<Dim>& sim);
     void save(CheckpointWriter& w) const;
     void restore(CheckpointReader& r);
   };
   Schedule schedule_;
+  VtkLayout layout_;
   std::shared_ptr<State> state_;
 };
 
