@@ -280,8 +280,13 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     if (unstable_start) throw NumericalError("", *unstable_start);
     const Real t_last = end_time * (1 - 1e-12);
     while (sc.end_time ? sim.time() < t_last : sim.step_count() < *sc.steps) {
-      // (every rank stops after the same step: the signal any of them got)
-      if (const int sig = ranks.distributed() ? int(ranks.max(stop_signal.load())) : stop_signal.load()) {
+      // (every rank stops after the same step: the signal any of them got, agreed on every
+      // 32nd step — a collective, not worth one per step)
+      const auto signal_now = [&] {
+        if (!ranks.distributed()) return stop_signal.load();
+        return sim.step_count() % 32 == 0 ? int(ranks.max(stop_signal.load())) : 0;
+      };
+      if (const int sig = signal_now()) {
         status = "interrupted";
         result = {128 + sig, fmt::format("stopped by signal {} ({}) after step {} (t = {:.6g} s)", sig,
                                          sig == SIGINT ? "SIGINT" : (sig == SIGTERM ? "SIGTERM" : "?"), sim.step_count(),
