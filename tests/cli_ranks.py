@@ -74,6 +74,16 @@ def run(ranks, scene_file=None, label=None, extra=()):
     return run_dir, files, json.loads((run_dir / "summary.json").read_text())
 
 
+def scene_with_output_keys(file_name, lines):
+    """The cut scene with `lines` added to its [output] table, written beside it as file_name."""
+    text, n = re.subn(r"(?m)^\[output\][^\n]*\n", lambda m: m.group(0) + lines, cut.read_text())
+    if n != 1:
+        text += "\n[output]\n" + lines
+    scene_file = cut.with_name(file_name)
+    scene_file.write_text(text)
+    return scene_file
+
+
 def close(a, b, scale):
     return a == b or abs(a - b) <= TOLERANCE * max(scale, abs(a), abs(b))
 
@@ -141,12 +151,7 @@ if with_restart:
     # checkpoints at 0.3, 0.6 and 0.9 of the time, on the first ranks count; the first
     # restarted on every count and on one rank, into new directories (the earlier VTU copied)
     interval = float(end_time) * 0.3
-    text = cut.read_text()
-    text, n = re.subn(r"(?m)^\[output\][^\n]*\n", lambda m: m.group(0) + f"checkpoint_interval = {interval!r}\ncheckpoint_keep = 5\n", text)
-    if n != 1:
-        text += f"\n[output]\ncheckpoint_interval = {interval!r}\ncheckpoint_keep = 5\n"
-    saving = cut.with_name("saving.toml")
-    saving.write_text(text)
+    saving = scene_with_output_keys("saving.toml", f"checkpoint_interval = {interval!r}\ncheckpoint_keep = 5\n")
     writer = rank_counts[0]
     run_dir, files, summary = run(writer, saving, f"saving_{writer}")
     compare(f"{writer} ranks writing checkpoints", writer, run_dir, files, summary)
@@ -254,12 +259,7 @@ def compare_pieces(what, ranks, run_dir):
 
 
 if with_pieces:
-    text = cut.read_text()
-    text, n = re.subn(r"(?m)^\[output\][^\n]*\n", lambda m: m.group(0) + "vtk_pieces = true\n", text)
-    if n != 1:
-        text += "\n[output]\nvtk_pieces = true\n"
-    pieces_scene = cut.with_name("pieces.toml")
-    pieces_scene.write_text(text)
+    pieces_scene = scene_with_output_keys("pieces.toml", "vtk_pieces = true\n")
     for ranks in [1, *rank_counts]:
         run_dir, _, summary = run(ranks, pieces_scene, f"pieces_{ranks}")
         checked = compare_pieces(f"{ranks} rank(s) writing pieces", ranks, run_dir)

@@ -232,13 +232,10 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   });
   io::VtkSeries<Dim> vtk(out_dir, sc.vtk_interval > 0 ? every_seconds(sc.vtk_interval) : at_end(),
                          sc.vtk_pieces ? io::VtkLayout::pieces : io::VtkLayout::one_file, ranks.rank());
-  io::HistoryRecorder<Dim> history(out_dir / "history.csv", history_schedule, probes);
-  // every rank holds the same observers (their schedules decide when states are shared), but
-  // only the first writes the history: the others' do not go on from a restart's checkpoint
-  Observer<Dim> history_observer = history;
-  if (!first_rank) history_observer.restore = {};
+  // (every rank holds the same observers: their schedules decide when states are shared)
+  io::HistoryRecorder<Dim> history(out_dir / "history.csv", history_schedule, probes, 2.0, ranks.rank());
   sim.add_observer(vtk, vtk.observed_on());
-  sim.add_observer(std::move(history_observer));
+  sim.add_observer(history);
 
   // Quasi-static runs (local damping) watch the unbalanced-force ratio. Its lower quartile over the
   // run measures the loading phase (failure itself is dynamic and raises the ratio for a while):

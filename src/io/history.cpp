@@ -8,9 +8,10 @@ namespace femdem::io {
 
 template <int Dim>
 HistoryRecorder<Dim>::HistoryRecorder(std::filesystem::path file, Schedule schedule, std::vector<Probe<Dim>> probes,
-                                      double flush_seconds)
+                                      double flush_seconds, int rank)
     : schedule_(schedule), state_(std::make_shared<State>()) {
   state_->file = std::move(file);
+  state_->rank = rank;
   state_->probes = std::move(probes);
   state_->flush_seconds = flush_seconds;
   std::string h = "step,time";
@@ -65,7 +66,7 @@ Observer<Dim> HistoryRecorder<Dim>::observer() const {
   o.save = [s](CheckpointWriter& w) { s->serialize(w); };
   o.restore = [s](CheckpointReader& r) {
     s->serialize(r);
-    s->write();
+    if (s->rank == 0) s->write();
   };
   return o;
 }

@@ -21,8 +21,10 @@ namespace femdem::io {
 template <int Dim>
 class HistoryRecorder {
  public:
+  /// `rank`: this process's in a run spread over ranks (only the first records and writes; it
+  /// alone rewrites the file on a restart).
   HistoryRecorder(std::filesystem::path file, Schedule schedule, std::vector<Probe<Dim>> probes,
-                  double flush_seconds = 2.0);
+                  double flush_seconds = 2.0, int rank = 0);
   [[nodiscard]] Observer<Dim> observer() const;
   operator Observer<Dim>() const { return observer(); }  // NOLINT
 
@@ -40,6 +42,7 @@ class HistoryRecorder {
     std::vector<std::string> rows;
     std::vector<Real> last_values;
     Index last_step = -1;
+    int rank = 0;
     std::chrono::steady_clock::time_point last_flush = std::chrono::steady_clock::now();
     void record(const SimulatorView<Dim>& sim);
     void write() const;
