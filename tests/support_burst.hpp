@@ -84,6 +84,9 @@ std::vector<Real> fingerprint(const RockSim<Dim, Rule>& sim) {
   f.insert(f.end(), p.angular_velocities().begin(), p.angular_velocities().end());
   f.insert(f.end(), p.forces().begin(), p.forces().end());
   for (const auto& c : sim.contact_detector().contacts()) f.insert(f.end(), c.force.data(), c.force.data() + Dim);
+  // the stable bound and the element that sets it (on ranks each evaluates its own elements)
+  f.push_back(sim.stable_time_step().dt);
+  f.push_back(Real(sim.stable_time_step().element));
   const EnergyLedger e = sim.energy();
   for (Real v : {e.initial, e.external_work, e.kinetic, e.strain, e.hourglass, e.plastic, e.damping, e.contact, e.friction, e.conversion,
                  e.internal_work, sim.time(), sim.time_step(), Real(sim.step_count()), Real(sim.n_converted()),

@@ -7,6 +7,7 @@
 #include "femdem/core/node_view.hpp"
 #include "femdem/core/parallel.hpp"
 #include "femdem/fem/block_state.hpp"
+#include "femdem/fem/element_forces.hpp"
 
 namespace femdem::fem::detail {
 
@@ -41,20 +42,11 @@ ElementPassResult batched_pass(Index first, Index size, const Index* connectivit
   return ElementPassResult::join(parts);
 }
 
-/// Element e's nodal forces f (3D, in its node order): into its slot of element_forces, or
-/// added to the nodes when that is null (one thread).
+/// Element e's nodal forces f (3D, in its node order), delivered (fem/element_forces.hpp).
 template <int NodesPerElement>
 inline void deliver_forces(const Real (&f)[NodesPerElement][3], Index e, const Index* connectivity, const NodeView& nodes,
-                           Real* element_forces) {
-  const Index* en = connectivity + std::size_t(e) * NodesPerElement;
-  if (element_forces) {
-    Real* out = element_forces + std::size_t(e) * NodesPerElement * 3;
-    for (int a = 0; a < NodesPerElement; ++a)
-      for (int k = 0; k < 3; ++k) out[a * 3 + k] = f[a][k];
-  } else {
-    for (int a = 0; a < NodesPerElement; ++a)
-      for (int k = 0; k < 3; ++k) nodes.force[std::size_t(en[a]) * 3 + k] += f[a][k];
-  }
+                           const ElementForces& out) {
+  out.deliver<NodesPerElement, 3>(e, connectivity, nodes.force.data(), [&](int k, int a) { return f[a][k]; });
 }
 
 }  // namespace femdem::fem::detail

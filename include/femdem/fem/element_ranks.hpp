@@ -19,6 +19,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 namespace femdem::fem {
@@ -78,14 +79,16 @@ class ElementRanks {
   /// element, how many elements reached their limit): the step needs one collective, not three.
   static constexpr std::size_t n_pass_values = 7;
 
-  /// After this rank's pass put its elements' forces in element_forces: every node's f_int; and
-  /// every rank's pass values, rank after rank (pass_values()).
+  /// After this rank's pass put its elements' forces in element_forces (and, when
+  /// `own_nodes_complete`, also added them to f_int, which completes the nodes only its elements
+  /// use): every node's f_int; and every rank's pass values, rank after rank (pass_values()).
   template <int Dim>
-  void complete_forces(const ForceGather& g, Real* element_forces, Real* f_int, int threads,
+  void complete_forces(const ForceGather& g, Real* element_forces, Real* f_int, int threads, bool own_nodes_complete,
                        const std::array<Real, n_pass_values>& pass) {
-    parallel::for_chunks(Index(own_nodes_.size()), threads, [&](Index lo, Index hi) {
-      for (Index k = lo; k < hi; ++k) gather_node<Dim>(g, element_forces, f_int, own_nodes_[std::size_t(k)]);
-    });
+    if (!own_nodes_complete)
+      parallel::for_chunks(Index(own_nodes_.size()), threads, [&](Index lo, Index hi) {
+        for (Index k = lo; k < hi; ++k) gather_node<Dim>(g, element_forces, f_int, own_nodes_[std::size_t(k)]);
+      });
     send_.assign(pass.begin(), pass.end());
     for (Index i : own_nodes_) send_.insert(send_.end(), f_int + std::size_t(i) * Dim, f_int + std::size_t(i) * Dim + Dim);
     for (std::int64_t s : slots_[std::size_t(rank())]) send_.insert(send_.end(), element_forces + s, element_forces + s + Dim);
@@ -109,6 +112,28 @@ class ElementRanks {
       }
     }
     for (Index i : shared_nodes_) gather_node<Dim>(g, element_forces, f_int, i);
+  }
+
+  /// values[e] of every element alive in `alive` from the rank that owns it, on every rank
+  /// (this rank sends those of its own; one collective).
+  template <class T>
+  void share_per_element(std::vector<T>& values, const std::vector<std::uint8_t>& alive) const {
+    static_assert(std::is_trivially_copyable_v<T>, "femdem: share_per_element sends the bytes of trivially copyable values");
+    const int me = rank();
+    std::vector<std::size_t> counts(std::size_t(communicator().size()), 0);
+    std::vector<T> mine;
+    for (std::size_t e = 0; e < alive.size(); ++e) {
+      if (!alive[e]) continue;
+      counts[std::size_t(owner_[e])] += sizeof(T);
+      if (owner_[e] == me) mine.push_back(values[e]);
+    }
+    std::vector<std::size_t> at(counts.size(), 0);
+    std::size_t total = 0;
+    for (std::size_t q = 0; q < counts.size(); ++q) at[q] = total / sizeof(T), total += counts[q];
+    std::vector<T> all(total / sizeof(T));
+    communicator().all_gather_known(std::as_bytes(std::span<const T>(mine)), std::as_writable_bytes(std::span<T>(all)), counts);
+    for (std::size_t e = 0; e < alive.size(); ++e)
+      if (alive[e]) values[e] = all[at[std::size_t(owner_[e])]++];
   }
 
   /// The bytes all ranks send per step (for the run's summary).

@@ -290,7 +290,7 @@ struct Hex8RLanes {
 template <bool Energy, class M>
 ElementPassResult hex8r_pass(Index first, Index size, const Index* connectivity, const std::uint8_t* alive,
                              BlockState<Hex8R, M>& bs, const M* materials, const NodeView& nodes, Real dt, int threads,
-                             Real* element_forces) {
+                             ElementForces element_forces) {
   using Lanes = detail::Hex8RLanes;
   constexpr int W = Lanes::width;
   constexpr int nh = hex8r::n_hourglass;

@@ -215,19 +215,21 @@ inline Eigen::Matrix<Real, Dim, S::n_nodes> element_force(const Eigen::Matrix<Re
 // the nodes: NodeView (core/node_view.hpp): the kernels read position (x^{n+1}) and velocity
 // (v^{n+½}) and add the internal forces into force
 
-/// Runs Eq. 1 over one block, one element at a time (element_step). With element_forces ==
-/// nullptr the forces are added to the nodes at once (one thread only); otherwise each element
-/// stores its forces there (n_nodes × Dim per element) for gather_forces().
+/// Runs Eq. 1 over one block, one element at a time (element_step), its forces delivered to
+/// element_forces (fem/element_forces.hpp: a null buffer adds them to the nodes at once, one
+/// thread only; a buffer takes n_nodes × Dim per element for gather_forces()).
 template <ElementShape S, int Dim, PlaneMode P, bool Energy, class M>
 ElementPassResult element_pass_per_element(Index first, Index size, const Index* connectivity,
                                const std::uint8_t* alive, BlockState<S, M>& bs, const M* materials,
                                const NodeView& nodes, Real dt, Real thickness, int threads,
-                               Real* element_forces) {
+                               ElementForces element_forces) {
   static_assert(S::dim == Dim, "femdem: element shape and model dimension differ");
   static_assert(!std::is_same_v<S, Hex8R>, "femdem: Hex8R needs its hourglass stiffness and exact volume: run it "
                                            "through element_pass (hex8_reduced.hpp), not element_pass_per_element");
   using Grad = Eigen::Matrix<Real, Dim, S::n_nodes>;
   constexpr int nv = voigt_size<Dim>;
+  Real* const buffer = element_forces.buffer;
+  const bool add_to_nodes = element_forces.add_to_nodes;
   const auto parts = parallel::map_chunks<ElementPassResult>(size, threads, [&](Index lo, Index hi) {
     ElementPassResult r;
     Grad xe, du, f;
@@ -253,14 +255,16 @@ ElementPassResult element_pass_per_element(Index first, Index size, const Index*
       if ((flags & step_inverted) && r.inverted < 0) r.inverted = first + e;
       if constexpr (!M::is_elastic)
         if (flags & step_reached_limit) r.reached_limit.push_back(first + e);
-      if (element_forces) {
-        Real* out = element_forces + std::size_t(e) * S::n_nodes * Dim;
+      // (ElementForces::deliver written out: through its lambda GCC 12 stopped inlining this
+      // kernel's 2D rotation, 5 % slower on the seed's UCS)
+      if (buffer) {
+        Real* out = buffer + std::size_t(e) * S::n_nodes * Dim;
         for (int a = 0; a < S::n_nodes; ++a)
           for (int k = 0; k < Dim; ++k) out[a * Dim + k] = f(k, a);
-      } else {
+      }
+      if (add_to_nodes)
         for (int a = 0; a < S::n_nodes; ++a)
           for (int k = 0; k < Dim; ++k) nodes.force[std::size_t(en[a]) * Dim + k] += f(k, a);
-      }
     }
     return r;
   });
@@ -273,7 +277,7 @@ ElementPassResult element_pass_per_element(Index first, Index size, const Index*
 template <ElementShape S, int Dim, PlaneMode P, bool Energy, class M>
 ElementPassResult element_pass(Index first, Index size, const Index* connectivity, const std::uint8_t* alive,
                                BlockState<S, M>& bs, const M* materials, const NodeView& nodes, Real dt,
-                               Real thickness, int threads, Real* element_forces) {
+                               Real thickness, int threads, ElementForces element_forces) {
   if constexpr (std::is_same_v<S, Tet4>)
     return tet4_pass<Energy>(first, size, connectivity, alive, bs, materials, nodes, dt, threads, element_forces);
   else if constexpr (std::is_same_v<S, Hex8R>)

@@ -183,33 +183,32 @@ class Solid {
   /// the ranks' exchange).
   void build_gather(const Mesh<Dim>& mesh) {
     if (!buffered()) return;
-    std::int64_t offset = 0;
-    struct Entry {
-      Index node;
-      std::int64_t slot;
-      Index element;
+    // a counting sort by node of the alive elements' corners, visited in ascending element id
+    // (blocks in order): each node's slots stay in that order, in O(corners) — it runs after
+    // every conversion
+    auto for_each_corner = [&](auto&& f) {
+      std::int64_t offset = 0;
+      mesh.for_each_block([&](const auto& b) {
+        using S = typename std::decay_t<decltype(b)>::Shape;
+        for (Index e = 0; e < b.size(); ++e)
+          if (mesh.alive(ElementId(b.first + e)))
+            for (int a = 0; a < S::n_nodes; ++a) f(b.nodes(e)[a], offset + (std::int64_t(e) * S::n_nodes + a) * Dim, b.first + e);
+        offset += std::int64_t(b.size()) * S::n_nodes * Dim;
+      });
     };
-    std::vector<Entry> entries;
-    for_each_block(mesh, [&](const auto& b, const auto&) {
-      using S = typename std::decay_t<decltype(b)>::Shape;
-      for (Index e = 0; e < b.size(); ++e) {
-        if (mesh.alive(ElementId(b.first + e)))
-          for (int a = 0; a < S::n_nodes; ++a)
-            entries.push_back({b.nodes(e)[a], offset + (std::int64_t(e) * S::n_nodes + a) * Dim, b.first + e});
-      }
-      offset += std::int64_t(b.size()) * S::n_nodes * Dim;
-    });
-    std::stable_sort(entries.begin(), entries.end(), [](const Entry& p, const Entry& q) { return p.node < q.node; });
     gather_.offsets.assign(std::size_t(mesh.n_nodes()) + 1, 0);
-    for (const auto& en : entries) ++gather_.offsets[std::size_t(en.node) + 1];
+    for_each_corner([&](Index node, std::int64_t, Index) { ++gather_.offsets[std::size_t(node) + 1]; });
     for (std::size_t i = 1; i < gather_.offsets.size(); ++i) gather_.offsets[i] += gather_.offsets[i - 1];
-    gather_.slots.resize(entries.size());
-    for (std::size_t i = 0; i < entries.size(); ++i) gather_.slots[i] = entries[i].slot;
-    if (ranks_.distributed()) {
-      std::vector<Index> slot_element(entries.size());
-      for (std::size_t i = 0; i < entries.size(); ++i) slot_element[i] = entries[i].element;
-      ranks_.template plan<Dim>(gather_, slot_element, mesh.n_nodes(), mesh.alive_flags());
-    }
+    const std::size_t corners = std::size_t(gather_.offsets.back());
+    gather_.slots.resize(corners);
+    std::vector<Index> slot_element(ranks_.distributed() ? corners : 0);
+    std::vector<Index> next(gather_.offsets.begin(), gather_.offsets.end() - 1);
+    for_each_corner([&](Index node, std::int64_t slot, Index element) {
+      const std::size_t s = std::size_t(next[std::size_t(node)]++);
+      gather_.slots[s] = slot;
+      if (!slot_element.empty()) slot_element[s] = element;
+    });
+    if (ranks_.distributed()) ranks_.template plan<Dim>(gather_, slot_element, mesh.n_nodes(), mesh.alive_flags());
   }
 
   /// Adds the alive elements' lumped masses (and the weighed part, and the element count) to
@@ -254,11 +253,14 @@ class Solid {
     const NodeView nodes = n.view();
     std::size_t offset = 0;
     const bool buffered = this->buffered();
+    // one thread on ranks: the kernels add to the nodes as on one process (this rank's own nodes
+    // are then complete) and fill the buffer for the nodes it shares
+    const bool direct = !buffered || settings_.threads == 1;
     const std::uint8_t* computed = computed_here(mesh);
     for_each_block_mut(mesh, [&](const auto& b, auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       if (b.size() > 0) {
-        Real* buf = buffered ? element_forces_.data() + offset : nullptr;
+        const fem::ElementForces buf(buffered ? element_forces_.data() + offset : nullptr, direct);
         auto run = [&]<fem::PlaneMode P>() {
           return fem::element_pass<S, Dim, P, Energy>(b.first, b.size(), b.connectivity.data(), computed,
                                                       bs, materials_.data(), nodes, dt, settings_.thickness,
@@ -273,7 +275,7 @@ class Solid {
       offset += std::size_t(b.size()) * S::n_nodes * Dim;
     });
     if (ranks_.distributed()) {
-      ranks_.template complete_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), settings_.threads,
+      ranks_.template complete_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), settings_.threads, direct,
                                            {total.strain_energy, total.shadow, total.plastic_work, total.hourglass_energy,
                                             total.hourglass_shadow, Real(total.inverted), Real(total.reached_limit.size())});
       return over_ranks(total);

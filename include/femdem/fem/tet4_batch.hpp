@@ -99,7 +99,7 @@ struct Tet4Lanes {
 template <bool Energy, class M>
 ElementPassResult tet4_pass(Index first, Index size, const Index* connectivity, const std::uint8_t* alive,
                             BlockState<Tet4, M>& bs, const M* materials, const NodeView& nodes, Real dt, int threads,
-                            Real* element_forces) {
+                            ElementForces element_forces) {
   using Lanes = detail::Tet4Lanes;
   constexpr int W = Lanes::width;
   constexpr Real weight = Tet4::weights[0];

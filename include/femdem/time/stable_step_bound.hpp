@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
 #include <span>
 #include <string>
@@ -50,13 +51,16 @@ class StableStepBound {
     const SolidSettings& set = solid.settings();
     const bool plane_stress = Dim == 2 && set.plane == Plane::stress;
     const auto& X = mesh.reference_positions();
+    // on ranks each computes its own elements' eigenvalues (pass 1 and 2) and the ranks share
+    // pass 1's and take the smallest step of pass 2: the one-process result, the element too
+    const std::uint8_t* computed = solid.computed_here(mesh);
+    const fem::ElementRanks& ranks = solid.ranks();
     element_lambda_.assign(std::size_t(mesh.n_elements()), 0);
-    StableStep inverted;
     solid.for_each_block(mesh, [&](const auto& b, const auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       parallel::for_chunks(b.size(), set.threads, [&](Index lo, Index hi) {
         for (Index e = lo; e < hi; ++e) {
-          if (!mesh.alive(ElementId(b.first + e))) continue;
+          if (!computed[b.first + e]) continue;
           const Material& m = solid.material_of(bs, e);
           element_lambda_[std::size_t(b.first + e)] = element_max_eigenvalue<S, Dim>(
               SolidT::template gather<S>(x, b.nodes(e)), m.elastic_moduli(),
@@ -64,9 +68,11 @@ class StableStepBound {
               SolidT::hourglass_stiffness(bs, e));
         }
       });
-      for (Index e = 0; e < b.size() && inverted.element < 0; ++e)
-        if (!std::isfinite(element_lambda_[std::size_t(b.first + e)])) inverted = {0, b.first + e};
     });
+    if (ranks.distributed()) ranks.share_per_element(element_lambda_, mesh.alive_flags());
+    StableStep inverted;
+    for (std::size_t e = 0; e < element_lambda_.size() && inverted.element < 0; ++e)
+      if (!std::isfinite(element_lambda_[e])) inverted = {0, Index(e)};
     if (inverted.element >= 0) {
       stable_ = element_stable_ = inverted;
       by_contacts_ = false;
@@ -93,7 +99,7 @@ class StableStepBound {
         StableStep st;
         for (Index e = lo; e < hi; ++e) {
           const ElementId id(b.first + e);
-          if (!mesh.alive(id)) continue;
+          if (!computed[id.value]) continue;
           const Material& mat = solid.material_of(bs, e);
           auto m = fem::lumped_mass<S, Dim>(SolidT::template gather<S>(X, b.nodes(e)), mat.density(), 1);
           const Real lambda0 = element_lambda_[std::size_t(id.value)];
@@ -110,9 +116,25 @@ class StableStepBound {
       });
       for (const auto& p : parts) best = min_step(best, p);
     });
+    if (ranks.distributed()) best = smallest_over_ranks(ranks.communicator(), best);
     best.dt *= damping_factor;
     element_stable_ = best;
     combine(mesh, damping_factor, contacts);
+  }
+
+  /// The smallest of every rank's step; of equal steps the lowest element id's (one process
+  /// meets the elements in ascending id and keeps the first).
+  [[nodiscard]] static StableStep smallest_over_ranks(const parallel::Communicator& comm, StableStep mine) {
+    const std::array<Real, 2> values{mine.dt, Real(mine.element)};
+    std::vector<Real> all(std::size_t(comm.size()) * 2);
+    const std::vector<std::size_t> counts(std::size_t(comm.size()), sizeof values);
+    comm.all_gather_known(std::as_bytes(std::span<const Real>(values)), std::as_writable_bytes(std::span<Real>(all)), counts);
+    StableStep best;
+    for (std::size_t q = 0; q < std::size_t(comm.size()); ++q) {
+      const StableStep s{all[2 * q], Index(all[2 * q + 1])};
+      if (s.element >= 0 && (s.dt < best.dt || (s.dt == best.dt && (best.element < 0 || s.element < best.element)))) best = s;
+    }
+    return best;
   }
 
   /// bound = min(the elements' bound, the contacts' bound). The contacts' bound adds, at each
