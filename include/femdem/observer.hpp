@@ -32,6 +32,10 @@ struct Observer {
   /// back from one, so that a restarted run's outputs continue those of the run that saved it.
   std::function<void(CheckpointWriter&)> save;
   std::function<void(CheckpointReader&)> restore;
+  /// Whether it reads the stresses or states of elements its rank does not compute (a run on
+  /// ranks brings every element's to every rank before calling such an observer; outputs of
+  /// nodes, particles and energies alone need not wait for that).
+  bool reads_element_states = true;
 };
 
 /// Where an observer is called in a run spread over ranks: on the first rank (which then sees
@@ -62,9 +66,11 @@ class ObserverList {
     return false;
   }
 
-  /// Whether observe_due(…, time, step, initial) would call an observer.
-  [[nodiscard]] bool due_now(Real time, Index step, bool initial) const {
+  /// Whether observe_due(…, time, step, initial) would call an observer; `reading_states`: one
+  /// that reads element states (Observer::reads_element_states).
+  [[nodiscard]] bool due_now(Real time, Index step, bool initial, bool reading_states = false) const {
     for (const auto& e : entries_) {
+      if (reading_states && !e.observer.reads_element_states) continue;
       const Schedule& s = e.observer.schedule;
       if (initial && (s.seconds > 0 || s.steps > 0)) return true;
       if (s.seconds > 0 && time >= e.next_time - 1e-9 * s.seconds) return true;

@@ -179,7 +179,7 @@ class Simulator final : public SimulatorView<Dim> {
   /// or on every rank (a collective writer of each rank's part).
   void add_observer(Observer<Dim> o, ObservedOn on = ObservedOn::first_rank) { observers_.add(std::move(o), on); }
   void add_observer(Schedule s, std::function<void(const SimulatorView<Dim>&)> f) {
-    add_observer(Observer<Dim>{s, std::move(f), {}, {}, {}});
+    add_observer(Observer<Dim>{s, std::move(f), {}, {}, {}, true});
   }
 
   // ---------------------------------------------------------------------- stepping --------

@@ -242,8 +242,9 @@ void FEMDEM_SIMULATOR::observe(Observation when) {
   };
   const fem::ElementRanks& ranks = solid_.ranks();
   if (!ranks.distributed()) return call(true);
-  if (when != Observation::finish && !observers_.due_now(time_, step_, when == Observation::initial)) return;
-  solid_.share_all_states(mesh_);
+  const bool initial = when == Observation::initial;
+  if (when != Observation::finish && !observers_.due_now(time_, step_, initial)) return;
+  if (when == Observation::finish || observers_.due_now(time_, step_, initial, true)) solid_.share_all_states(mesh_);
   // the first rank observes (the others call only the every-rank observers and move the
   // schedules on); a failure on any rank ends every rank
   parallel::agree_on_failure(ranks.communicator(), [&] { call(ranks.rank() == 0); });

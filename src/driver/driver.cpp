@@ -242,16 +242,18 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
   // far above the ~1e-3 of a well-resolved loading, it says the loading is too fast.
   std::vector<Real> ratios;
   Real last_ratio = 0;  // the unbalanced-force ratio of the last observed (consistent) state
-  sim.add_observer(history_schedule, [&](const SimulatorView<Dim>& s) {
-    last_ratio = s.unbalanced_force_ratio();
-    if (sc.damping == "local" && s.step_count() > 0) ratios.push_back(last_ratio);
-  });
+  sim.add_observer(Observer<Dim>{history_schedule,
+                                 [&](const SimulatorView<Dim>& s) {
+                                   last_ratio = s.unbalanced_force_ratio();
+                                   if (sc.damping == "local" && s.step_count() > 0) ratios.push_back(last_ratio);
+                                 },
+                                 {}, {}, {}, false});
   // the driver's own state travels in the checkpoints as an observer's that never observes
   Real next_checkpoint = sc.checkpoint_interval;
   double wall_before = 0;  // of the runs this one continues
   long n_checkpoints = 0;
   {
-    Observer<Dim> driver_state{at_end(), {}, {}, {}, {}};
+    Observer<Dim> driver_state{at_end(), {}, {}, {}, {}, false};
     driver_state.save = [&](CheckpointWriter& w) { w(ratios, last_ratio, next_checkpoint, wall_before, n_checkpoints); };
     driver_state.restore = [&](CheckpointReader& r) { r(ratios, last_ratio, next_checkpoint, wall_before, n_checkpoints); };
     sim.add_observer(std::move(driver_state));

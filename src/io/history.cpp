@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 namespace femdem::io {
 
 template <int Dim>
@@ -62,7 +64,8 @@ Observer<Dim> HistoryRecorder<Dim>::observer() const {
                     s->write();
                   },
                   {},
-                  {}};
+                  {},
+                  std::any_of(s->probes.begin(), s->probes.end(), [](const Probe<Dim>& p) { return p.reads_element_states(); })};
   o.save = [s](CheckpointWriter& w) { s->serialize(w); };
   o.restore = [s](CheckpointReader& r) {
     s->serialize(r);

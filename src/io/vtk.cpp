@@ -405,7 +405,8 @@ Observer<Dim> VtkSeries<Dim>::observer() const {
                     if (!sim.failed()) s->write(sim);  // a failed step's state may hold NaN
                   },
                   {},
-                  {}};
+                  {},
+                  layout_ != VtkLayout::pieces};  // (a piece holds the elements its rank computes)
   o.save = [s](CheckpointWriter& w) { s->save(w); };
   o.restore = [s](CheckpointReader& r) { s->restore(r); };
   return o;

@@ -83,7 +83,12 @@ TEST_CASE("history.csv has the contract's columns, then femdem's, and one row pe
   std::vector<io::Probe<2>> probes;
   probes.emplace_back(sim.mesh(), "top_force", "top", "reaction_y");
   probes.emplace_back(sim.mesh(), "syy", "body", "stress_yy");
+  CHECK_FALSE(probes[0].reads_element_states());
+  CHECK(probes[1].reads_element_states());
   io::HistoryRecorder<2> history(dir.path() / "history.csv", every_steps(5), probes);
+  // a history of node probes alone does not need the elements' states of other ranks
+  CHECK(history.observer().reads_element_states);
+  CHECK_FALSE(io::HistoryRecorder<2>(dir.path() / "h.csv", every_steps(5), {probes[0]}).observer().reads_element_states);
   sim.add_observer(history);
   for (int s = 0; s < 20; ++s) sim.step();
   sim.finish();

@@ -209,6 +209,27 @@ TEST_CASE("ObserverList on the ranks after the first: only every-rank observers 
   CHECK(every == 7);
 }
 
+TEST_CASE("ObserverList: which due observers read element states (a run on ranks shares them only then)", "[unit][parts]") {
+  ObserverList<2> list;
+  Observer<2> nodes_only{every_steps(4), [](const SimulatorView<2>&) {}, {}, {}, {}, false};
+  Observer<2> stresses{every_steps(6), [](const SimulatorView<2>&) {}, {}, {}, {}, true};
+  list.add(nodes_only);
+  list.add(stresses);
+  list.restart();
+  CHECK(list.due_now(0, 0, true));
+  CHECK(list.due_now(0, 0, true, true));  // initially every observer is due
+  Simulator<2, LinearElastic> sim(structured_rectangle(Vec<2>(1, 1), 1, 1));
+  std::vector<Index> due, due_reading;
+  for (Index s = 0; s <= 12; ++s) {
+    if (list.due_now(0, s, s == 0)) due.push_back(s);
+    if (list.due_now(0, s, s == 0, true)) due_reading.push_back(s);
+    list.observe_due(sim, 0, s, s == 0);
+  }
+  CHECK(due == std::vector<Index>{0, 4, 6, 8, 12});
+  CHECK(due_reading == std::vector<Index>{0, 6, 12});
+  CHECK(Observer<2>{}.reads_element_states);  // an observer that does not say may read any
+}
+
 TEST_CASE("facet geometry: nearest points of segments, loops, bilinear patches, distance to a triangle", "[unit][parts]") {
   using geometry::segment_parameter;
   CHECK(segment_parameter<2>(Vec<2>(0.25, 1), Vec<2>(0, 0), Vec<2>(1, 0)) == 0.25);

@@ -19,6 +19,8 @@ class Probe {
   Probe(const Mesh<Dim>& mesh, std::string name, const std::string& group, const std::string& quantity);
   [[nodiscard]] const std::string& name() const { return name_; }
   [[nodiscard]] Real evaluate(const SimulatorView<Dim>& sim) const;
+  /// Whether it reads element stresses (a mean stress), not only nodes.
+  [[nodiscard]] bool reads_element_states() const { return kind_ == Kind::stress; }
 
  private:
   enum class Kind { reaction, displacement, velocity, stress };
