@@ -89,13 +89,20 @@ template <class T>
   return out;
 }
 
+/// Every rank's N values on every rank, rank after rank (N × ranks values).
+template <std::size_t N>
+[[nodiscard]] std::vector<Real> values_of_ranks(const Communicator& comm, const std::array<Real, N>& mine) {
+  std::vector<Real> all(std::size_t(comm.size()) * N);
+  const std::vector<std::size_t> counts(std::size_t(comm.size()), N * sizeof(Real));
+  comm.all_gather_known(std::as_bytes(std::span<const Real>(mine)), std::as_writable_bytes(std::span<Real>(all)), counts);
+  return all;
+}
+
 /// Σ over ranks of each of N values, added in rank order (the same bits on every rank).
 template <std::size_t N>
 [[nodiscard]] std::array<Real, N> sum_over_ranks(const Communicator& comm, const std::array<Real, N>& mine) {
   if (!comm.distributed()) return mine;
-  std::vector<Real> all(std::size_t(comm.size()) * N);
-  const std::vector<std::size_t> counts(std::size_t(comm.size()), N * sizeof(Real));
-  comm.all_gather_known(std::as_bytes(std::span<const Real>(mine)), std::as_writable_bytes(std::span<Real>(all)), counts);
+  const std::vector<Real> all = values_of_ranks(comm, mine);
   std::array<Real, N> total{};
   for (std::size_t q = 0; q * N < all.size(); ++q)
     for (std::size_t k = 0; k < N; ++k) total[k] += all[q * N + k];

@@ -12,8 +12,8 @@
 namespace femdem::fem {
 
 struct ElementForces {
-  Real* buffer = nullptr;     ///< n_nodes × Dim per element of the block, or null
-  bool add_to_nodes = true;   ///< also add them to the nodes' forces (one thread only)
+  Real* buffer;       ///< n_nodes × Dim per element of the block, or null
+  bool add_to_nodes;  ///< also add them to the nodes' forces (one thread only)
 
   ElementForces(Real* buffer_or_null) : buffer(buffer_or_null), add_to_nodes(buffer_or_null == nullptr) {}  // NOLINT: a buffer or nothing
   ElementForces(Real* buffer_, bool add_to_nodes_) : buffer(buffer_), add_to_nodes(add_to_nodes_) {}

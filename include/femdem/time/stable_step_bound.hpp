@@ -14,7 +14,6 @@
 
 #include <fmt/format.h>
 
-#include <array>
 #include <cmath>
 #include <span>
 #include <string>
@@ -125,10 +124,7 @@ class StableStepBound {
   /// The smallest of every rank's step; of equal steps the lowest element id's (one process
   /// meets the elements in ascending id and keeps the first).
   [[nodiscard]] static StableStep smallest_over_ranks(const parallel::Communicator& comm, StableStep mine) {
-    const std::array<Real, 2> values{mine.dt, Real(mine.element)};
-    std::vector<Real> all(std::size_t(comm.size()) * 2);
-    const std::vector<std::size_t> counts(std::size_t(comm.size()), sizeof values);
-    comm.all_gather_known(std::as_bytes(std::span<const Real>(values)), std::as_writable_bytes(std::span<Real>(all)), counts);
+    const std::vector<Real> all = parallel::values_of_ranks<2>(comm, {mine.dt, Real(mine.element)});
     StableStep best;
     for (std::size_t q = 0; q < std::size_t(comm.size()); ++q) {
       const StableStep s{all[2 * q], Index(all[2 * q + 1])};
