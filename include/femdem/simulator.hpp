@@ -217,6 +217,12 @@ class Simulator final : public SimulatorView<Dim> {
   /// calls it). The observers get them so; a custom driver that reads stresses or states between
   /// steps on any rank calls this first. Nothing on one rank.
   void share_element_states() { solid_.share_all_states(mesh_); }
+  /// Distributed: brings every node's position, velocity, displacement, internal force and
+  /// reaction from the rank that updates it to every rank (collective). Between steps a rank
+  /// holds current only the nodes of its elements and the watched ones (the blocks' boundary, the
+  /// loaded facets); the observers, conversions and checkpoints get the whole nodes, and a custom
+  /// driver that reads nodes between steps calls this first. Nothing on one rank.
+  void share_node_states();
 
   // ------------------------------------------------------------------- checkpoints --------
   /// The run's state as a checkpoint (core/checkpoint.hpp): everything the steps change —
@@ -257,6 +263,8 @@ class Simulator final : public SimulatorView<Dim> {
   [[nodiscard]] const Options& options() const { return options_; }
   [[nodiscard]] const std::vector<MaterialModel>& materials() const { return solid_.materials(); }
   /// The parts (read-only): the elements' materials and stresses, the nodes, the step bound.
+  /// (Distributed, between steps: the nodes and stresses of other ranks' elements are current
+  /// after share_node_states() and share_element_states(); observers get them so.)
   [[nodiscard]] const SolidType& solid() const { return solid_; }
   [[nodiscard]] const NodeSet<Dim>& nodes() const { return nodes_; }
   [[nodiscard]] const time::StableStepBound<Dim>& step_bound() const { return bound_; }
@@ -365,7 +373,12 @@ class Simulator final : public SimulatorView<Dim> {
     std::vector<Real> internal_force, velocity, particle_force, particle_velocity, moment, angular_velocity;
   };
   StartUp record_start_up() const;
-  Real start_up_offset(const StartUp& s) const;
+  /// −Σ F·(v − v⁰) over the nodes this rank books (all on one process).
+  Real start_up_node_sum(const StartUp& s) const;
+  /// The ledger's start-up offset, from the node part of every rank.
+  Real start_up_offset(const StartUp& s, Real node_sum) const;
+  /// On ranks: which nodes every rank reads in a step (fem::ElementRanks::watch()).
+  void watch_nodes();
   void remove_elements(const std::vector<Index>& ids);
 
   /// The contacts' stiffness for the step bound (none without a detector).
@@ -404,6 +417,7 @@ class Simulator final : public SimulatorView<Dim> {
   Index ledger_step_ = 0, checked_ledger_step_ = 0;
   bool force_ledger_ = false;
   bool prepared_ = false;
+  bool nodes_whole_ = true;  ///< on ranks: every rank holds every node's current state
   Real time_ = 0, dt_ = 0, dt_prev_ = 0;
   Index step_ = 0;
   mutable Real floor_ = -1;

@@ -151,6 +151,7 @@ void FEMDEM_SIMULATOR::prepare_model() {
     initial_overlap_ = contact::measure_initial_overlap<Dim>(*dem_.detector, dem_.particles.radius(), options_.thickness);
   }
   ledger_.initial = ledger_.kinetic + initial_strain + ledger_.contact;
+  watch_nodes();
   update_stable_step();
   dt_ = automatic_dt_ ? std::min(safety_ * bound_.dt(), bound_.collision_step()) : fixed_dt_;
   prepared_ = true;
@@ -177,6 +178,7 @@ FEMDEM_SIMULATOR_MEMBER
 void FEMDEM_SIMULATOR::internal_forces_at_rest() {
   std::fill(nodes_.f_int.begin(), nodes_.f_int.end(), 0);
   auto r = solid_.template element_pass<false>(mesh_, nodes_, 0);
+  if (solid_.ranks().distributed()) nodes_whole_ = false;  // (a rank completes the forces of the nodes it updates)
   if (r.inverted >= 0)
     throw InputError(mesh_.describe(ElementId(r.inverted)), "is inverted in the initial configuration",
                      "check the node order of the element");
@@ -190,6 +192,7 @@ std::string FEMDEM_SIMULATOR::save_checkpoint(const CheckpointLabels& labels) co
   // (ranks: every rank calls it — the elements' states come from their owners — and gets the
   // whole state; one of them writes it)
   const_cast<Simulator&>(*this).solid_.share_all_states(mesh_);
+  const_cast<Simulator&>(*this).share_node_states();
   CheckpointWriter w;
   const_cast<Simulator&>(*this).serialize(w);  // serialize() reads the members when saving
   CheckpointHeader h;
@@ -211,6 +214,8 @@ CheckpointHeader FEMDEM_SIMULATOR::restore_checkpoint(std::string_view bytes, co
   serialize(r);
   r.expect_end();
   solid_.fit_force_buffer(mesh_);  // (for this run's threads and ranks and the restored topology)
+  nodes_whole_ = true;             // (every rank restored every node)
+  watch_nodes();
   return c.header;
 }
 

@@ -138,24 +138,32 @@ void FEMDEM_SIMULATOR::step() {
   const Real hourglass_before = ledger_due ? solid_.hourglass_energy(mesh_) : 0;
   const Real dt_v = 0.5 * (dt_prev_ + dt_);
   NodeSet<Dim>& n = nodes_;
+  // on ranks each rank updates its part of the nodes and books the sums of those it counts
+  // (fem/element_ranks.hpp); the sums travel with the element pass's forces
+  const fem::ElementRanks& ranks = solid_.ranks();
+  const std::uint8_t* counted = ranks.distributed() ? ranks.counted() : nullptr;
   if (bcs_.has_loads()) refresh_external_forces(time_);
-  const Real release_power_before = converter_.release_power(n.v);  // with v^{n-½}: before the supports set theirs
+  const Real release_power_before = converter_.release_power(n.v, counted);  // with v^{n-½}: before the supports set theirs
   const auto cw = bcs_.apply_constraints(time_ + 0.5 * dt_, dt_v, n.mass.data(), mesh_.reference_positions().data(),
-                                         n.f_ext.data(), n.f_int.data(), n.v.data());
+                                         n.f_ext.data(), n.f_int.data(), n.v.data(), counted);
   // the first step starts the velocities with half a step: record what it needs (below)
   std::optional<StartUp> start_up;
   if (step_ == 0) start_up = record_start_up();
   const NodeView na = n.view();
+  auto update = [&](const auto& damping) {
+    if (!counted) return time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, damping, options_.threads);
+    time::update_nodes<Dim>(ranks.uncounted_nodes(), na, dt_v, dt_, damping, options_.threads);
+    return time::update_nodes<Dim>(ranks.counted_nodes(), na, dt_v, dt_, damping, options_.threads);
+  };
   time::NodeStepSums sums;
   if constexpr (is_shipped_damping<Damp>)
-    sums = std::visit([&](const auto& d) { return time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, d, options_.threads); },
-                      damping_);
+    sums = std::visit(update, damping_);
   else
-    sums = time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, damping_, options_.threads);
+    sums = update(damping_);
+  if (counted) nodes_whole_ = false;
   // the released forces act on the nodes like a vanishing element: their work Δt F·v^n leaves
   // through the conversion term, as the element's strain energy did
-  if (!converter_.releases.empty())
-    ledger_.conversion += dt_v * 0.5 * (release_power_before + converter_.release_power(n.v));
+  const Real release_work = converter_.releases.empty() ? 0 : dt_v * 0.5 * (release_power_before + converter_.release_power(n.v, counted));
   dem::ParticleStepSums ps;
   if constexpr (has_contact) {
     lap(profile_.fem);
@@ -168,9 +176,15 @@ void FEMDEM_SIMULATOR::step() {
       ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, damping_, options_.threads);
     lap(profile_.particles);
   }
-  if (start_up) ledger_.initial -= start_up_offset(*start_up);
-  auto pass = ledger_due ? solid_.template element_pass<true>(mesh_, n, dt_) : solid_.template element_pass<false>(mesh_, n, dt_);
-  ledger_.external_work += sums.external_work + cw.reaction_work + cw.external_correction + ps.gravity_work;
+  std::array<Real, fem::ElementRanks::n_node_values> node_sums{
+      sums.kinetic, sums.external_work, sums.internal_work, sums.damping_work, cw.reaction_work, cw.external_correction,
+      release_work, start_up ? start_up_node_sum(*start_up) : 0};
+  auto pass = ledger_due ? solid_.template element_pass<true>(mesh_, n, dt_, node_sums)
+                         : solid_.template element_pass<false>(mesh_, n, dt_, node_sums);  // (on ranks: node_sums over them)
+  sums = {node_sums[0], node_sums[1], node_sums[2], node_sums[3]};
+  if (start_up) ledger_.initial -= start_up_offset(*start_up, node_sums[7]);
+  if (!converter_.releases.empty()) ledger_.conversion += node_sums[6];
+  ledger_.external_work += sums.external_work + node_sums[4] + node_sums[5] + ps.gravity_work;
   ledger_.damping += sums.damping_work + ps.damping_work;
   ledger_.internal_work += sums.internal_work;
   ledger_.plastic += pass.plastic_work;
@@ -244,6 +258,7 @@ void FEMDEM_SIMULATOR::observe(Observation when) {
   if (!ranks.distributed()) return call(true);
   const bool initial = when == Observation::initial;
   if (when != Observation::finish && !observers_.due_now(time_, step_, initial)) return;
+  share_node_states();
   if (when == Observation::finish || observers_.due_now(time_, step_, initial, true)) solid_.share_all_states(mesh_);
   // the first rank observes (the others call only the every-rank observers and move the
   // schedules on); a failure on any rank ends every rank
@@ -276,9 +291,24 @@ auto FEMDEM_SIMULATOR::record_start_up() const -> StartUp {
 /// overlaps) would show that much as a balance error for the rest of the run.
 
 FEMDEM_SIMULATOR_MEMBER
-Real FEMDEM_SIMULATOR::start_up_offset(const StartUp& s) const {
+Real FEMDEM_SIMULATOR::start_up_node_sum(const StartUp& s) const {
   Real sum = 0;
-  for (std::size_t d = 0; d < nodes_.v.size(); ++d) sum -= s.internal_force[d] * (nodes_.v[d] - s.velocity[d]);
+  auto add = [&](Index i) {
+    for (int k = 0; k < Dim; ++k) {
+      const std::size_t d = std::size_t(i) * Dim + k;
+      sum -= s.internal_force[d] * (nodes_.v[d] - s.velocity[d]);
+    }
+  };
+  if (solid_.ranks().distributed())
+    for (Index i : solid_.ranks().counted_nodes()) add(i);
+  else
+    for (Index i = 0; i < mesh_.n_nodes(); ++i) add(i);
+  return sum;
+}
+
+FEMDEM_SIMULATOR_MEMBER
+Real FEMDEM_SIMULATOR::start_up_offset(const StartUp& s, Real node_sum) const {
+  Real sum = node_sum;
   if constexpr (has_contact) {
     const auto& p = dem_.particles;
     const auto v = p.velocities(), w = p.angular_velocities();
@@ -286,6 +316,27 @@ Real FEMDEM_SIMULATOR::start_up_offset(const StartUp& s) const {
     for (std::size_t d = 0; d < s.moment.size(); ++d) sum += s.moment[d] * (w[d] - s.angular_velocity[d]);
   }
   return 0.25 * dt_ * sum;
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::share_node_states() {
+  if (!solid_.ranks().distributed() || nodes_whole_) return;
+  std::vector<Real> reactions(nodes_.x.size(), 0);
+  bcs_.reactions_to(reactions.data());
+  const std::array<Real*, 5> fields{nodes_.x.data(), nodes_.v.data(), nodes_.u.data(), nodes_.f_int.data(), reactions.data()};
+  solid_.ranks().template share_whole_nodes<Dim>(fields);
+  bcs_.reactions_from(reactions.data());
+  nodes_whole_ = true;
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::watch_nodes() {
+  if (!solid_.ranks().distributed()) return;
+  std::vector<std::uint8_t> watched(std::size_t(mesh_.n_nodes()), 0);
+  if constexpr (has_contact)
+    for (Index i : dem_.boundary.nodes()) watched[std::size_t(i)] = 1;
+  for (Index i : bcs_.loaded_nodes()) watched[std::size_t(i)] = 1;
+  solid_.watch_nodes(std::move(watched));
 }
 
 /// Converts elements (a rule that removes them): their mass leaves their nodes, their force
@@ -305,7 +356,8 @@ Real FEMDEM_SIMULATOR::start_up_offset(const StartUp& s) const {
 FEMDEM_SIMULATOR_MEMBER
 void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
   const auto started = Clock::now();
-  solid_.share_states(mesh_, ids);  // (ranks: what the elements hand over comes from their owners)
+  solid_.share_states(mesh_, ids);  // (ranks: what the elements hand over comes from their owners,
+  share_node_states();              // and the nodes from theirs)
   const auto& X = mesh_.reference_positions();
   NodeSet<Dim>& n = nodes_;
   const Real release_time = converter_.release_time;
@@ -388,6 +440,7 @@ void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
     // the new particles and faces join the candidate lists now, so that the step bound sees them
     ledger_.friction += update_contact_lists().slip_work;
   }
+  watch_nodes();  // (the boundary changed)
   // the kinetic energy afresh (the nodes and particles it now holds), not by the difference:
   // a model whose last elements left holds exactly its particles' then
   ledger_.kinetic = n.kinetic_energy() + particle_kinetic_energy();
@@ -401,6 +454,7 @@ void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
 FEMDEM_SIMULATOR_MEMBER
 void FEMDEM_SIMULATOR::run_checks(const fem::ElementPassResult& pass, bool ledger_due) {
   if (!std::isfinite(ledger_.kinetic) || (ledger_due && !std::isfinite(ledger_.strain))) {
+    share_node_states();  // (every rank is here: the sums are over the ranks)
     const Index bad = nodes_.first_not_finite();
     std::string where = bad >= 0 ? " at " + mesh_.describe(NodeId(bad)) : std::string{};
     if constexpr (has_contact) {

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -230,11 +231,12 @@ void BoundaryConditions<Dim>::constrain_inverse_mass(Real* inverse_mass) const {
 template <int Dim>
 typename BoundaryConditions<Dim>::ConstraintWork BoundaryConditions<Dim>::apply_constraints(
     Real t_half, Real dt_v, const Real* mass, const Real* reference, const Real* f_ext, const Real* f_int,
-    Real* velocity) {
+    Real* velocity, const std::uint8_t* counted) {
   ConstraintWork w;
   for (auto& c : constrained_) {
     const Vec<Dim> X = Eigen::Map<const Vec<Dim>>(reference + std::size_t(c.node) * Dim);
     const Real m = mass[c.node];
+    const bool books = !counted || counted[c.node];
     for (int k = 0; k < Dim; ++k) {
       const int si = c.spec[std::size_t(k)];
       if (si < 0) {
@@ -247,8 +249,10 @@ typename BoundaryConditions<Dim>::ConstraintWork BoundaryConditions<Dim>::apply_
       const Real F = f_ext[d] - f_int[d];
       const Real R = m * (v_p - v_old) / dt_v - F;
       const Real vn = 0.5 * (v_old + v_p);
-      w.reaction_work += dt_v * R * vn;
-      w.external_correction += dt_v * f_ext[d] * (vn - v_p);
+      if (books) {
+        w.reaction_work += dt_v * R * vn;
+        w.external_correction += dt_v * f_ext[d] * (vn - v_p);
+      }
       velocity[d] = v_p;
       c.reaction[k] = R;
     }
@@ -260,6 +264,27 @@ template <int Dim>
 Vec<Dim> BoundaryConditions<Dim>::reaction(NodeId n) const {
   const Index s = slot_.empty() ? -1 : slot_[std::size_t(n.value)];
   return s < 0 ? Vec<Dim>::Zero() : constrained_[std::size_t(s)].reaction;
+}
+
+template <int Dim>
+void BoundaryConditions<Dim>::reactions_to(Real* per_node) const {
+  for (const auto& c : constrained_)
+    for (int k = 0; k < Dim; ++k) per_node[std::size_t(c.node) * Dim + k] = c.reaction[k];
+}
+
+template <int Dim>
+void BoundaryConditions<Dim>::reactions_from(const Real* per_node) {
+  for (auto& c : constrained_)
+    for (int k = 0; k < Dim; ++k) c.reaction[k] = per_node[std::size_t(c.node) * Dim + k];
+}
+
+template <int Dim>
+std::vector<Index> BoundaryConditions<Dim>::loaded_nodes() const {
+  std::vector<Index> nodes;
+  for (const LoadedFacet& lf : loaded_) nodes.insert(nodes.end(), lf.nodes.nodes.begin(), lf.nodes.nodes.begin() + lf.nodes.size);
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  return nodes;
 }
 
 template <int Dim>

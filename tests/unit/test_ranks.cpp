@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <condition_variable>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -111,6 +112,13 @@ class InProcessRanks {
   std::vector<std::unique_ptr<Rank>> ranks_;
 };
 
+/// What a rank holds before its nodes are shared: the nodes it counts, those it keeps current
+/// (the nodes it updates and the blocks' boundary, ascending) and its positions and velocities.
+struct HeldNodes {
+  std::vector<Index> counted, current;
+  std::vector<Real> x, v;
+};
+
 /// How burst() runs: to `steps`, from a checkpoint (restore), saving one after checkpoint_at steps.
 struct BurstRun {
   Index steps = 0;
@@ -119,6 +127,7 @@ struct BurstRun {
   const std::string* restore = nullptr;
   Index checkpoint_at = -1;
   std::string* checkpoint = nullptr;  ///< (every rank saves; the first rank's bytes land here)
+  std::vector<HeldNodes>* held = nullptr;  ///< per rank, when given
 };
 
 /// The burst of support_burst.hpp run on the given ranks (null: one process); its fingerprint
@@ -139,7 +148,20 @@ std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how
       if (!ranks || ranks->rank() == 0) *how.checkpoint = std::move(bytes);
     }
   }
+  if (ranks && how.held) {
+    HeldNodes& h = (*how.held)[std::size_t(ranks->rank())];
+    const fem::ElementRanks& split = sim.element_ranks();
+    h.counted.assign(split.counted_nodes().begin(), split.counted_nodes().end());
+    h.current = h.counted;
+    h.current.insert(h.current.end(), split.uncounted_nodes().begin(), split.uncounted_nodes().end());
+    h.current.insert(h.current.end(), sim.block_boundary().nodes().begin(), sim.block_boundary().nodes().end());
+    std::sort(h.current.begin(), h.current.end());
+    h.current.erase(std::unique(h.current.begin(), h.current.end()), h.current.end());
+    h.x.assign(sim.positions().begin(), sim.positions().end());
+    h.v.assign(sim.velocities().begin(), sim.velocities().end());
+  }
   sim.share_element_states();
+  sim.share_node_states();
   return test::fingerprint(sim);
 }
 
@@ -199,7 +221,46 @@ void check_ranks_restart(Index steps, Real min_conversions_after) {
   check_same(one, on_ranks<Dim, Rule>(2, {.steps = steps, .restore = &of_one}), fmt::format("{}D, 2 ranks from 1", Dim));
 }
 
+/// Before the nodes are shared: every node is counted by exactly one rank, every node a rank
+/// updates or watches has the one-process position and velocity, and (`split`: before the
+/// conversions leave most nodes on the boundary or without elements) no rank holds them all.
+template <int Dim, class Rule>
+void check_node_split(Index steps, bool split) {
+  const std::vector<Real> one = burst<Dim, Rule>(nullptr, {.steps = steps});
+  const std::size_t n_nodes = std::size_t(test::block<Dim>(false).n_nodes()), n_dofs = n_nodes * Dim;
+  for (int n : {2, 3}) {
+    INFO(Dim << "D, " << n << " ranks");
+    std::vector<HeldNodes> held(static_cast<std::size_t>(n));
+    check_same(one, on_ranks<Dim, Rule>(n, {.steps = steps, .held = &held}), "shared");
+    std::vector<int> counted(n_nodes, 0);
+    for (const HeldNodes& h : held) {
+      if (split) {
+        CHECK(h.counted.size() < n_nodes);
+        CHECK(h.current.size() < n_nodes);
+      }
+      for (Index i : h.counted) ++counted[std::size_t(i)];
+      std::size_t differ = 0;
+      for (Index i : h.current)
+        for (int k = 0; k < Dim; ++k) {
+          const std::size_t d = std::size_t(i) * Dim + std::size_t(k);
+          if (std::memcmp(&h.x[d], &one[d], sizeof(Real)) != 0 || std::memcmp(&h.v[d], &one[n_dofs + d], sizeof(Real)) != 0)
+            ++differ;
+        }
+      CHECK(differ == 0);
+    }
+    CHECK(std::count(counted.begin(), counted.end(), 1) == std::ptrdiff_t(n_nodes));
+  }
+}
+
 }  // namespace
+
+TEST_CASE("on ranks each node is updated by the ranks of its elements, the blocks' boundary is current everywhere",
+          "[unit][ranks]") {
+  check_node_split<2, ParticleCluster>(20, true);
+  check_node_split<3, InscribedParticle>(20, true);
+  check_node_split<2, ParticleCluster>(500, false);
+  check_node_split<3, InscribedParticle>(400, false);
+}
 
 TEST_CASE("a conversion burst over 2 and 3 ranks gives the one-process bits (2D clusters, 3D spheres, Hex8R)",
           "[unit][ranks]") {

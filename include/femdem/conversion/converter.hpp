@@ -11,6 +11,7 @@
 #include "femdem/mesh/mesh.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <span>
 #include <vector>
@@ -59,12 +60,13 @@ class Converter {
 
   // -------------------------------------------------------------------- releases --------
   /// Σ F·v of the released forces now acting (a node without mass takes no force: it is at rest).
-  [[nodiscard]] Real release_power(const std::vector<Real>& v) const {
+  [[nodiscard]] Real release_power(const std::vector<Real>& v, const std::uint8_t* counted = nullptr) const {
     Real p = 0;
     for (const auto& r : releases)
       for (std::size_t a = 0; a < r.nodes.size(); ++a)
-        for (int k = 0; k < Dim; ++k)
-          p += r.scale * r.force[a * Dim + std::size_t(k)] * v[std::size_t(r.nodes[a]) * Dim + std::size_t(k)];
+        if (!counted || counted[r.nodes[a]])
+          for (int k = 0; k < Dim; ++k)
+            p += r.scale * r.force[a * Dim + std::size_t(k)] * v[std::size_t(r.nodes[a]) * Dim + std::size_t(k)];
     return p;
   }
   /// Adds the released forces at time t to f_int (1 − (t − start) / release time of each

@@ -9,6 +9,7 @@
 #include "femdem/core/types.hpp"
 #include "femdem/mesh/mesh.hpp"
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -50,13 +51,20 @@ class BoundaryConditions {
     Real reaction_work = 0;        ///< Δt_n Σ R · v^n
     Real external_correction = 0;  ///< Δt_n Σ f_ext (v^n − v_p): the node loop saw v_p for v^n
   };
-  /// Sets the prescribed velocities of step n (at t_half) and computes the reactions.
+  /// Sets the prescribed velocities of step n (at t_half) and computes the reactions; the work
+  /// sums over the nodes with counted[node] != 0 (all when null: on ranks, those the rank books).
   ConstraintWork apply_constraints(Real t_half, Real dt_velocity, const Real* mass,
                                    const Real* reference, const Real* f_ext, const Real* f_int,
-                                   Real* velocity);
+                                   Real* velocity, const std::uint8_t* counted = nullptr);
 
   /// Reaction force on a node (zero on free dofs) from the last step.
   [[nodiscard]] Vec<Dim> reaction(NodeId n) const;
+  /// The reactions into / from a node-major array (n_nodes × Dim; free nodes untouched): how
+  /// ranks bring them from the nodes' owners.
+  void reactions_to(Real* per_node) const;
+  void reactions_from(const Real* per_node);
+  /// The nodes of the loaded facets, ascending, each once (the loads read their positions).
+  [[nodiscard]] std::vector<Index> loaded_nodes() const;
   [[nodiscard]] bool constrained(NodeId n, int axis) const;
   /// What a run changes (the last step's reactions), for checkpoints; the conditions
   /// themselves are the set-up's. Call after resolve().

@@ -1,21 +1,26 @@
 #pragma once
 /// \file fem/element_ranks.hpp
 /// The element pass spread over ranks (MPI): each rank computes the elements it owns (a part of
-/// mesh/partition.hpp) and the ranks then complete every node's internal force with one
-/// all-gather. A node whose elements all belong to one rank is summed there (its force is sent
-/// whole); a node on a boundary between parts is summed by every rank from its elements' forces,
-/// which their owners send. Both sums run over the node's elements in ascending id, as on one
-/// rank — the same bits for any number of ranks. What is sent per step: about one force per node
-/// plus one per element corner on the parts' boundaries.
+/// mesh/partition.hpp) and the ranks then complete the internal forces they need with one
+/// all-gather. A node whose elements all belong to one rank is summed there alone; a node on a
+/// boundary between parts is summed by every rank from its elements' forces, which their owners
+/// send. Both sums run over the node's elements in ascending id, as on one rank — the same bits
+/// for any number of ranks.
 ///
-/// The nodes and particles stay whole on every rank (each rank integrates all of them from the
-/// same forces, so they agree bit for bit); only the elements' stresses and states are split, and
-/// share_states() brings a set of them to every rank when the whole model is read (outputs,
-/// conversion, the end of a run).
+/// The nodes follow: a rank updates the nodes only its elements use and every shared node (from
+/// the same complete forces everywhere: the same bits), and its step's sums count its own nodes
+/// (the shared ones count on the first rank). The other ranks' own nodes go stale there, except
+/// the watched ones (what every rank reads in a step — the blocks' boundary for the contacts, the
+/// loaded facets), whose positions and velocities their owner sends with its forces.
+/// share_whole_nodes() brings every node to every rank when the whole model is read (outputs,
+/// conversion, checkpoints); share_states() does so for the elements' stresses and states. What is
+/// sent per step: a position and velocity per watched node plus a force per element corner on the
+/// parts' boundaries.
 #include "femdem/core/communicator.hpp"
 #include "femdem/core/parallel.hpp"
 #include "femdem/fem/internal_force.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -38,15 +43,19 @@ class ElementRanks {
   /// Per element: alive and computed by this rank — the kernels' and the energy sums' flags,
   /// set by plan() (the alive flags change only with the topology, which plans again).
   [[nodiscard]] const std::uint8_t* active() const { return active_.data(); }
+  /// Per element: this rank's elements at a shared node, whose forces it sends (and sums there):
+  /// the buffer slots a one-thread rank fills (fem/element_forces.hpp).
+  [[nodiscard]] const std::uint8_t* buffered() const { return buffered_.data(); }
 
-  /// The exchange for a gather whose slot s belongs to element slot_element[s], and the active
-  /// elements, for the topology whose alive flags are given.
+  /// The exchange for a gather whose slot s belongs to element slot_element[s], the nodes this
+  /// rank updates, and the active elements, for the topology whose alive flags are given.
   template <int Dim>
   void plan(const ForceGather& g, const std::vector<Index>& slot_element, Index n_nodes, const std::vector<std::uint8_t>& alive) {
     const int ranks = communicator().size(), me = rank();
     active_.resize(alive.size());
     for (std::size_t e = 0; e < alive.size(); ++e) active_[e] = std::uint8_t(alive[e] && owner_[e] == me);
     own_nodes_.clear(), shared_nodes_.clear();
+    buffered_.assign(alive.size(), 0);
     boundary_nodes_ = 0;
     whole_.assign(std::size_t(ranks), {}), slots_.assign(std::size_t(ranks), {});
     for (Index i = 0; i < n_nodes; ++i) {
@@ -64,46 +73,76 @@ class ElementRanks {
       for (Index s = b; s < e; ++s) {
         const int q = owner(slot_element[std::size_t(s)]);
         slots_[std::size_t(q)].push_back(g.slots[std::size_t(s)]);
+        if (q == me) buffered_[std::size_t(slot_element[std::size_t(s)])] = 1;
       }
     }
-    bytes_.resize(std::size_t(ranks));
-    std::size_t total = 0;
-    for (std::size_t q = 0; q < std::size_t(ranks); ++q) {
-      bytes_[q] = (n_pass_values + (whole_[q].size() + slots_[q].size()) * Dim) * sizeof(Real);
-      total += bytes_[q];
+    // the step's node sums: own nodes here, the shared ones on the first rank
+    counted_nodes_ = own_nodes_;
+    uncounted_nodes_.clear();
+    if (me == 0) {
+      counted_nodes_.insert(counted_nodes_.end(), shared_nodes_.begin(), shared_nodes_.end());
+      std::sort(counted_nodes_.begin(), counted_nodes_.end());
+    } else {
+      uncounted_nodes_ = shared_nodes_;
     }
-    received_.resize(total / sizeof(Real));
+    counted_.assign(std::size_t(n_nodes), 0);
+    for (Index i : counted_nodes_) counted_[std::size_t(i)] = 1;
+    plan_messages<Dim>();
+  }
+
+  /// The nodes every rank reads in a step (watched[i] != 0): their owners send their positions
+  /// and velocities with the forces. Kept across plan()s; give it again when it changes.
+  template <int Dim>
+  void watch(std::vector<std::uint8_t> watched) {
+    watched_ = std::move(watched);
+    plan_messages<Dim>();
   }
 
   /// Values of a rank's pass that travel with its forces (its energies, its first inverted
-  /// element, how many elements reached their limit): the step needs one collective, not three.
+  /// element, how many elements reached their limit), and of its node update (node_values):
+  /// the step needs one collective, not three.
   static constexpr std::size_t n_pass_values = 7;
+  static constexpr std::size_t n_node_values = 8;
+  static constexpr std::size_t n_values = n_pass_values + n_node_values;
 
   /// After this rank's pass put its elements' forces in element_forces (and, when
   /// `own_nodes_complete`, also added them to f_int, which completes the nodes only its elements
-  /// use): every node's f_int; and every rank's pass values, rank after rank (pass_values()).
+  /// use): the internal force of every node this rank updates, the positions and velocities of
+  /// the other ranks' watched nodes, and every rank's pass and node values, rank after rank
+  /// (pass_values()).
   template <int Dim>
-  void complete_forces(const ForceGather& g, Real* element_forces, Real* f_int, int threads, bool own_nodes_complete,
-                       const std::array<Real, n_pass_values>& pass) {
+  void complete_forces(const ForceGather& g, Real* element_forces, Real* f_int, Real* position, Real* velocity,
+                       int threads, bool own_nodes_complete, const std::array<Real, n_pass_values>& pass,
+                       const std::array<Real, n_node_values>& node_values) {
     if (!own_nodes_complete)
       parallel::for_chunks(Index(own_nodes_.size()), threads, [&](Index lo, Index hi) {
         for (Index k = lo; k < hi; ++k) gather_node<Dim>(g, element_forces, f_int, own_nodes_[std::size_t(k)]);
       });
-    send_.assign(pass.begin(), pass.end());
-    for (Index i : own_nodes_) send_.insert(send_.end(), f_int + std::size_t(i) * Dim, f_int + std::size_t(i) * Dim + Dim);
-    for (std::int64_t s : slots_[std::size_t(rank())]) send_.insert(send_.end(), element_forces + s, element_forces + s + Dim);
+    const auto& sent = sent_[std::size_t(rank())];
+    const auto& slots = slots_[std::size_t(rank())];
+    send_.resize(n_values + sent.size() * 2 * Dim + slots.size() * Dim);
+    Real* out = std::copy(node_values.begin(), node_values.end(), std::copy(pass.begin(), pass.end(), send_.data()));
+    for (Index i : sent) {
+      for (int k = 0; k < Dim; ++k) *out++ = position[std::size_t(i) * Dim + k];
+      for (int k = 0; k < Dim; ++k) *out++ = velocity[std::size_t(i) * Dim + k];
+    }
+    for (std::int64_t s : slots)
+      for (int k = 0; k < Dim; ++k) *out++ = element_forces[s + k];
     communicator().all_gather_known(std::as_bytes(std::span<const Real>(send_)), std::as_writable_bytes(std::span<Real>(received_)),
                                     bytes_);
     const std::vector<Real>& all = received_;
     std::size_t at = 0;
-    pass_values_.resize(whole_.size() * n_pass_values);
+    pass_values_.resize(whole_.size() * n_values);
     for (std::size_t q = 0; q < whole_.size(); ++q) {
       const bool mine = int(q) == rank();
-      for (std::size_t k = 0; k < n_pass_values; ++k) pass_values_[q * n_pass_values + k] = all[at++];
-      for (Index i : whole_[q]) {
+      for (std::size_t k = 0; k < n_values; ++k) pass_values_[q * n_values + k] = all[at++];
+      for (Index i : sent_[q]) {
         if (!mine)
-          for (int k = 0; k < Dim; ++k) f_int[std::size_t(i) * Dim + k] = all[at + std::size_t(k)];
-        at += Dim;
+          for (int k = 0; k < Dim; ++k) {
+            position[std::size_t(i) * Dim + k] = all[at + std::size_t(k)];
+            velocity[std::size_t(i) * Dim + k] = all[at + std::size_t(Dim + k)];
+          }
+        at += 2 * Dim;
       }
       for (std::int64_t s : slots_[q]) {
         if (!mine)
@@ -112,6 +151,32 @@ class ElementRanks {
       }
     }
     for (Index i : shared_nodes_) gather_node<Dim>(g, element_forces, f_int, i);
+  }
+
+  /// Brings `fields` (each n_nodes × Dim, node-major) of every node from the rank that updates it
+  /// alone to every rank (one collective; the shared nodes are the same everywhere already).
+  template <int Dim>
+  void share_whole_nodes(std::span<Real* const> fields) const {
+    const std::size_t width = fields.size() * Dim;
+    std::vector<std::size_t> counts(whole_.size());
+    std::size_t total = 0;
+    for (std::size_t q = 0; q < whole_.size(); ++q) counts[q] = whole_[q].size() * width * sizeof(Real), total += counts[q];
+    std::vector<Real> mine, all(total / sizeof(Real));
+    mine.reserve(own_nodes_.size() * width);
+    for (Index i : own_nodes_)
+      for (Real* f : fields) mine.insert(mine.end(), f + std::size_t(i) * Dim, f + std::size_t(i) * Dim + Dim);
+    communicator().all_gather_known(std::as_bytes(std::span<const Real>(mine)), std::as_writable_bytes(std::span<Real>(all)),
+                                    counts);
+    std::size_t at = 0;
+    for (std::size_t q = 0; q < whole_.size(); ++q) {
+      if (int(q) == rank()) {
+        at += whole_[q].size() * width;
+        continue;
+      }
+      for (Index i : whole_[q])
+        for (Real* f : fields)
+          for (int k = 0; k < Dim; ++k) f[std::size_t(i) * Dim + k] = all[at++];
+    }
   }
 
   /// values[e] of every element alive in `alive` from the rank that owns it, on every rank
@@ -142,8 +207,14 @@ class ElementRanks {
     for (std::size_t b : bytes_) total += b;
     return total;
   }
-  /// Every rank's pass values of the last complete_forces(), n_pass_values per rank in rank order.
+  /// Every rank's pass and node values of the last complete_forces(), n_values per rank in rank order.
   [[nodiscard]] const std::vector<Real>& pass_values() const { return pass_values_; }
+  /// The nodes this rank updates whose step sums it counts (ascending), those it updates
+  /// without counting them (the shared nodes off the first rank), and per node whether it counts
+  /// it — what the constraints' and releases' sums go over.
+  [[nodiscard]] std::span<const Index> counted_nodes() const { return counted_nodes_; }
+  [[nodiscard]] std::span<const Index> uncounted_nodes() const { return uncounted_nodes_; }
+  [[nodiscard]] const std::uint8_t* counted() const { return counted_.data(); }
   /// Nodes whose elements lie on more than one rank (every rank sums them), and the element
   /// corners there: what a halo exchange between neighbouring parts would carry.
   [[nodiscard]] std::size_t shared_nodes() const { return boundary_nodes_; }
@@ -156,13 +227,31 @@ class ElementRanks {
  private:
   const parallel::Communicator* comm_ = nullptr;
   std::vector<int> owner_;
-  std::vector<std::uint8_t> active_;
+  std::vector<std::uint8_t> active_, buffered_;
   std::vector<Index> own_nodes_, shared_nodes_;  ///< summed here alone; summed by every rank
   std::size_t boundary_nodes_ = 0;               ///< of shared_nodes_, those with elements
   std::vector<std::vector<Index>> whole_;          ///< per rank: the nodes it sums whole
   std::vector<std::vector<std::int64_t>> slots_;   ///< per rank: its element slots at shared nodes
+  std::vector<Index> counted_nodes_, uncounted_nodes_;
+  std::vector<std::uint8_t> counted_, watched_;
+  std::vector<std::vector<Index>> sent_;  ///< per rank: its watched nodes, whose motion it sends
   std::vector<Real> send_, received_, pass_values_;
   std::vector<std::size_t> bytes_;  ///< per rank: what it sends per step
+
+  template <int Dim>
+  void plan_messages() {
+    sent_.assign(whole_.size(), {});
+    for (std::size_t q = 0; q < whole_.size(); ++q)
+      for (Index i : whole_[q])
+        if (std::size_t(i) < watched_.size() && watched_[std::size_t(i)]) sent_[q].push_back(i);
+    bytes_.resize(whole_.size());
+    std::size_t total = 0;
+    for (std::size_t q = 0; q < whole_.size(); ++q) {
+      bytes_[q] = (n_values + sent_[q].size() * 2 * Dim + slots_[q].size() * Dim) * sizeof(Real);
+      total += bytes_[q];
+    }
+    received_.resize(total / sizeof(Real));
+  }
 };
 
 }  // namespace femdem::fem

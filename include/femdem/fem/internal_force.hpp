@@ -230,6 +230,7 @@ ElementPassResult element_pass_per_element(Index first, Index size, const Index*
   constexpr int nv = voigt_size<Dim>;
   Real* const buffer = element_forces.buffer;
   const bool add_to_nodes = element_forces.add_to_nodes;
+  const std::uint8_t* const buffered = element_forces.buffered;
   const auto parts = parallel::map_chunks<ElementPassResult>(size, threads, [&](Index lo, Index hi) {
     ElementPassResult r;
     Grad xe, du, f;
@@ -257,7 +258,7 @@ ElementPassResult element_pass_per_element(Index first, Index size, const Index*
         if (flags & step_reached_limit) r.reached_limit.push_back(first + e);
       // (ElementForces::deliver written out: through its lambda GCC 12 stopped inlining this
       // kernel's 2D rotation, 5 % slower on the seed's UCS)
-      if (buffer) {
+      if (buffer && (!buffered || buffered[e])) {
         Real* out = buffer + std::size_t(e) * S::n_nodes * Dim;
         for (int a = 0; a < S::n_nodes; ++a)
           for (int k = 0; k < Dim; ++k) out[a * Dim + k] = f(k, a);

@@ -172,6 +172,10 @@ class Solid {
   /// owner[e] (fem/element_ranks.hpp). Before allocate().
   void distribute(const parallel::Communicator& comm, std::vector<int> owner) { ranks_ = fem::ElementRanks(comm, std::move(owner)); }
   [[nodiscard]] const fem::ElementRanks& ranks() const { return ranks_; }
+  /// On ranks: the nodes every rank reads in a step (fem::ElementRanks::watch()).
+  void watch_nodes(std::vector<std::uint8_t> watched) {
+    if (ranks_.distributed()) ranks_.template watch<Dim>(std::move(watched));
+  }
   /// Per element: whether this process computes it (alive, and on ranks its own).
   [[nodiscard]] const std::uint8_t* computed_here(const Mesh<Dim>& mesh) const {
     return ranks_.distributed() ? ranks_.active() : mesh.alive_flags().data();
@@ -246,9 +250,12 @@ class Solid {
 
   // ------------------------------------------------------------------ element pass --------
   /// Stresses to the next step, their nodal forces into nodes.f_int (added, in ascending element
-  /// id whatever the threads), the energies when asked.
+  /// id whatever the threads), the energies when asked. On ranks, `node_values` (this rank's
+  /// sums of its node update) travel with the forces and come back summed over the ranks in
+  /// rank order.
   template <bool Energy>
-  fem::ElementPassResult element_pass(const Mesh<Dim>& mesh, NodeSet<Dim>& n, Real dt) {
+  fem::ElementPassResult element_pass(const Mesh<Dim>& mesh, NodeSet<Dim>& n, Real dt,
+                                      std::span<Real> node_values = {}) {
     fem::ElementPassResult total;
     const NodeView nodes = n.view();
     std::size_t offset = 0;
@@ -260,7 +267,9 @@ class Solid {
     for_each_block_mut(mesh, [&](const auto& b, auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       if (b.size() > 0) {
-        const fem::ElementForces buf(buffered ? element_forces_.data() + offset : nullptr, direct);
+        // (one thread on ranks: only the slots of elements at shared nodes are read)
+        const fem::ElementForces buf(buffered ? element_forces_.data() + offset : nullptr, direct,
+                                     buffered && direct ? ranks_.buffered() + b.first : nullptr);
         auto run = [&]<fem::PlaneMode P>() {
           return fem::element_pass<S, Dim, P, Energy>(b.first, b.size(), b.connectivity.data(), computed,
                                                       bs, materials_.data(), nodes, dt, settings_.thickness,
@@ -275,9 +284,18 @@ class Solid {
       offset += std::size_t(b.size()) * S::n_nodes * Dim;
     });
     if (ranks_.distributed()) {
-      ranks_.template complete_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), settings_.threads, direct,
+      std::array<Real, fem::ElementRanks::n_node_values> mine{};
+      for (std::size_t k = 0; k < node_values.size() && k < mine.size(); ++k) mine[k] = node_values[k];
+      ranks_.template complete_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), n.x.data(), n.v.data(),
+                                           settings_.threads, direct,
                                            {total.strain_energy, total.shadow, total.plastic_work, total.hourglass_energy,
-                                            total.hourglass_shadow, Real(total.inverted), Real(total.reached_limit.size())});
+                                            total.hourglass_shadow, Real(total.inverted), Real(total.reached_limit.size())},
+                                           mine);
+      const std::vector<Real>& v = ranks_.pass_values();
+      constexpr std::size_t n_values = fem::ElementRanks::n_values;
+      std::fill(node_values.begin(), node_values.end(), 0);
+      for (std::size_t q = 0; q * n_values < v.size(); ++q)
+        for (std::size_t k = 0; k < node_values.size(); ++k) node_values[k] += v[q * n_values + fem::ElementRanks::n_pass_values + k];
       return over_ranks(total);
     }
     if (buffered) fem::gather_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), mesh.n_nodes(), settings_.threads);
@@ -289,7 +307,7 @@ class Solid {
   /// limit in ascending id (gathered only in a step where some did).
   [[nodiscard]] fem::ElementPassResult over_ranks(const fem::ElementPassResult& mine) const {
     const std::vector<Real>& v = ranks_.pass_values();
-    constexpr std::size_t n = fem::ElementRanks::n_pass_values;
+    constexpr std::size_t n = fem::ElementRanks::n_values;
     fem::ElementPassResult all;
     Real reached = 0;
     for (std::size_t q = 0; q * n < v.size(); ++q) {

@@ -14,6 +14,7 @@
 #include "femdem/time/damping.hpp"
 
 #include <array>
+#include <span>
 
 namespace femdem::time {
 
@@ -27,12 +28,14 @@ struct NodeStepSums {
   Real damping_work = 0;   ///< −Δt_n Σ f_damp · v^n (energy removed by damping, ≥ 0)
 };
 
-template <int Dim, Damping D>
-NodeStepSums update_nodes(Index n_nodes, const NodeView& a, Real dt_velocity, Real dt_position,
-                          const D& damping, int threads) {
-  const auto s = parallel::sum_chunks<4>(n_nodes, threads, [&](Index lo, Index hi) {
+/// The update of the nodes node_of(0) … node_of(count − 1) (distinct), with their sums.
+template <int Dim, Damping D, class NodeOf>
+NodeStepSums update_nodes_of(Index count, NodeOf node_of, const NodeView& a, Real dt_velocity, Real dt_position,
+                             const D& damping, int threads) {
+  const auto s = parallel::sum_chunks<4>(count, threads, [&](Index lo, Index hi) {
     std::array<Real, 4> acc{};
-    for (Index i = lo; i < hi; ++i) {
+    for (Index j = lo; j < hi; ++j) {
+      const Index i = node_of(j);
       const Real m = a.mass[i];
       for (int k = 0; k < Dim; ++k) {
         const std::size_t d = std::size_t(i) * Dim + k;
@@ -54,6 +57,21 @@ NodeStepSums update_nodes(Index n_nodes, const NodeView& a, Real dt_velocity, Re
     return acc;
   });
   return {0.5 * s[0], dt_velocity * s[1], dt_velocity * s[2], dt_velocity * s[3]};
+}
+
+/// Every node's update.
+template <int Dim, Damping D>
+NodeStepSums update_nodes(Index n_nodes, const NodeView& a, Real dt_velocity, Real dt_position, const D& damping,
+                          int threads) {
+  return update_nodes_of<Dim>(n_nodes, [](Index i) { return i; }, a, dt_velocity, dt_position, damping, threads);
+}
+
+/// The listed nodes' update (a rank's part of the nodes, fem/element_ranks.hpp).
+template <int Dim, Damping D>
+NodeStepSums update_nodes(std::span<const Index> nodes, const NodeView& a, Real dt_velocity, Real dt_position,
+                          const D& damping, int threads) {
+  return update_nodes_of<Dim>(Index(nodes.size()), [nodes](Index j) { return nodes[std::size_t(j)]; }, a, dt_velocity,
+                              dt_position, damping, threads);
 }
 
 }  // namespace femdem::time
