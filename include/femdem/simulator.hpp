@@ -302,6 +302,8 @@ class Simulator final : public SimulatorView<Dim> {
   /// Elements whose material reached its limit so far (removed or not, per the conversion rule).
   [[nodiscard]] Index n_reached_limit() const { return converter_.n_reached_limit; }
   bool element_reached_limit(ElementId e) const override { return solid_.reached_limit(mesh_, e); }
+  /// On ranks: how often the elements were parted again by the measured load (balance_ranks()).
+  [[nodiscard]] Index n_balances() const { return n_balances_; }
   int rank() const override { return solid_.ranks().rank(); }
   int n_ranks() const override { return solid_.ranks().communicator().size(); }
   bool owns_element(ElementId e) const override { return solid_.ranks().owns(e.value); }
@@ -379,6 +381,9 @@ class Simulator final : public SimulatorView<Dim> {
   Real start_up_offset(const StartUp& s, Real node_sum) const;
   /// On ranks: which nodes every rank reads in a step (fem::ElementRanks::watch()).
   void watch_nodes();
+  /// On ranks, at the balance interval: parts the elements again by the ranks' measured speeds
+  /// when their kernels' times differ beyond the tolerance (SimulatorOptions::balance_interval).
+  void balance_ranks();
   void remove_elements(const std::vector<Index>& ids);
 
   /// The contacts' stiffness for the step bound (none without a detector).
@@ -418,6 +423,7 @@ class Simulator final : public SimulatorView<Dim> {
   bool force_ledger_ = false;
   bool prepared_ = false;
   bool nodes_whole_ = true;  ///< on ranks: every rank holds every node's current state
+  Index n_balances_ = 0;     ///< on ranks: how often balance_ranks() parted the elements again
   Real time_ = 0, dt_ = 0, dt_prev_ = 0;
   Index step_ = 0;
   mutable Real floor_ = -1;

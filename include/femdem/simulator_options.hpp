@@ -21,6 +21,14 @@ struct SimulatorOptions {
   /// mpirun); null or one rank: this process alone. Every rank builds the same Simulator; the
   /// first rank calls the observers (fem/element_ranks.hpp says what is split).
   const parallel::Communicator* ranks = nullptr;
+  /// On ranks, a balance by measured load (as LAMMPS's `fix balance`): every balance_interval
+  /// steps the ranks compare the seconds their element kernels took since the last balance;
+  /// when the slowest took more than (1 + balance_tolerance) × the mean, the elements are parted
+  /// again, each rank's share of the cost in proportion to its measured speed (a core slowed by
+  /// its neighbours, a region of costlier elements). Results are the same bits for any parts.
+  /// 0: the parts stay those of the start.
+  Index balance_interval = 2000;
+  Real balance_tolerance = 0.05;
 };
 
 /// The checks that stop a run (NumericalError, exit status 2) before it produces garbage.

@@ -233,6 +233,7 @@ void FEMDEM_SIMULATOR::step() {
       if (!pass.reached_limit.empty()) remove_elements(pass.reached_limit);  // times itself
     mark = Clock::now();
   }
+  balance_ranks();
   if (checks_.time_step_interval > 0 && step_ % checks_.time_step_interval == 0) {
     update_stable_step();
     follow_stable_step();
@@ -327,6 +328,37 @@ void FEMDEM_SIMULATOR::share_node_states() {
   solid_.ranks().template share_whole_nodes<Dim>(fields);
   bcs_.reactions_from(reactions.data());
   nodes_whole_ = true;
+}
+
+FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::balance_ranks() {
+  const fem::ElementRanks& ranks = solid_.ranks();
+  const Index every = options_.balance_interval;
+  if (!ranks.distributed() || every <= 0 || step_ % every != 0 || n_alive_ == 0) return;
+  // every rank decides alike: the kernels' seconds came with the last pass's forces
+  const parallel::Communicator& comm = ranks.communicator();
+  const std::size_t n = std::size_t(comm.size());
+  std::vector<double> cost(n, 0), seconds(n, 0), speed(n, 0);
+  mesh_.for_each_block([&](const auto& b) {
+    using S = typename std::decay_t<decltype(b)>::Shape;
+    for (Index e = 0; e < b.size(); ++e)
+      if (mesh_.alive(ElementId(b.first + e))) cost[std::size_t(ranks.owner(b.first + e))] += double(element_cost<S>());
+  });
+  double mean = 0, slowest = 0;
+  for (std::size_t q = 0; q < n; ++q) {
+    seconds[q] = ranks.kernel_seconds_of(int(q));
+    if (!(seconds[q] > 0) || !(cost[q] > 0)) return;  // (a rank without elements: nothing measured)
+    speed[q] = cost[q] / seconds[q];
+    mean += seconds[q] / double(n);
+    slowest = std::max(slowest, seconds[q]);
+  }
+  if (slowest <= (1 + options_.balance_tolerance) * mean) return;
+  solid_.share_all_states(mesh_);  // (what the new owners compute from)
+  share_node_states();
+  solid_.distribute(comm, partition_elements(mesh_, int(n), nullptr, speed));
+  solid_.fit_force_buffer(mesh_);
+  watch_nodes();
+  ++n_balances_;
 }
 
 FEMDEM_SIMULATOR_MEMBER

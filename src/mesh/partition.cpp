@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <mutex>
 #include <numeric>
 
@@ -39,7 +41,7 @@ ElementGraph<Dim> element_graph(const Mesh<Dim>& mesh) {
   mesh.for_each_block([&](const auto& b) {
     using S = typename std::decay_t<decltype(b)>::Shape;
     for (Index e = 0; e < b.size(); ++e) {
-      g.cost[std::size_t(b.first + e)] = element_cost<S>();
+      g.cost[std::size_t(b.first + e)] = mesh.alive(ElementId(b.first + e)) ? element_cost<S>() : 0;
       nodes_of[std::size_t(b.first + e)].assign(b.nodes(e), b.nodes(e) + S::n_nodes);
     }
   });
@@ -50,14 +52,18 @@ ElementGraph<Dim> element_graph(const Mesh<Dim>& mesh) {
   return g;
 }
 
-/// Contiguous runs of the element order, each of about 1/parts of the cost.
-std::vector<int> by_order(const std::vector<Index>& cost, int parts) {
-  const double total = double(std::accumulate(cost.begin(), cost.end(), Index(0)));
+/// Contiguous runs of the element order, each of about its target share of the cost.
+std::vector<int> by_order(const std::vector<Index>& cost, const std::vector<double>& targets) {
+  const int parts = int(targets.size());
+  const double total = std::max(double(std::accumulate(cost.begin(), cost.end(), Index(0))), 1.0);
   std::vector<int> part(cost.size(), 0);
-  double before = 0;
+  double before = 0, end_of_part = targets[0];
+  int p = 0;
   for (std::size_t e = 0; e < cost.size(); ++e) {
     // the part of the element's middle
-    part[e] = std::min(parts - 1, int((before + 0.5 * double(cost[e])) * parts / std::max(total, 1.0)));
+    const double middle = (before + 0.5 * double(cost[e])) / total;
+    while (p < parts - 1 && middle >= end_of_part) end_of_part += targets[std::size_t(++p)];
+    part[e] = p;
     before += double(cost[e]);
   }
   return part;
@@ -66,8 +72,18 @@ std::vector<int> by_order(const std::vector<Index>& cost, int parts) {
 }  // namespace
 
 template <int Dim>
-std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::string* method) {
+std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::string* method, std::span<const double> targets) {
   if (parts < 1) throw Error("partition_elements", fmt::format("{} parts asked for", parts), "ask for one part or more");
+  std::vector<double> share(std::size_t(parts), 1.0 / parts);
+  if (!targets.empty()) {
+    double sum = 0;
+    for (double t : targets) sum += t;
+    if (targets.size() != std::size_t(parts) || !(sum > 0) ||
+        std::any_of(targets.begin(), targets.end(), [](double t) { return !(t > 0) || !std::isfinite(t); }))
+      throw Error("partition_elements", fmt::format("{} targets for {} parts", targets.size(), parts),
+                  "give one positive share per part");
+    for (std::size_t q = 0; q < share.size(); ++q) share[q] = targets[q] / sum;
+  }
   const ElementGraph<Dim> g = element_graph(mesh);
   if (method) *method = "element order";
   if (parts == 1 || mesh.n_elements() == 0) return std::vector<int>(std::size_t(mesh.n_elements()), 0);
@@ -78,6 +94,7 @@ std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::strin
     idx_t ncommon = Dim;
     std::vector<idx_t> eptr(g.offsets.begin(), g.offsets.end()), eind(g.nodes.begin(), g.nodes.end()),
         vwgt(g.cost.begin(), g.cost.end()), epart(static_cast<std::size_t>(ne), 0), npart(static_cast<std::size_t>(nn), 0);
+    std::vector<real_t> tpwgts(share.begin(), share.end());
     // METIS' memory core is not thread-local in every build: one call at a time (ranks that
     // are threads of one process, unit/test_ranks.cpp, partition at once)
     static std::mutex metis;
@@ -87,17 +104,17 @@ std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::strin
     options[METIS_OPTION_SEED] = 1;       // the same parts on every rank and every run
     options[METIS_OPTION_NUMBERING] = 0;
     const int status = METIS_PartMeshDual(&ne, &nn, eptr.data(), eind.data(), vwgt.data(), nullptr, &ncommon, &nparts,
-                                          nullptr, options, &objval, epart.data(), npart.data());
+                                          tpwgts.data(), options, &objval, epart.data(), npart.data());
     if (status == METIS_OK) {
       if (method) *method = "metis";
       return std::vector<int>(epart.begin(), epart.end());
     }
   }
 #endif
-  return by_order(g.cost, parts);
+  return by_order(g.cost, share);
 }
 
-template std::vector<int> partition_elements<2>(const Mesh<2>&, int, std::string*);
-template std::vector<int> partition_elements<3>(const Mesh<3>&, int, std::string*);
+template std::vector<int> partition_elements<2>(const Mesh<2>&, int, std::string*, std::span<const double>);
+template std::vector<int> partition_elements<3>(const Mesh<3>&, int, std::string*, std::span<const double>);
 
 }  // namespace femdem

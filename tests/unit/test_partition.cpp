@@ -63,3 +63,25 @@ TEST_CASE("the elements are cut into parts of equal cost along short boundaries"
   for (Index c : count) CHECK(std::abs(double(c) - box.n_elements() / 3.0) <= 0.031 * box.n_elements() / 3.0);
   CHECK_THROWS_AS(partition_elements(box, 0), Error);
 }
+
+TEST_CASE("parts take their target shares of the cost, and dead elements cost nothing", "[unit][partition]") {
+  Mesh<2> mesh = structured_rectangle(Vec<2>(1, 1), 40, 40, CellShape::triangle);
+  const std::vector<double> targets{0.3, 0.7};
+  std::vector<Index> count(2, 0);
+  for (int p : partition_elements(mesh, 2, nullptr, targets)) ++count[std::size_t(p)];
+  CHECK(std::abs(double(count[0]) - 0.3 * mesh.n_elements()) <= 0.031 * 0.3 * mesh.n_elements());
+  CHECK(std::abs(double(count[1]) - 0.7 * mesh.n_elements()) <= 0.031 * 0.7 * mesh.n_elements());
+  // the lower half removed: the upper half's 1,600 elements are parted in two
+  for (Index e = 0; e < mesh.n_elements(); ++e) {
+    Real y = 0;
+    for (NodeId n : mesh.element_nodes(ElementId(e))) y += mesh.reference_position(n)[1] / 3;
+    if (y < 0.5) mesh.remove_element(ElementId(e));
+  }
+  std::vector<Index> alive(2, 0);
+  const std::vector<int> part = partition_elements(mesh, 2);
+  for (Index e = 0; e < mesh.n_elements(); ++e)
+    if (mesh.alive(ElementId(e))) ++alive[std::size_t(part[std::size_t(e)])];
+  for (Index c : alive) CHECK(std::abs(double(c) - 800.0) <= 0.031 * 800.0);
+  CHECK_THROWS_AS(partition_elements(mesh, 2, nullptr, std::vector<double>{1.0}), Error);
+  CHECK_THROWS_AS(partition_elements(mesh, 2, nullptr, std::vector<double>{0.5, -0.5}), Error);
+}

@@ -128,6 +128,9 @@ struct BurstRun {
   Index checkpoint_at = -1;
   std::string* checkpoint = nullptr;  ///< (every rank saves; the first rank's bytes land here)
   std::vector<HeldNodes>* held = nullptr;  ///< per rank, when given
+  Index balance_interval = 0;              ///< SimulatorOptions' (0: the parts of the start)
+  Real balance_tolerance = 0;
+  std::vector<Index>* balances = nullptr;  ///< per rank, when given: how often it balanced
 };
 
 /// The burst of support_burst.hpp run on the given ranks (null: one process); its fingerprint
@@ -138,6 +141,8 @@ std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how
   opt.gravity[Dim - 1] = -9.81;
   opt.ranks = ranks;
   opt.threads = how.threads;
+  opt.balance_interval = how.balance_interval;
+  opt.balance_tolerance = how.balance_tolerance;
   test::RockSim<Dim, Rule> sim(test::block<Dim>(how.hexahedra), opt);
   test::set_up(sim);
   if (how.restore) sim.restore_checkpoint(*how.restore, "checkpoint");
@@ -160,6 +165,7 @@ std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how
     h.x.assign(sim.positions().begin(), sim.positions().end());
     h.v.assign(sim.velocities().begin(), sim.velocities().end());
   }
+  if (ranks && how.balances) (*how.balances)[std::size_t(ranks->rank())] = sim.n_balances();
   sim.share_element_states();
   sim.share_node_states();
   return test::fingerprint(sim);
@@ -260,6 +266,28 @@ TEST_CASE("on ranks each node is updated by the ranks of its elements, the block
   check_node_split<3, InscribedParticle>(20, true);
   check_node_split<2, ParticleCluster>(500, false);
   check_node_split<3, InscribedParticle>(400, false);
+}
+
+TEST_CASE("the elements parted again by the measured load give the one-process bits", "[unit][ranks]") {
+  // (a tolerance below zero balances at every interval: the parts follow the measured speeds,
+  // which differ from run to run; the results must not)
+  const std::vector<Real> one = burst<2, ParticleCluster>(nullptr, {.steps = 500});
+  for (int n : {2, 3}) {
+    std::vector<Index> balances(static_cast<std::size_t>(n), 0);
+    check_same(one,
+               on_ranks<2, ParticleCluster>(n, {.steps = 500, .balance_interval = 60, .balance_tolerance = -1, .balances = &balances}),
+               fmt::format("2D, {} ranks balancing", n));
+    // every rank balanced alike, at steps 60, 120, … while every rank still had elements (the
+    // burst converts most of the block: later a rank may have none, and nothing is measured)
+    CHECK(std::count(balances.begin(), balances.end(), balances[0]) == n);
+    CHECK(balances[0] >= 3);
+  }
+  const std::vector<Real> one_3d = burst<3, InscribedParticle>(nullptr, {.steps = 400});
+  std::vector<Index> balances(2, 0);
+  check_same(one_3d,
+             on_ranks<3, InscribedParticle>(2, {.steps = 400, .balance_interval = 60, .balance_tolerance = -1, .balances = &balances}),
+             "3D, 2 ranks balancing");
+  CHECK(balances == std::vector<Index>{6, 6});
 }
 
 TEST_CASE("a conversion burst over 2 and 3 ranks gives the one-process bits (2D clusters, 3D spheres, Hex8R)",

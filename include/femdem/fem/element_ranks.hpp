@@ -99,9 +99,9 @@ class ElementRanks {
   }
 
   /// Values of a rank's pass that travel with its forces (its energies, its first inverted
-  /// element, how many elements reached their limit), and of its node update (node_values):
-  /// the step needs one collective, not three.
-  static constexpr std::size_t n_pass_values = 7;
+  /// element, how many elements reached their limit, the seconds its kernels took since the
+  /// plan), and of its node update (node_values): the step needs one collective, not three.
+  static constexpr std::size_t n_pass_values = 8;
   static constexpr std::size_t n_node_values = 8;
   static constexpr std::size_t n_values = n_pass_values + n_node_values;
 
@@ -209,6 +209,15 @@ class ElementRanks {
   }
   /// Every rank's pass and node values of the last complete_forces(), n_values per rank in rank order.
   [[nodiscard]] const std::vector<Real>& pass_values() const { return pass_values_; }
+  /// The element kernels' seconds on this rank since the ranks were set up (sent with the
+  /// forces), and those of rank q as the last complete_forces() brought them — the measured
+  /// load that Simulator's balance compares.
+  void add_kernel_seconds(double seconds) { kernel_seconds_ += seconds; }
+  [[nodiscard]] double kernel_seconds() const { return kernel_seconds_; }
+  [[nodiscard]] double kernel_seconds_of(int q) const {
+    const std::size_t at = std::size_t(q) * n_values + (n_pass_values - 1);
+    return at < pass_values_.size() ? pass_values_[at] : 0;
+  }
   /// The nodes this rank updates whose step sums it counts (ascending), those it updates
   /// without counting them (the shared nodes off the first rank), and per node whether it counts
   /// it — what the constraints' and releases' sums go over.
@@ -230,6 +239,7 @@ class ElementRanks {
   std::vector<std::uint8_t> active_, buffered_;
   std::vector<Index> own_nodes_, shared_nodes_;  ///< summed here alone; summed by every rank
   std::size_t boundary_nodes_ = 0;               ///< of shared_nodes_, those with elements
+  double kernel_seconds_ = 0;
   std::vector<std::vector<Index>> whole_;          ///< per rank: the nodes it sums whole
   std::vector<std::vector<std::int64_t>> slots_;   ///< per rank: its element slots at shared nodes
   std::vector<Index> counted_nodes_, uncounted_nodes_;

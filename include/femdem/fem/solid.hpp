@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <span>
@@ -264,6 +265,7 @@ class Solid {
     // are then complete) and fill the buffer for the nodes it shares
     const bool direct = !buffered || settings_.threads == 1;
     const std::uint8_t* computed = computed_here(mesh);
+    const auto started = ranks_.distributed() ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
     for_each_block_mut(mesh, [&](const auto& b, auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       if (b.size() > 0) {
@@ -284,12 +286,14 @@ class Solid {
       offset += std::size_t(b.size()) * S::n_nodes * Dim;
     });
     if (ranks_.distributed()) {
+      ranks_.add_kernel_seconds(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
       std::array<Real, fem::ElementRanks::n_node_values> mine{};
       for (std::size_t k = 0; k < node_values.size() && k < mine.size(); ++k) mine[k] = node_values[k];
       ranks_.template complete_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), n.x.data(), n.v.data(),
                                            settings_.threads, direct,
                                            {total.strain_energy, total.shadow, total.plastic_work, total.hourglass_energy,
-                                            total.hourglass_shadow, Real(total.inverted), Real(total.reached_limit.size())},
+                                            total.hourglass_shadow, Real(total.inverted), Real(total.reached_limit.size()),
+                                            ranks_.kernel_seconds()},
                                            mine);
       const std::vector<Real>& v = ranks_.pass_values();
       constexpr std::size_t n_values = fem::ElementRanks::n_values;

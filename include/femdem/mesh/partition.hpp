@@ -7,6 +7,7 @@
 /// alone — every rank computes the same parts, and a rerun gets them again (METIS' seed is fixed).
 #include "femdem/mesh/mesh.hpp"
 
+#include <span>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -21,9 +22,12 @@ template <ElementShape S>
 }
 
 /// part[e] in [0, parts) for every element (dead ones too: they keep a part and cost nothing).
-/// `method` is set to "metis" or "element order".
+/// `method` is set to "metis" or "element order". `targets` (parts fractions summing to 1;
+/// empty: equal) is the share of the cost each part gets — a measured balance gives the faster
+/// ranks more (Simulator's balance_interval).
 template <int Dim>
-[[nodiscard]] std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::string* method = nullptr);
+[[nodiscard]] std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::string* method = nullptr,
+                                                  std::span<const double> targets = {});
 
 /// Whether partition_elements() uses METIS in this build.
 [[nodiscard]] bool built_with_metis();
