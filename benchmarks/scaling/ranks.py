@@ -12,8 +12,9 @@ and DIR/ranks.md (the table and the model).
 
 The model (docs/performance.md, "Ranks"): what a rank sends per step is counted by the run
 itself (summary.json: exchange_bytes_per_step, shared_nodes, shared_corners). This stop's exchange
-is an all-gather of every node's force — each rank receives the whole mesh's nodal forces per
-step, N_nodes x Dim x 8 B whatever the ranks — against a halo exchange (the design's next step),
+is an all-gather — each rank receives every part's message per step (a part's boundary corners'
+forces and its watched nodes' motion, measured at 2 ranks as exchange_bytes_per_step / 2), so
+P times a part's message — against a halo exchange (the design's next step),
 where a rank receives only its boundary corners' forces: measured here as shared_corners x Dim
 x 8 B over the ranks, and, for a weak-scaled 3D part of n nodes, growing as n^(2/3). A step on P
 ranks of a weak-scaled run then costs t_1 + P·alpha·log2 P ... (all-gather) or t_1 + k·alpha + bytes/beta
@@ -91,10 +92,10 @@ def main():
         # the model of a weak-scaled run: each rank holds this case's mesh
         dim = 3 if "3d" in name else 2
         step = one / s1["steps"]
-        nodes = s1["n_nodes"]
+        part_bytes = s2["exchange_bytes_per_step"] / 2  # what one part sends per step (2 ranks)
         halo_bytes = s2["shared_corners"] * dim * 8 / 2  # per rank, at 2 ranks (one boundary)
         model.append(f"| {name} | {step * 1e6:.0f} µs | " + " | ".join(
-            f"{allgather_efficiency(step, nodes, dim, P):.2f} / {halo_efficiency(step, halo_bytes, dim, P):.2f}"
+            f"{allgather_efficiency(step, part_bytes, P):.2f} / {halo_efficiency(step, halo_bytes, dim, P):.2f}"
             for P in (2, 8, 64, 1000)) + " |")
     text = "\n".join(rows) + "\n\nWeak scaling (each rank a copy of the case's mesh), the model's parallel efficiency, " \
         "all-gather (this stop) / halo (the design):\n\n| case | step on 1 rank | P = 2 | 8 | 64 | 1000 |\n|---|---|---|---|---|---|\n" \
@@ -106,11 +107,12 @@ def main():
     shutil.rmtree(work, ignore_errors=True)
 
 
-def allgather_efficiency(step, nodes, dim, ranks):
-    """Every rank receives every node's force of all P parts: P·n·dim·8 B, log2 P latencies."""
+def allgather_efficiency(step, part_bytes, ranks):
+    """Every rank receives the message of all P parts (each what a part of this case's mesh
+    sends, measured at 2 ranks): P·part_bytes, log2 P latencies."""
     if ranks == 1:
         return 1.0
-    comm = math.log2(ranks) * ALPHA + ranks * nodes * dim * 8 / BETA
+    comm = math.log2(ranks) * ALPHA + ranks * part_bytes / BETA
     return step / (step + comm)
 
 
