@@ -100,7 +100,8 @@ class ElementRanks {
 
   /// Values of a rank's pass that travel with its forces (its energies, its first inverted
   /// element, how many elements reached their limit, the seconds its kernels took since the
-  /// plan), and of its node update (node_values): the step needs one collective, not three.
+  /// ranks were set up), and of its node update (node_values): the step needs one collective,
+  /// not three.
   static constexpr std::size_t n_pass_values = 8;
   static constexpr std::size_t n_node_values = 8;
   static constexpr std::size_t n_values = n_pass_values + n_node_values;
