@@ -156,4 +156,9 @@ TEST_CASE("the partner index lists the pairs across chunks by second particle, i
   CHECK(of(64) == std::vector<Index>{3});             // (63, 64): the chunks' boundary
   CHECK(of(199) == std::vector<Index>{6});
   CHECK(index.pairs.size() == 5);
+  // the particles that receive reactions from other chunks, ascending: only they are gathered
+  CHECK(index.receivers == std::vector<Index>{64, 100, 130, 199});
+  index.build({{0, 1}, {70, 100}}, 200);  // rebuilt for other lists: none crosses
+  CHECK(index.receivers.empty());
+  CHECK(index.pairs.empty());
 }

@@ -56,6 +56,7 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
     // particle i's pair and wall forces are summed here, then added once
     Vec<Dim> force_i = Vec<Dim>::Zero();
     detail::Spin<Dim> moment_i = detail::zero_spin<Dim>();
+    int n_contacts_i = 0;
     // particle pairs (i, j > i), ascending j; the state of candidate q is pair_*_[q]
     for (; pair < pairs.size() && pairs[pair].first == i; ++pair) {
       const Index j = pairs[pair].second;
@@ -75,7 +76,7 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
       Vec<Dim> force;
       active = pass.respond(h, k, force);
       if (!active) continue;  // the law separated it (and emptied its history)
-      ++part.n_pairs;
+      ++part.n_pairs, ++n_contacts_i;
       pair_state_.output[pair] = {g.normal, force, g.overlap};
       force_i += force;
       const detail::Spin<Dim> nf = detail::moment_of<Dim>(g.normal, force);
@@ -102,13 +103,17 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
       Vec<Dim> force;
       active = pass.respond(h, k, force);
       if (!active) continue;
-      ++part.n_walls;
+      ++part.n_walls, ++n_contacts_i;
       wall_state_.output[wall_pair] = {wall.normal(), force, k.overlap};
       force_i += force;
       moment_i -= d * detail::moment_of<Dim>(wall.normal(), force);
     }
-    for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += force_i[d];
-    detail::add_spin<Dim>(moment, i, moment_i);
+    // (a particle without pair or wall contacts adds zeros: skipped, the same bits — its force
+    // and moment are never −0, they start at +0)
+    if (n_contacts_i > 0) {
+      for (int d = 0; d < Dim; ++d) f[std::size_t(i) * Dim + d] += force_i[d];
+      detail::add_spin<Dim>(moment, i, moment_i);
+    }
     // block contacts: the nearest point of every candidate facet, one contact per feature
     if (facet == facet_pairs.size() || facet_pairs[facet].first != i) continue;
     part.hits.clear();
@@ -159,21 +164,25 @@ void ContactDetector<Dim, Law, Broad>::pass_chunk(ChunkPart& part, Index lo, Ind
 
 template <int Dim, class Law, class Broad>
 void ContactDetector<Dim, Law, Broad>::add_cross_chunk_reactions(ParticleSet<Dim>& p) {
+  if (!grid_ || p.size() == 0) return;
+  if (partners_.offsets.empty()) partners_.build(grid_->pairs(), p.size());  // the lists were rebuilt
+  const std::vector<Index>& receivers = partners_.receivers;
   auto f = p.forces();
   auto moment = p.moments();
   if (threads_ == 1) {  // summed by the pass: added, and the sums emptied for the next pass
-    for (std::size_t i = 0; i < std::size_t(p.size()); ++i) {
-      for (int d = 0; d < Dim; ++d) f[i * Dim + d] += cross_force_[i][d];
-      detail::add_spin<Dim>(moment, Index(i), cross_moment_[i]);
-      cross_force_[i] = Vec<Dim>::Zero();
-      cross_moment_[i] = detail::zero_spin<Dim>();
+    for (const Index i : receivers) {
+      const std::size_t is = std::size_t(i);
+      for (int d = 0; d < Dim; ++d) f[is * Dim + d] += cross_force_[is][d];
+      detail::add_spin<Dim>(moment, i, cross_moment_[is]);
+      cross_force_[is] = Vec<Dim>::Zero();
+      cross_moment_[is] = detail::zero_spin<Dim>();
     }
     return;
   }
   const auto r = p.radius();
-  if (partners_.offsets.empty()) partners_.build(grid_->pairs(), p.size());  // the lists were rebuilt
-  parallel::for_chunks(p.size(), threads_, [&](Index lo, Index hi) {
-    for (Index i = lo; i < hi; ++i) {
+  parallel::for_chunks(Index(receivers.size()), threads_, [&](Index lo, Index hi) {
+    for (Index s_i = lo; s_i < hi; ++s_i) {
+      const Index i = receivers[std::size_t(s_i)];
       const std::size_t is = std::size_t(i);
       Vec<Dim> sum = Vec<Dim>::Zero();
       detail::Spin<Dim> moment_sum = detail::zero_spin<Dim>();

@@ -22,10 +22,13 @@ namespace femdem::contact::detail {
 
 /// For particle j, pairs[offsets[j]] … pairs[offsets[j + 1] − 1] are the candidates (i, j),
 /// i < j, whose i lies in an earlier chunk of parallel::ChunkPlan(n_particles) than j, in
-/// ascending candidate index. Empty offsets: not built for the current lists.
+/// ascending candidate index; receivers are those j that have any, ascending (the gather visits
+/// them only: the others get nothing from other chunks). Empty offsets: not built for the
+/// current lists.
 struct PartnerIndex {
   std::vector<Index> offsets;
   std::vector<Index> pairs;
+  std::vector<Index> receivers;
 
   void build(const std::vector<CandidatePair>& list, Index n_particles) {
     const Index chunk = parallel::ChunkPlan(n_particles).size;
@@ -38,6 +41,9 @@ struct PartnerIndex {
     std::vector<Index> next(offsets.begin(), offsets.end() - 1);
     for (std::size_t q = 0; q < list.size(); ++q)
       if (crosses(list[q])) pairs[std::size_t(next[std::size_t(list[q].second)]++)] = Index(q);
+    receivers.clear();
+    for (std::size_t j = 0; j < std::size_t(n_particles); ++j)
+      if (offsets[j + 1] > offsets[j]) receivers.push_back(Index(j));
   }
 };
 

@@ -30,38 +30,46 @@ ParticleStepSums update_particles(ParticleSet<Dim>& p, const Vec<Dim>& gravity, 
   auto moment = p.moments();
   const auto m = p.mass();
   const auto inertia = p.inertia();
-  // per chunk: 2 × kinetic, gravity power, damping power; added in chunk order
+  // per chunk: 2 × kinetic, gravity power, damping power; added in chunk order. Each particle's
+  // dofs are summed first and the chunk's sums take one term per particle: a chain of one add
+  // per particle instead of one per dof (the adds' latency bound the loop)
   const auto sums = parallel::sum_chunks<3>(p.size(), threads, [&](Index lo, Index hi) {
     std::array<Real, 3> s{};
     for (Index i = lo; i < hi; ++i) {
       const Real mi = m[std::size_t(i)], Ii = inertia[std::size_t(i)];
+      const Real inv_m = 1 / mi;
+      Real v2 = 0, gravity_power = 0, damping_power = 0;
       for (int k = 0; k < Dim; ++k) {
         const std::size_t d = std::size_t(i) * Dim + k;
         const Real F = f[d] + mi * gravity[k];
         const Real v0 = v[d];
-        const DampedUpdate u = damping.update(v0, F, 1 / mi, mi, dt_velocity);
+        const DampedUpdate u = damping.update(v0, F, inv_m, mi, dt_velocity);
         const Real vn = 0.5 * (v0 + u.velocity);
         v[d] = u.velocity;
         x[d] += dt_position * u.velocity;
         f[d] = 0;
-        s[0] += mi * u.velocity * u.velocity;
-        s[1] += mi * gravity[k] * vn;
-        s[2] -= u.force * vn;
+        v2 += u.velocity * u.velocity;
+        gravity_power += gravity[k] * vn;
+        if constexpr (dissipates<D>) damping_power -= u.force * vn;
       }
-      const bool locked = p.rotation_locked(ParticleId(i));
-      for (int k = 0; k < rot; ++k) {
-        const std::size_t d = std::size_t(i) * rot + k;
-        if (locked) {
+      Real w2 = 0;
+      if (p.rotation_locked(ParticleId(i))) {
+        for (int k = 0; k < rot; ++k) moment[std::size_t(i) * rot + k] = 0;
+      } else {
+        const Real inv_I = 1 / Ii;
+        for (int k = 0; k < rot; ++k) {
+          const std::size_t d = std::size_t(i) * rot + k;
+          const Real w0 = w[d];
+          const DampedUpdate u = damping.update(w0, moment[d], inv_I, Ii, dt_velocity);
+          w[d] = u.velocity;
           moment[d] = 0;
-          continue;
+          w2 += u.velocity * u.velocity;
+          if constexpr (dissipates<D>) damping_power -= u.force * 0.5 * (w0 + u.velocity);
         }
-        const Real w0 = w[d];
-        const DampedUpdate u = damping.update(w0, moment[d], 1 / Ii, Ii, dt_velocity);
-        w[d] = u.velocity;
-        moment[d] = 0;
-        s[0] += Ii * u.velocity * u.velocity;
-        s[2] -= u.force * 0.5 * (w0 + u.velocity);
       }
+      s[0] += mi * v2 + Ii * w2;
+      s[1] += mi * gravity_power;
+      s[2] += damping_power;
     }
     return s;
   });

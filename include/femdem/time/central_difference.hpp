@@ -32,11 +32,13 @@ struct NodeStepSums {
 template <int Dim, Damping D, class NodeOf>
 NodeStepSums update_nodes_of(Index count, NodeOf node_of, const NodeView& a, Real dt_velocity, Real dt_position,
                              const D& damping, int threads) {
+  // (each node's dofs summed first, then one term per node: a chain of one add per node)
   const auto s = parallel::sum_chunks<4>(count, threads, [&](Index lo, Index hi) {
     std::array<Real, 4> acc{};
     for (Index j = lo; j < hi; ++j) {
       const Index i = node_of(j);
       const Real m = a.mass[i];
+      Real v2 = 0, external_power = 0, internal_power = 0, damping_power = 0;
       for (int k = 0; k < Dim; ++k) {
         const std::size_t d = std::size_t(i) * Dim + k;
         const Real fe = a.external_force[d], fi = a.force[d];
@@ -48,11 +50,15 @@ NodeStepSums update_nodes_of(Index count, NodeOf node_of, const NodeView& a, Rea
         a.position[d] += dx;
         a.displacement[d] += dx;
         a.force[d] = 0;
-        acc[0] += m * u.velocity * u.velocity;
-        acc[1] += fe * vn;
-        acc[2] += fi * vn;
-        acc[3] -= u.force * vn;
+        v2 += u.velocity * u.velocity;
+        external_power += fe * vn;
+        internal_power += fi * vn;
+        if constexpr (dissipates<D>) damping_power -= u.force * vn;
       }
+      acc[0] += m * v2;
+      acc[1] += external_power;
+      acc[2] += internal_power;
+      acc[3] += damping_power;
     }
     return acc;
   });

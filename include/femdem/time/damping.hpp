@@ -40,6 +40,11 @@ struct NoDamping {
   [[nodiscard]] Real time_step_factor() const { return 1; }
 };
 
+/// Whether a policy can apply a force (and so dissipate): the updates skip summing the work of
+/// NoDamping's zero force.
+template <class D>
+inline constexpr bool dissipates = !std::same_as<D, NoDamping>;
+
 /// Cundall's local (non-viscous) damping: F_d = −α |F| sign(v^{n-½}). Frequency independent,
 /// for quasi-static runs (α ≈ 0.8); it does not damp steady motion (rigid-body drift).
 ///

@@ -114,11 +114,9 @@ class LinearSpringMohrCoulomb {
     const Real spring = kn * k.overlap;
     // the last pass's dashpot force did its work over the step just taken, with the mean of the
     // relative velocities of that pass and this one: booked exactly as the integrator did it
-    r.damping_dissipation = -0.5 * k.dt_velocity * (h.dashpot_power + h.dashpot_force.dot(k.relative_velocity));
-    // what the other forces did to v_n over that step (the change of v_n less this contact's own share)
-    const Real other = h.touching && k.dt_velocity > 0
-                           ? (vn - h.normal_velocity) / k.dt_velocity - h.normal_force / k.effective_mass
-                           : 0;
+    // (without a dashpot its force is zero: nothing to read)
+    if (dashpot_.damping_ratio > 0)
+      r.damping_dissipation = -0.5 * k.dt_velocity * (h.dashpot_power + h.dashpot_force.dot(k.relative_velocity));
     if (!h.touching) {
       // a contact that begins: its spring acts from this pass on, so it holds nothing yet — the
       // half-step measure starts from the gap one step before (by this step's motion). One found
@@ -134,8 +132,16 @@ class LinearSpringMohrCoulomb {
     const Vec<Dim> vt = k.relative_velocity - vn * k.normal;
     const Vec<Dim> ft_before = h.shear_force;
     Vec<Dim> ft = ft_before - ks * k.dt * vt;
-    Real fn = spring + NormalDashpot::force(dashpot_.coefficient(kn, k.effective_mass), spring, k.overlap, vn, other,
-                                            k.effective_mass, k.dt, !h.touching);
+    Real dashpot_part = 0;
+    if (dashpot_.damping_ratio > 0) {  // (without a dashpot: no square root, no divisions)
+      // what the other forces did to v_n over that step (the change of v_n less this contact's own share)
+      const Real other = h.touching && k.dt_velocity > 0
+                             ? (vn - h.normal_velocity) / k.dt_velocity - h.normal_force / k.effective_mass
+                             : 0;
+      dashpot_part = NormalDashpot::force(dashpot_.coefficient(kn, k.effective_mass), spring, k.overlap, vn, other,
+                                          k.effective_mass, k.dt, !h.touching);
+    }
+    Real fn = spring + dashpot_part;
     if (h.bonded) {
       const bool tension_fails = fn < -parameters_.tensile_strength * k.area;
       const bool shear_fails = ft.norm() > shear_.friction_coefficient * std::max<Real>(fn, 0) + parameters_.cohesion * k.area;
