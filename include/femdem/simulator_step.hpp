@@ -344,13 +344,27 @@ void FEMDEM_SIMULATOR::balance_ranks() {
     for (Index e = 0; e < b.size(); ++e)
       if (mesh_.alive(ElementId(b.first + e))) cost[std::size_t(ranks.owner(b.first + e))] += double(element_cost<S>());
   });
-  double mean = 0, slowest = 0;
+  // a rank left without alive elements (its region converted) has nothing measured: it is given
+  // the measured ranks' mean speed, and its time now (none) makes the imbalance that hands it
+  // elements again
+  double measured_speed = 0;
+  int n_measured = 0;
   for (std::size_t q = 0; q < n; ++q) {
     seconds[q] = ranks.kernel_seconds_of(int(q));
-    if (!(seconds[q] > 0) || !(cost[q] > 0)) return;  // (a rank without elements: nothing measured)
-    speed[q] = cost[q] / seconds[q];
-    mean += seconds[q] / double(n);
-    slowest = std::max(slowest, seconds[q]);
+    if (seconds[q] > 0 && cost[q] > 0) {
+      speed[q] = cost[q] / seconds[q];
+      measured_speed += speed[q];
+      ++n_measured;
+    }
+  }
+  if (n_measured == 0) return;
+  measured_speed /= double(n_measured);
+  double mean = 0, slowest = 0;  // of each rank's time for its elements now, at its speed
+  for (std::size_t q = 0; q < n; ++q) {
+    if (!(speed[q] > 0)) speed[q] = measured_speed;
+    const double time = cost[q] / speed[q];
+    mean += time / double(n);
+    slowest = std::max(slowest, time);
   }
   if (slowest <= (1 + options_.balance_tolerance) * mean) return;
   solid_.share_all_states(mesh_);  // (what the new owners compute from)

@@ -131,6 +131,8 @@ struct BurstRun {
   Index balance_interval = 0;              ///< SimulatorOptions' (0: the parts of the start)
   Real balance_tolerance = 0;
   std::vector<Index>* balances = nullptr;  ///< per rank, when given: how often it balanced
+  Index* intervals_alive = nullptr;        ///< when given: the balance intervals that end with elements alive
+  std::vector<Index>* idle = nullptr;      ///< per rank, when given: those intervals that end with none of its own
 };
 
 /// The burst of support_burst.hpp run on the given ranks (null: one process); its fingerprint
@@ -148,6 +150,13 @@ std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how
   if (how.restore) sim.restore_checkpoint(*how.restore, "checkpoint");
   while (sim.step_count() < how.steps) {
     sim.step();
+    if (how.intervals_alive && sim.step_count() % 60 == 0 && sim.n_elements_alive() > 0) ++*how.intervals_alive;
+    if (ranks && how.idle && sim.step_count() % 60 == 0 && sim.n_elements_alive() > 0) {
+      Index own = 0;  // (the parts of the pass just taken: a balance at this step follows)
+      for (Index e = 0; e < sim.mesh().n_elements(); ++e)
+        own += sim.mesh().alive(ElementId(e)) && sim.element_ranks().owns(e) ? 1 : 0;
+      if (own == 0) ++(*how.idle)[std::size_t(ranks->rank())];
+    }
     if (sim.step_count() == how.checkpoint_at) {
       std::string bytes = sim.save_checkpoint();
       if (!ranks || ranks->rank() == 0) *how.checkpoint = std::move(bytes);
@@ -271,22 +280,29 @@ TEST_CASE("on ranks each node is updated by the ranks of its elements, the block
 TEST_CASE("the elements parted again by the measured load give the one-process bits", "[unit][ranks]") {
   // (a tolerance below zero balances at every interval: the parts follow the measured speeds,
   // which differ from run to run; the results must not)
-  const std::vector<Real> one = burst<2, ParticleCluster>(nullptr, {.steps = 500});
+  Index intervals = 0;  // (of 60 steps) that end with elements alive: each balances
+  const std::vector<Real> one = burst<2, ParticleCluster>(nullptr, {.steps = 500, .intervals_alive = &intervals});
+  CHECK(intervals >= 3);
   for (int n : {2, 3}) {
-    std::vector<Index> balances(static_cast<std::size_t>(n), 0);
+    std::vector<Index> balances(static_cast<std::size_t>(n), 0), idle(static_cast<std::size_t>(n), 0);
     check_same(one,
-               on_ranks<2, ParticleCluster>(n, {.steps = 500, .balance_interval = 60, .balance_tolerance = -1, .balances = &balances}),
+               on_ranks<2, ParticleCluster>(
+                   n, {.steps = 500, .balance_interval = 60, .balance_tolerance = -1, .balances = &balances, .idle = &idle}),
                fmt::format("2D, {} ranks balancing", n));
-    // every rank balanced alike, at steps 60, 120, … while every rank still had elements (the
-    // burst converts most of the block: later a rank may have none, and nothing is measured)
-    CHECK(std::count(balances.begin(), balances.end(), balances[0]) == n);
-    CHECK(balances[0] >= 3);
+    // (the case is met: at some interval a rank's own elements were all converted)
+    CHECK(*std::max_element(idle.begin(), idle.end()) >= 1);
+    // every rank balanced alike, at each of steps 60, 120, … while any element is alive — also
+    // once a rank's region is all converted: it is given the measured ranks' mean speed, and
+    // elements again
+    CHECK(balances == std::vector<Index>(static_cast<std::size_t>(n), intervals));
   }
-  const std::vector<Real> one_3d = burst<3, InscribedParticle>(nullptr, {.steps = 400});
+  Index intervals_3d = 0;
+  const std::vector<Real> one_3d = burst<3, InscribedParticle>(nullptr, {.steps = 400, .intervals_alive = &intervals_3d});
   std::vector<Index> balances(2, 0);
   check_same(one_3d,
              on_ranks<3, InscribedParticle>(2, {.steps = 400, .balance_interval = 60, .balance_tolerance = -1, .balances = &balances}),
              "3D, 2 ranks balancing");
+  CHECK(intervals_3d == 6);
   CHECK(balances == std::vector<Index>{6, 6});
 }
 
