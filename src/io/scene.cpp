@@ -26,17 +26,17 @@ Scene parse_scene(std::string_view text, const std::filesystem::path& file) {
   }
   Section top(root, "the scene", file,
               {"model", "mesh", "crack", "material", "boundary", "initial_stress", "particles", "wall", "contact",
-               "conversion", "damping", "time", "output", "probe", "checks"});
+               "conversion", "damping", "time", "output", "probe", "checks", "parallel"});
   const SceneSource src{root, file, top};
   for (auto* read : {read_model, read_mesh, read_materials, read_boundaries, read_initial_stresses, read_particles,
                      read_walls, read_contact, read_conversion, read_damping, read_time, read_output, read_probes,
-                     read_checks})
+                     read_checks, read_parallel})
     read(src, sc);
   if (!sc.mesh_file && sc.particles.empty())
     throw InputError(fname, "the scene has neither a [mesh] nor [[particles]]", "give a mesh file, particles, or both");
   for (const auto& [key, node] : root) {
     const std::string name(key.str());
-    if (name == "output") continue;
+    if (name == "output" || name == "parallel") continue;  // (neither changes the results' bits)
     std::ostringstream text;
     std::string label = node.is_array() ? "[[" + name + "]]" : "[" + name + "]";
     if (name == "time" && node.is_table()) {

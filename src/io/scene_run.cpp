@@ -102,4 +102,18 @@ void read_checks(const SceneSource& src, Scene& sc) {
   }
 }
 
+// (femdem's addition) how ranks share the work; no effect on one process, nor on any result's bits
+void read_parallel(const SceneSource& src, Scene& sc) {
+  if (const toml::table* t = src.top.table("parallel")) {
+    Section s(*t, "[parallel]", src.file, {"balance_interval", "balance_tolerance"});
+    sc.balance_interval = s.integer("balance_interval").value_or(sc.balance_interval);
+    if (sc.balance_interval < 0)
+      s.fail(s.node("balance_interval"), "balance_interval", "must be 0 (no balance) or a number of steps",
+             "e.g. 2000");
+    sc.balance_tolerance = s.number("balance_tolerance", sc.balance_tolerance);
+    if (!(sc.balance_tolerance >= 0))
+      s.fail(s.node("balance_tolerance"), "balance_tolerance", "must be a non-negative fraction", "e.g. 0.05");
+  }
+}
+
 }  // namespace femdem::io::scene_reader

@@ -294,5 +294,6 @@ void read_time(const SceneSource& src, Scene& sc);             // [time]
 void read_output(const SceneSource& src, Scene& sc);           // [output]
 void read_probes(const SceneSource& src, Scene& sc);           // [[probe]]
 void read_checks(const SceneSource& src, Scene& sc);           // [checks]
+void read_parallel(const SceneSource& src, Scene& sc);         // [parallel]
 
 }  // namespace femdem::io::scene_reader

@@ -117,3 +117,27 @@ TEST_CASE("Face contact: the same default in the API and in scenes", "[unit][con
   off.set_contact_law(Law({.normal_stiffness = 1e9}));
   CHECK(off.face_contact() == nullptr);
 }
+
+TEST_CASE("[parallel] balance_interval and balance_tolerance: 2000 steps and 5 % by default, checked, not a label",
+          "[unit][scene][configure]") {
+  const std::string base = test::grain_on_wall_scene("end_time = 0.05\n");
+  const io::Scene by_default = io::parse_scene(base, "scene.toml");
+  const SimulatorOptions<2> defaults = io::simulator_options<2>(by_default);
+  CHECK(defaults.balance_interval == SimulatorOptions<2>{}.balance_interval);
+  CHECK(defaults.balance_interval == 2000);
+  CHECK(defaults.balance_tolerance == 0.05);
+  const std::string parallel = base + "\n[parallel]\nbalance_interval = 500\nbalance_tolerance = 0.1\n";
+  const io::Scene set = io::parse_scene(parallel, "scene.toml");
+  CHECK(io::simulator_options<2>(set).balance_interval == 500);
+  CHECK(io::simulator_options<2>(set).balance_tolerance == 0.1);
+  CHECK(io::simulator_options<2>(io::parse_scene(base + "\n[parallel]\nbalance_interval = 0\n", "scene.toml"))
+            .balance_interval == 0);  // off
+  // the balance changes no result's bits: a checkpoint's labels leave [parallel] out, as [output]
+  CHECK(set.table_digests == by_default.table_digests);
+  REQUIRE_THROWS_WITH(io::parse_scene(base + "\n[parallel]\nbalance_interval = -1\n", "scene.toml"),
+                      Contains("scene.toml:24:") && Contains("balance_interval: must be 0 (no balance) or a number of steps"));
+  REQUIRE_THROWS_WITH(io::parse_scene(base + "\n[parallel]\nbalance_tolerance = -0.5\n", "scene.toml"),
+                      Contains("scene.toml:24:") && Contains("balance_tolerance: must be a non-negative fraction"));
+  REQUIRE_THROWS_WITH(io::parse_scene(base + "\n[parallel]\nbalance_every = 10\n", "scene.toml"),
+                      Contains("scene.toml:24:") && Contains("balance_interval"));
+}

@@ -94,6 +94,8 @@ template <int Dim>
   opt.gravity = vec_of<Dim>(sc.gravity);
   opt.threads = threads;
   opt.hourglass = sc.hourglass;
+  opt.balance_interval = Index(sc.balance_interval);
+  opt.balance_tolerance = sc.balance_tolerance;
   return opt;
 }
 

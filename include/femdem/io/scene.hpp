@@ -135,6 +135,9 @@ struct Scene {
   long energy_interval = 100;
   long time_step_interval = 1000;
   bool enforce_stable_step = true;
+  // [parallel] (femdem's addition): the ranks' balance by measured load (SimulatorOptions)
+  long balance_interval = 2000;  ///< steps between balances (0: none)
+  Real balance_tolerance = 0.05; ///< the slowest rank's excess over the mean that triggers one
 };
 
 /// Parses and validates a scene file. Throws InputError (file:line: what. Fix: how).
