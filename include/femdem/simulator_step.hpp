@@ -410,28 +410,56 @@ void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
   std::vector<Index> touched;
   Real removed_kinetic = 0, removed_strain = 0, removed_hourglass = 0, added_kinetic = 0;
   if constexpr (makes_particles) converter_.clear_queue();
-  for (Index id : ids) {
-    const ElementId element(id);
+  // what each element hands over (its last force, its mass shares, its strain energy) reads
+  // only the element and its nodes' positions and velocities, which the batch does not change:
+  // it is computed for the whole batch at once, on the threads; the nodes, the ledger and the
+  // queue then take it in id order, as one element after another
+  struct Leaving {
+    std::array<Real, 8 * Dim> force{};  // Dim × n_nodes, by columns
+    std::array<Real, 8> share{};
+    Real strain = 0, hourglass = 0;
+  };
+  std::vector<Leaving> leaving(ids.size());
+  parallel::for_chunks(Index(ids.size()), options_.threads, [&](Index lo, Index hi) {
+    for (Index q = lo; q < hi; ++q)
+      solid_.with_element(mesh_, ElementId(ids[std::size_t(q)]), [&](const auto& b, const auto& bs, Index local) {
+        using S = typename std::decay_t<decltype(b)>::Shape;
+        static_assert(S::n_nodes <= 8, "remove_elements: an element of more than 8 nodes needs a larger Leaving record");
+        Leaving& out = leaving[std::size_t(q)];
+        const Index* en = b.nodes(local);
+        const MaterialModel& m = solid_.material_of(bs, local);
+        const auto xe = SolidType::template gather<S>(n.x, en);
+        const auto f = solid_.template element_force<S>(bs, local, xe);
+        const auto share = fem::lumped_mass<S, Dim>(SolidType::template gather<S>(X, en), m.density(), options_.thickness);
+        // the ledger's strain energy is the half-step measure ½(U^n + U^{n+1}) − ¼ Δuᵀ K Δu; for
+        // the element it equals U^{n+1} − ½ f^{n+1}·Δu (exact when linear), Δu = Δt v^{n+½}
+        Real f_dot_v = 0;
+        for (int a = 0; a < S::n_nodes; ++a)
+          for (int k = 0; k < Dim; ++k) f_dot_v += f(k, a) * n.v[std::size_t(en[a]) * Dim + k];
+        out.strain = solid_.template element_strain_energy<S>(bs, local, xe) - 0.5 * dt_prev_ * f_dot_v;
+        out.hourglass = SolidType::element_hourglass_energy(bs, local);
+        for (int a = 0; a < S::n_nodes; ++a) {
+          out.share[std::size_t(a)] = share[a];
+          for (int k = 0; k < Dim; ++k) out.force[std::size_t(a) * Dim + std::size_t(k)] = f(k, a);
+        }
+      });
+  });
+  for (std::size_t q = 0; q < ids.size(); ++q) {
+    const ElementId element(ids[q]);
+    const Leaving& gone = leaving[q];
     solid_.with_element(mesh_, element, [&](const auto& b, const auto& bs, Index local) {
       using S = typename std::decay_t<decltype(b)>::Shape;
       const Index* en = b.nodes(local);
-      const MaterialModel& m = solid_.material_of(bs, local);
-      const auto xe = SolidType::template gather<S>(n.x, en);
-      const auto f = solid_.template element_force<S>(bs, local, xe);
-      const auto share = fem::lumped_mass<S, Dim>(SolidType::template gather<S>(X, en), m.density(), options_.thickness);
-      // the ledger's strain energy is the half-step measure ½(U^n + U^{n+1}) − ¼ Δuᵀ K Δu; for the
-      // element it equals U^{n+1} − ½ f^{n+1}·Δu (exact when linear), Δu = Δt v^{n+½}
-      Real f_dot_v = 0;
-      for (int a = 0; a < S::n_nodes; ++a)
-        for (int k = 0; k < Dim; ++k) f_dot_v += f(k, a) * n.v[std::size_t(en[a]) * Dim + k];
-      removed_strain += solid_.template element_strain_energy<S>(bs, local, xe) - 0.5 * dt_prev_ * f_dot_v;
-      removed_hourglass += SolidType::element_hourglass_energy(bs, local);
+      const Eigen::Map<const Eigen::Matrix<Real, S::n_nodes, 1>> share(gone.share.data());
+      const Eigen::Map<const Eigen::Matrix<Real, Dim, S::n_nodes>> f(gone.force.data());
+      removed_strain += gone.strain;
+      removed_hourglass += gone.hourglass;
       if constexpr (makes_particles) {
         std::vector<Real> state;
         for (int k = 0; k < int(MaterialModel::state_field_names.size()); ++k)
           state.push_back(solid_.state_field(mesh_, element, k));
         added_kinetic += converter_.template queue_particles<S>(
-            step_, time_, element, bs.material[std::size_t(local)], dem_.particles.size(), xe,
+            step_, time_, element, bs.material[std::size_t(local)], dem_.particles.size(), SolidType::template gather<S>(n.x, en),
             SolidType::template gather<S>(n.v, en), share, std::move(state), solid_.element_stress(mesh_, element));
       }
       StressRelease release{time_, 1, {}, {}};
@@ -482,7 +510,7 @@ void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
   solid_.build_gather(mesh_);
   if constexpr (has_contact) {
     dem_.boundary.rebuild(mesh_);
-    if constexpr (makes_particles) converter_.place(dem_.boundary.facets(), n.x, dem_.particles);
+    if constexpr (makes_particles) converter_.place(dem_.boundary.facets(), n.x, dem_.particles, options_.threads);
     // the new particles and faces join the candidate lists now, so that the step bound sees them
     ledger_.friction += update_contact_lists().slip_work;
   }

@@ -178,6 +178,11 @@ TEST_CASE("particle-facet candidates of the cell grid equal brute force", "[unit
   check_facets_against_brute_force<2>(5000, 2000, 13);
   check_facets_against_brute_force<3>(5000, 2000, 14);
   check_facets_against_brute_force<3>(5000, 2000, 14, 3);
+  // the facets are registered in slabs of cell planes, their number set by the threads
+  check_facets_against_brute_force<2>(5000, 2000, 13, 2);
+  check_facets_against_brute_force<2>(5000, 2000, 13, 7);
+  check_facets_against_brute_force<3>(5000, 2000, 14, 2);
+  check_facets_against_brute_force<3>(5000, 2000, 14, 7);
 }
 
 namespace {

@@ -293,3 +293,61 @@ TEST_CASE("a converted element's particle rests in its void and, pushed, touches
     CHECK(sim.contact_node_forces()[std::size_t(node) * 2] > 0);
   }
 }
+
+TEST_CASE("placing a batch on threads: each particle's room is the least over every face and particle, the same bits on 1, 2 "
+          "and 7 threads",
+          "[unit][conversion]") {
+  // a cube of 6000 tetrahedra with every third removed (their faces: the skin, over 5000 facets),
+  // the removed ones queued, the nodes then moved by up to a fifth of a cell (faces reach into
+  // the voids) and 400 particles already there
+  const Real h = 0.1;  // the cells
+  Mesh<3> mesh = structured_box(Vec<3>(1, 1, 1), 10, 10, 10, CellShape::tet);
+  std::vector<ElementId> removed;
+  for (Index e = 0; e < mesh.n_elements(); e += 3) removed.push_back(ElementId(e)), mesh.remove_element(ElementId(e));
+  std::vector<Facet> facets;
+  for (const ElementFace& f : FaceAdjacency<3>(mesh).skin(mesh)) facets.push_back(f.nodes);
+  REQUIRE(facets.size() > 5000);
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<Real> unit(-1, 1);
+  std::vector<Real> x(std::size_t(mesh.n_nodes()) * 3);
+  for (std::size_t d = 0; d < x.size(); ++d) x[d] = mesh.reference_positions()[d] + 0.2 * h * unit(rng);
+  auto batch = [&](int threads) {
+    Converter<3, InscribedParticle> c;
+    const auto& b = mesh.block<Tet4>();
+    for (ElementId e : removed) {
+      conversion::Corners<Tet4, 3> xe, ve = conversion::Corners<Tet4, 3>::Zero();
+      for (int a = 0; a < 4; ++a) xe.col(a) = mesh.reference_position(NodeId(b.nodes(e.value)[a]));
+      c.queue_particles<Tet4>(1, 0, e, 0, 0, xe, ve, masses_of<Tet4, 3>(xe), {}, Voigt<3>::Zero());
+    }
+    ParticleSet<3> particles(1);
+    std::mt19937_64 spread(5);
+    std::uniform_real_distribution<Real> in(0, 1);
+    for (int i = 0; i < 400; ++i) particles.add(Vec<3>(in(spread), in(spread), in(spread)), 0.01 + 0.02 * in(spread), 2700);
+    c.place(facets, x, particles, threads);
+    return std::pair{particles, c.n_limited};
+  };
+  const auto [one, limited] = batch(1);
+  REQUIRE(one.size() == 400 + Index(removed.size()));
+  CHECK(limited > 100);
+  CHECK(limited < Index(removed.size()));
+  // the room by brute force, in queue order: every face (no box reject), every particle before
+  for (Index q = 400; q < one.size(); ++q) {
+    const Vec<3> c = one.position(ParticleId(q));
+    const auto& b = mesh.block<Tet4>();
+    conversion::Corners<Tet4, 3> xe;
+    for (int a = 0; a < 4; ++a) xe.col(a) = mesh.reference_position(NodeId(b.nodes(removed[std::size_t(q - 400)].value)[a]));
+    const Real seed = conversion::distance_to_faces<Tet4, 3>(xe, c) * (1 - conversion::radius_clearance);
+    Real room = seed / (1 - conversion::radius_clearance);
+    for (const Facet& f : facets) room = std::min(room, conversion::distance_to_facet<3>(c, f, x));
+    for (Index j = 0; j < q; ++j) room = std::min(room, (one.position(ParticleId(j)) - c).norm() - one.radius()[std::size_t(j)]);
+    const Real r = (1 - conversion::radius_clearance) * room;
+    const Real expected = r < (1 - 1e-6) * seed ? std::max(r, 1e-3 * seed) : seed;
+    INFO("particle " << q);
+    REQUIRE(one.radius()[std::size_t(q)] == Approx(expected).epsilon(1e-14));
+  }
+  for (int threads : {2, 7}) {
+    const auto [many, limited_many] = batch(threads);
+    CHECK(limited_many == limited);
+    CHECK(std::equal(many.radius().begin(), many.radius().end(), one.radius().begin()));
+  }
+}

@@ -123,3 +123,30 @@ TEST_CASE("a sliver element lowers the stable step, and the simulator names it",
   CHECK(exact < 0.01 / cp);  // the sliver, not the square's size, sets the step
   CHECK(sim.time_step() == Approx(0.5 * sim.stable_time_step().dt));
 }
+
+TEST_CASE("the bound on threads sums each node's shares in the serial loop's order: the same bits on 1, 2 and 7 threads",
+          "[unit][stable_step]") {
+  const LinearElastic mat(2700, 30e9, 0.25);
+  auto bound_on = [&]<int Dim>(const Mesh<Dim>& m, int threads) {
+    SimulatorOptions<Dim> opt;
+    opt.threads = threads;
+    Simulator<Dim, LinearElastic> sim(Mesh<Dim>(m), opt);
+    sim.set_material("body", mat);
+    sim.prepare();
+    return sim.stable_time_step();
+  };
+  auto check = [&]<int Dim>(const Mesh<Dim>& m) {
+    const auto one = bound_on.template operator()<Dim>(m, 1);
+    INFO(Dim << "D, " << m.n_elements() << " elements");
+    CHECK(one.dt > 0);
+    for (int threads : {2, 7}) {
+      const auto many = bound_on.template operator()<Dim>(m, threads);
+      CHECK(many.dt == one.dt);  // (the masses split by demand: the nodes' sums, then pass 2)
+      CHECK(many.element == one.element);
+    }
+  };
+  // distorted meshes of several chunks, where the split moves the bound (see the first test)
+  check.operator()<2>(test::jittered_mesh<2>(CellShape::triangle, 12, 1));
+  check.operator()<3>(test::jittered_mesh<3>(CellShape::tet, 5, 4));
+  check.operator()<3>(test::jittered_mesh<3>(CellShape::hex, 6, 5));
+}

@@ -3,6 +3,7 @@
 /// The part of the blocks that particles can touch: the skin's facets (edges in 2D, triangles and
 /// quadrilaterals in 3D), nodes in outward order. It changes when elements are removed: the
 /// Simulator rebuilds it from the mesh then, and the detector sees the new version.
+#include "femdem/core/parallel.hpp"
 #include "femdem/mesh/skin.hpp"
 
 #include <algorithm>
@@ -61,25 +62,28 @@ class BlockBoundary {
   std::shared_ptr<const FaceAdjacency<Dim>> adjacency_;  ///< (shared by copies: it never changes)
 };
 
-/// Each facet's axis-aligned box (n_facets × Dim corners) at the given node positions.
+/// Each facet's axis-aligned box (n_facets × Dim corners) at the given node positions, in chunks
+/// of facets on `threads`.
 template <int Dim>
 void facet_boxes(const BlockBoundary<Dim>& boundary, std::span<const Real> position, std::vector<Real>& lo,
-                 std::vector<Real>& hi) {
+                 std::vector<Real>& hi, int threads = 1) {
   lo.assign(std::size_t(boundary.size()) * Dim, 0);
   hi.assign(std::size_t(boundary.size()) * Dim, 0);
-  for (std::size_t fi = 0; fi < std::size_t(boundary.size()); ++fi) {
-    const Facet& f = boundary.facets()[fi];
-    for (int k = 0; k < Dim; ++k) {
-      Real a = infinity, b = -infinity;
-      for (int q = 0; q < f.size; ++q) {
-        const Real c = position[std::size_t(f.nodes[std::size_t(q)]) * Dim + k];
-        a = std::min(a, c);
-        b = std::max(b, c);
+  parallel::for_chunks(boundary.size(), threads, [&](Index first, Index last) {
+    for (std::size_t fi = std::size_t(first); fi < std::size_t(last); ++fi) {
+      const Facet& f = boundary.facets()[fi];
+      for (int k = 0; k < Dim; ++k) {
+        Real a = infinity, b = -infinity;
+        for (int q = 0; q < f.size; ++q) {
+          const Real c = position[std::size_t(f.nodes[std::size_t(q)]) * Dim + k];
+          a = std::min(a, c);
+          b = std::max(b, c);
+        }
+        lo[fi * Dim + k] = a;
+        hi[fi * Dim + k] = b;
       }
-      lo[fi * Dim + k] = a;
-      hi[fi * Dim + k] = b;
     }
-  }
+  });
 }
 
 /// Copies the positions of `nodes` (in their order) into `out` and widens [lo, hi] to hold them.

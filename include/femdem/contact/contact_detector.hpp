@@ -379,7 +379,7 @@ class ContactDetector {
     if constexpr (requires(Broad& b) { b.set_threads(1); }) grid_->set_threads(threads_);  // where it builds in parallel
     grid_->build(x, r);
     partners_.offsets.clear();  // stale: the gather rebuilds it (only a gather on threads needs it)
-    facet_boxes<Dim>(boundary, nodes.position, box_lo_, box_hi_);
+    facet_boxes<Dim>(boundary, nodes.position, box_lo_, box_hi_, threads_);
     grid_->build_facets(x, r, box_lo_, box_hi_);
     // the candidates within reach before the next build (distance now < r + skin), in the grid's
     // order, with their distance now (a lower bound), and where the particles are now
@@ -418,7 +418,7 @@ class ContactDetector {
         wall_pairs_.insert(wall_pairs_.end(), part.begin(), part.end());
     walls_changed_ = false;
     built_particles_ = p.size();
-    stiffness_.estimate(law_, thickness_, p, boundary, nodes, grid_->pairs(), grid_->facet_pairs(), wall_pairs_);
+    stiffness_.estimate(law_, thickness_, p, boundary, nodes, grid_->pairs(), grid_->facet_pairs(), wall_pairs_, threads_);
   }
 
  public:

@@ -307,7 +307,7 @@ class FaceContact {
         shares_[fill[s]++] = share * normal;
       }
     }
-    facet_boxes<Dim>(boundary, nodes.position, box_lo_, box_hi_);
+    facet_boxes<Dim>(boundary, nodes.position, box_lo_, box_hi_, threads_);
     const Real mean_size = facets.empty() ? 0 : total_size / Real(facets.size());
     if (skin_ == 0) skin_ = 0.2 * mean_size;
     // the boundary nodes as points (radius 0) against the facets' boxes grown by the skin
@@ -326,8 +326,9 @@ class FaceContact {
       const Real cell = std::max(mean_size, skin_);
       const Vec<Dim> margin = Vec<Dim>::Constant(cell);
       CellGrid<Dim> grid(lo - margin, hi + margin, cell, skin_);
+      grid.set_threads(threads_);
       radius_.assign(slot_node_.size(), 0);
-      grid.build(x_at_build_, radius_);
+      grid.bin(x_at_build_, radius_);  // (the nodes' pairs among themselves are not wanted)
       grid.build_facets(x_at_build_, radius_, box_lo_, box_hi_);
       for (const auto& [s, f] : grid.facet_pairs()) {
         const Facet& facet = facets[std::size_t(f)];
@@ -338,11 +339,13 @@ class FaceContact {
     }
     // a pair that stays a candidate keeps its judgement; a new one is judged when first over the facet
     admission_.assign(candidates_.size(), Admission::undecided);
-    for (std::size_t q = 0; q < candidates_.size(); ++q) {
-      const auto it = std::lower_bound(order.begin(), order.end(), key_at_build_[q],
-                                       [&](std::size_t o, const Key& k) { return old_keys[o] < k; });
-      if (it != order.end() && old_keys[*it] == key_at_build_[q]) admission_[q] = old_admission[*it];
-    }
+    parallel::for_chunks(Index(candidates_.size()), threads_, [&](Index first, Index last) {
+      for (std::size_t q = std::size_t(first); q < std::size_t(last); ++q) {
+        const auto it = std::lower_bound(order.begin(), order.end(), key_at_build_[q],
+                                         [&](std::size_t o, const Key& k) { return old_keys[o] < k; });
+        if (it != order.end() && old_keys[*it] == key_at_build_[q]) admission_[q] = old_admission[*it];
+      }
+    });
     ++n_builds_;
   }
 

@@ -7,6 +7,7 @@
 /// so that none starts overlapping. Removing the element from the mesh, the nodes and the ledger
 /// is the Simulator's (it owns them).
 #include "femdem/conversion/inherit_motion.hpp"
+#include "femdem/core/parallel.hpp"
 #include "femdem/dem/particle_set.hpp"
 #include "femdem/mesh/mesh.hpp"
 
@@ -110,27 +111,48 @@ class Converter {
   /// pressed into the element) its radius shrinks to clear it, so that no particle starts with
   /// an overlap (an impulse the ledger would not see). Its mass and motion stay; such particles
   /// are counted (n_limited).
-  void place(std::span<const Facet> facets, const std::vector<Real>& x, ParticleSet<Dim>& particles) {
-    constexpr Real infinite = std::numeric_limits<Real>::infinity();
-    for (auto& p : made_) {
-      Real room = p.radius / (1 - conversion::radius_clearance);
-      for (const Facet& f : facets) {
-        bool near = true;  // cheap reject: the facet's box is farther than the room left
-        for (int k = 0; k < Dim && near; ++k) {
-          Real lo = infinite, hi = -infinite;
-          for (int a = 0; a < f.size; ++a) {
-            const Real c = x[std::size_t(f.nodes[std::size_t(a)]) * Dim + k];
-            lo = std::min(lo, c);
-            hi = std::max(hi, c);
-          }
-          near = p.position[k] > lo - room && p.position[k] < hi + room;
+  ///
+  /// The room against the faces and against the particles there before the batch is measured in
+  /// chunks of faces and of particles, on `threads`, each chunk for the whole queue (a batch is
+  /// often a handful of particles against 1e4–1e6 faces); the chunks' rooms combine by minimum,
+  /// which is exact: the same bits in any order. Against the batch's particles placed before it
+  /// (whose radii may have shrunk) in queue order.
+  void place(std::span<const Facet> facets, const std::vector<Real>& x, ParticleSet<Dim>& particles, int threads = 1) {
+    if (made_.empty()) return;
+    const Index before = particles.size();
+    std::vector<Real> rooms(made_.size());
+    for (std::size_t q = 0; q < made_.size(); ++q) rooms[q] = made_[q].radius / (1 - conversion::radius_clearance);
+    auto take_smaller = [&](const std::vector<std::vector<Real>>& parts) {
+      for (const auto& part : parts)
+        for (std::size_t q = 0; q < rooms.size(); ++q) rooms[q] = std::min(rooms[q], part[q]);
+    };
+    take_smaller(parallel::map_chunks<std::vector<Real>>(Index(facets.size()), threads, [&](Index lo, Index hi) {
+      std::vector<Real> room = rooms;
+      for (Index fi = lo; fi < hi; ++fi) {
+        const Facet& f = facets[std::size_t(fi)];
+        Vec<Dim> low = Vec<Dim>::Constant(std::numeric_limits<Real>::infinity()), high = -low;
+        for (int a = 0; a < f.size; ++a) {
+          const auto c = Eigen::Map<const Vec<Dim>>(x.data() + std::size_t(f.nodes[std::size_t(a)]) * Dim);
+          low = low.cwiseMin(c);
+          high = high.cwiseMax(c);
         }
-        if (near) room = std::min(room, conversion::distance_to_facet<Dim>(p.position, f, x));
+        for (std::size_t q = 0; q < made_.size(); ++q) {
+          // cheap reject: the facet's box is farther than the room left (its distance is no less)
+          const Vec<Dim>& c = made_[q].position;
+          if (((c.array() > low.array() - room[q]) && (c.array() < high.array() + room[q])).all())
+            room[q] = std::min(room[q], conversion::distance_to_facet<Dim>(c, f, x));
+        }
       }
-      for (Index j = 0; j < particles.size(); ++j) {
-        const Real gap = (particles.position(ParticleId(j)) - p.position).norm() - particles.radius()[std::size_t(j)];
-        room = std::min(room, gap);
-      }
+      return room;
+    }));
+    take_smaller(parallel::map_chunks<std::vector<Real>>(before, threads, [&](Index lo, Index hi) {
+      std::vector<Real> room(made_.size());
+      for (std::size_t q = 0; q < made_.size(); ++q) room[q] = gap_to_particles(made_[q], particles, lo, hi);
+      return room;
+    }));
+    for (std::size_t q = 0; q < made_.size(); ++q) {
+      InheritedParticle<Dim>& p = made_[q];
+      const Real room = std::min(rooms[q], gap_to_particles(p, particles, before, particles.size()));
       const Real r = (1 - conversion::radius_clearance) * room;
       if (r < (1 - 1e-6) * p.radius) {  // (not the round-off of the void's own sides)
         ++n_limited;
@@ -148,6 +170,14 @@ class Converter {
   }
 
  private:
+  /// The smallest gap between p's centre and the surfaces of particles [from, to).
+  static Real gap_to_particles(const InheritedParticle<Dim>& p, const ParticleSet<Dim>& particles, Index from, Index to) {
+    Real gap = std::numeric_limits<Real>::infinity();
+    for (Index j = from; j < to; ++j)
+      gap = std::min(gap, (particles.position(ParticleId(j)) - p.position).norm() - particles.radius()[std::size_t(j)]);
+    return gap;
+  }
+
   std::vector<ParticleSeed<Dim>> seeds_;  // scratch of queue_particles()
   std::vector<InheritedParticle<Dim>> made_;
 };

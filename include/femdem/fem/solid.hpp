@@ -183,6 +183,14 @@ class Solid {
   }
   /// Whether element forces go through the buffer and the gather (threads or ranks).
   [[nodiscard]] bool buffered() const { return settings_.threads > 1 || ranks_.distributed(); }
+  /// The gather of one process on threads — node i's corners are slots[offsets[i] ..
+  /// offsets[i + 1]), offsets into a buffer laid out as the element forces (Dim values per
+  /// corner), in ascending element id — for the sums over a node's elements in the serial
+  /// loop's order (the stable step's); null where the forces are not gathered or on ranks.
+  [[nodiscard]] const fem::ForceGather* corner_gather(const Mesh<Dim>& mesh) const {
+    return settings_.threads > 1 && !ranks_.distributed() && gather_.offsets.size() == std::size_t(mesh.n_nodes()) + 1
+               ? &gather_ : nullptr;
+  }
 
   /// node -> (element force slot) in ascending element id, for the threaded pass's gather (and
   /// the ranks' exchange).

@@ -53,23 +53,7 @@ class CellGrid {
   /// Finds all candidate pairs from scratch.
   void build(std::span<const Real> x, std::span<const Real> r) {
     const Index n = Index(r.size());
-    Real r_max = 0;
-    for (Real ri : r) r_max = std::max(r_max, ri);
-    if (2 * r_max + skin_ > cell_size_) resize(2 * r_max + skin_);
-    // counting sort of the particles into their cells (stable: ascending ids within a cell)
-    cell_of_.resize(std::size_t(n));
-    std::fill(cell_start_.begin(), cell_start_.end(), 0);
-    for (Index i = 0; i < n; ++i) {
-      const auto c = cell_coordinates(x, i);
-      const std::int64_t id = linear(c);
-      cell_of_[std::size_t(i)] = id;
-      ++cell_start_[std::size_t(id) + 1];
-    }
-    for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-    members_.resize(std::size_t(n));
-    fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (Index i = 0; i < n; ++i) members_[std::size_t(fill_[std::size_t(cell_of_[std::size_t(i)])]++)] = i;
-
+    bin(x, r);
     // the main loop over particles: own and neighbouring cells, partners j > i, in ascending j;
     // chunks of particles in parallel, their lists joined in chunk order
     parts_.resize(std::size_t(parallel::chunk_count(n)));
@@ -95,32 +79,82 @@ class CellGrid {
     ++n_builds_;
   }
 
+  /// Sorts the particles into their cells (stable: ascending ids within a cell), growing the
+  /// cells when 2 r_max + skin exceeds them: what build() and build_facets() start from. Enough
+  /// for build_facets() alone (points against facets, without their pairs among themselves).
+  void bin(std::span<const Real> x, std::span<const Real> r) {
+    const Index n = Index(r.size());
+    Real r_max = 0;
+    for (Real ri : r) r_max = std::max(r_max, ri);
+    if (2 * r_max + skin_ > cell_size_) resize(2 * r_max + skin_);
+    cell_of_.resize(std::size_t(n));
+    parallel::for_chunks(n, threads_, [&](Index lo, Index hi) {
+      for (Index i = lo; i < hi; ++i) cell_of_[std::size_t(i)] = linear(cell_coordinates(x, i));
+    });
+    std::fill(cell_start_.begin(), cell_start_.end(), 0);
+    for (Index i = 0; i < n; ++i) ++cell_start_[std::size_t(cell_of_[std::size_t(i)]) + 1];
+    for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+    members_.resize(std::size_t(n));
+    fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (Index i = 0; i < n; ++i) members_[std::size_t(fill_[std::size_t(cell_of_[std::size_t(i)])]++)] = i;
+  }
+
   /// Candidate (particle, facet) pairs from the facets' bounding boxes (n_facets × Dim corners):
   /// the pairs whose box lies closer than r + skin to the centre, in ascending (particle, facet)
   /// order. Each facet is registered in every cell its box, grown by r_max + skin, overlaps; a
-  /// particle then looks into its own cell only. Call after build() (which sizes the cells).
+  /// particle then looks into its own cell only. Call after build() or bin() (which size the cells).
   void build_facets(std::span<const Real> x, std::span<const Real> r, std::span<const Real> box_lo,
                     std::span<const Real> box_hi) {
     Real r_max = 0;
     for (Real ri : r) r_max = std::max(r_max, ri);
     const Real reach = r_max + skin_;
     const Index n_facets = Index(box_lo.size() / Dim);
-    std::fill(facet_start_.begin(), facet_start_.end(), 0);
-    facet_start_.resize(cell_start_.size(), 0);
-    auto for_cells = [&](Index f, auto&& g) {
-      std::array<std::int64_t, Dim> lo, hi;
-      for (int k = 0; k < Dim; ++k) {
-        lo[std::size_t(k)] = clamp_cell(box_lo[std::size_t(f) * Dim + k] - reach, k);
-        hi[std::size_t(k)] = clamp_cell(box_hi[std::size_t(f) * Dim + k] + reach, k);
+    // each facet's block of cells (its box grown by the reach), then the registration over slabs
+    // of cell planes (the last coordinate) in parallel: a slab's cells are a contiguous range of
+    // linear ids, and each slab visits the facets in ascending order, so every cell's list is the
+    // same whatever the slabs — their number follows the threads
+    facet_cells_.resize(std::size_t(n_facets) * 2 * Dim);
+    parallel::for_chunks(n_facets, threads_, [&](Index lo, Index hi) {
+      for (Index f = lo; f < hi; ++f)
+        for (int k = 0; k < Dim; ++k) {
+          facet_cells_[std::size_t(f) * 2 * Dim + std::size_t(k)] = clamp_cell(box_lo[std::size_t(f) * Dim + k] - reach, k);
+          facet_cells_[std::size_t(f) * 2 * Dim + Dim + std::size_t(k)] = clamp_cell(box_hi[std::size_t(f) * Dim + k] + reach, k);
+        }
+    });
+    const std::int64_t planes = n_cells_[Dim - 1], plane_cells = std::int64_t(cell_start_.size() - 1) / planes;
+    const Index n_slabs = threads_ == 1 ? 1 : Index(std::min<std::int64_t>(planes, 4 * threads_));
+    auto first_plane = [&](Index slab) { return planes * slab / n_slabs; };
+    auto for_registrations = [&](Index slab, auto&& g) {
+      const std::int64_t p0 = first_plane(slab), p1 = first_plane(slab + 1) - 1;
+      for (Index f = 0; f < n_facets; ++f) {
+        std::array<std::int64_t, Dim> lo, hi;
+        std::copy_n(facet_cells_.begin() + std::ptrdiff_t(f) * 2 * Dim, Dim, lo.begin());
+        std::copy_n(facet_cells_.begin() + std::ptrdiff_t(f) * 2 * Dim + Dim, Dim, hi.begin());
+        lo[Dim - 1] = std::max(lo[Dim - 1], p0);
+        hi[Dim - 1] = std::min(hi[Dim - 1], p1);
+        if (lo[Dim - 1] <= hi[Dim - 1]) for_each_cell(lo, hi, [&](std::int64_t c) { g(c, f); });
       }
-      for_each_cell(lo, hi, g);
     };
-    for (Index f = 0; f < n_facets; ++f) for_cells(f, [&](std::int64_t c) { ++facet_start_[std::size_t(c) + 1]; });
-    for (std::size_t c = 1; c < facet_start_.size(); ++c) facet_start_[c] += facet_start_[c - 1];
-    facet_members_.resize(std::size_t(facet_start_.back()));
-    fill_.assign(facet_start_.begin(), facet_start_.end() - 1);
-    for (Index f = 0; f < n_facets; ++f)
-      for_cells(f, [&](std::int64_t c) { facet_members_[std::size_t(fill_[std::size_t(c)]++)] = f; });
+    facet_start_.assign(cell_start_.size(), 0);
+    fill_.resize(cell_start_.size() - 1);
+    std::vector<std::int64_t> slab_total(std::size_t(n_slabs) + 1, 0);
+    auto count = [&](Index slab) {  // facet_start_[c + 1]: the facets of cells ≤ c within the slab
+      for_registrations(slab, [&](std::int64_t c, Index) { ++facet_start_[std::size_t(c) + 1]; });
+      const std::int64_t a = first_plane(slab) * plane_cells, b = first_plane(slab + 1) * plane_cells;
+      for (std::int64_t c = a + 1; c < b; ++c) facet_start_[std::size_t(c) + 1] += facet_start_[std::size_t(c)];
+      slab_total[std::size_t(slab) + 1] = facet_start_[std::size_t(b)];
+    };
+    parallel::ChunkPool::instance().run(n_slabs, threads_, count);
+    for (std::size_t q = 1; q < slab_total.size(); ++q) slab_total[q] += slab_total[q - 1];
+    auto enter = [&](Index slab) {  // (facet_start_[a], the previous slab's end, is its to write)
+      const std::int64_t a = first_plane(slab) * plane_cells, b = first_plane(slab + 1) * plane_cells;
+      for (std::int64_t c = a; c < b; ++c) facet_start_[std::size_t(c) + 1] += slab_total[std::size_t(slab)];
+      fill_[std::size_t(a)] = slab_total[std::size_t(slab)];
+      for (std::int64_t c = a + 1; c < b; ++c) fill_[std::size_t(c)] = facet_start_[std::size_t(c)];
+      for_registrations(slab, [&](std::int64_t c, Index f) { facet_members_[std::size_t(fill_[std::size_t(c)]++)] = f; });
+    };
+    facet_members_.resize(std::size_t(slab_total.back()));
+    parallel::ChunkPool::instance().run(n_slabs, threads_, enter);
     const Index n = Index(r.size());
     parts_.resize(std::size_t(parallel::chunk_count(n)));
     parallel::for_each_chunk(n, threads_, [&](Index chunk, Index lo, Index hi) {
@@ -244,6 +278,7 @@ class CellGrid {
   std::vector<CandidatePair> pairs_;
   std::vector<std::int64_t> facet_start_;
   std::vector<Index> facet_members_;
+  std::vector<std::int64_t> facet_cells_;  ///< scratch of build_facets(): each facet's cell block
   std::vector<CandidatePair> facet_pairs_;
   std::vector<std::vector<CandidatePair>> parts_;  ///< a build's lists per chunk of particles
   int threads_ = 1;
