@@ -144,7 +144,7 @@ void FEMDEM_SIMULATOR::prepare_model() {
     if (!dem_.detector)
       throw InputError("Simulator", "the contact slot has no law",
                        "call set_contact_law(...) before the first step ([contact] in a scene)");
-    if (mesh_.n_elements() > 0) dem_.boundary.rebuild(mesh_);
+    if (mesh_.n_elements() > 0) dem_.boundary.rebuild(mesh_, options_.threads);
     dem_.node_force.assign(nodes_.x.size(), 0);
     ledger_.contact = contact_pass(0, 0).stored_energy;
     ledger_.kinetic += particle_kinetic_energy();

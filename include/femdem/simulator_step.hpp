@@ -386,19 +386,12 @@ void FEMDEM_SIMULATOR::watch_nodes() {
 }
 
 /// Converts elements (a rule that removes them): their mass leaves their nodes, their force
-
 /// leaves the internal forces, their strain energy goes to the ledger's conversion term. A rule
-
 /// that creates particles lays them out (Converter::queue_particles()); they take the removed
-
 /// nodal mass and give it the element's linear and angular momentum; the kinetic energy they do
-
 /// not carry goes to the conversion term too. Nodes left without elements stop (their mass and
-
 /// momentum went with the element). Then masses, the force gather, the block skin, the contact
-
 /// lists and the stable step follow the new topology, in this step.
-
 FEMDEM_SIMULATOR_MEMBER
 void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
   const auto started = Clock::now();
@@ -509,7 +502,7 @@ void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
   }
   solid_.build_gather(mesh_);
   if constexpr (has_contact) {
-    dem_.boundary.rebuild(mesh_);
+    dem_.boundary.rebuild(mesh_, options_.threads);
     if constexpr (makes_particles) converter_.place(dem_.boundary.facets(), n.x, dem_.particles, options_.threads);
     // the new particles and faces join the candidate lists now, so that the step bound sees them
     ledger_.friction += update_contact_lists().slip_work;

@@ -1,5 +1,7 @@
 #include "femdem/mesh/skin.hpp"
 
+#include "femdem/core/parallel.hpp"
+
 #include <algorithm>
 
 namespace femdem {
@@ -121,17 +123,33 @@ FaceAdjacency<Dim>::FaceAdjacency(const Mesh<Dim>& mesh) : fingerprint_(fingerpr
 }
 
 template <int Dim>
-std::vector<ElementFace> FaceAdjacency<Dim>::skin(const Mesh<Dim>& mesh) const {
+bool FaceAdjacency<Dim>::open(const Mesh<Dim>& mesh, ElementId id, int k) const {
+  const Index other = other_[std::size_t(first_face_[std::size_t(id.value)] + k)];
+  if (other <= -2) {
+    int alive = 0;
+    for (Index o : shared_[std::size_t(-2 - other)]) alive += mesh.alive(ElementId(o));
+    return alive == 1;
+  }
+  return other == -1 || !mesh.alive(ElementId(other));
+}
+
+template <int Dim>
+std::vector<ElementFace> FaceAdjacency<Dim>::skin(const Mesh<Dim>& mesh, int threads) const {
+  // chunks of each block's elements on the threads, their faces joined in chunk order: ascending
   std::vector<ElementFace> out;
-  for_each_alive_face(mesh, [&](ElementId id, int k, auto make) {
-    const Index other = other_[std::size_t(first_face_[std::size_t(id.value)] + k)];
-    bool open = other == -1 || (other >= 0 && !mesh.alive(ElementId(other)));
-    if (other <= -2) {
-      int alive = 0;
-      for (Index o : shared_[std::size_t(-2 - other)]) alive += mesh.alive(ElementId(o));
-      open = alive == 1;
-    }
-    if (open) out.push_back(make());
+  mesh.for_each_block([&](const auto& b) {
+    using S = typename std::decay_t<decltype(b)>::Shape;
+    for (const auto& part : parallel::map_chunks<std::vector<ElementFace>>(b.size(), threads, [&](Index lo, Index hi) {
+           std::vector<ElementFace> faces;
+           for (Index e = lo; e < hi; ++e) {
+             const ElementId id(b.first + e);
+             if (!mesh.alive(id)) continue;
+             for (int k = 0; k < S::n_faces; ++k)
+               if (open(mesh, id, k)) faces.push_back(element_face<S>(id, k, b.nodes(e)));
+           }
+           return faces;
+         }))
+      out.insert(out.end(), part.begin(), part.end());
   });
   return out;
 }

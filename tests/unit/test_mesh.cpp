@@ -78,6 +78,7 @@ TEST_CASE("the face adjacency's skin equals the face index's as elements die", "
     for (int round = 0; round < 6; ++round) {
       const auto expected = FaceIndex<dim>(mesh).skin();
       CHECK(same(adjacency.skin(mesh), expected));
+      CHECK(same(adjacency.skin(mesh, 3), expected));  // (chunks of elements on threads)
       largest = std::max(largest, expected.size());
       for (Index e = 0; e < mesh.n_elements(); ++e)
         if (rng() % 5 == 0) mesh.remove_element(ElementId(e));

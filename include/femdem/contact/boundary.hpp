@@ -22,11 +22,11 @@ class BlockBoundary {
   /// The skin of the mesh's alive elements, in ascending (element, local face) order. The mesh's
   /// face adjacency is kept for the next rebuild while the mesh's connectivity stays the same
   /// (its elements only die), so a rebuild after a conversion batch is one linear pass.
-  void rebuild(const Mesh<Dim>& mesh) {
+  void rebuild(const Mesh<Dim>& mesh, int threads = 1) {
     if (!adjacency_ || adjacency_->fingerprint() != FaceAdjacency<Dim>::fingerprint(mesh))
       adjacency_ = std::make_shared<const FaceAdjacency<Dim>>(mesh);
     facets_.clear();
-    for (const ElementFace& f : adjacency_->skin(mesh)) facets_.push_back(f.nodes);
+    for (const ElementFace& f : adjacency_->skin(mesh, threads)) facets_.push_back(f.nodes);
     changed();
   }
   /// Sets the facets directly (tests, benchmarks, a rigid wall built in code).

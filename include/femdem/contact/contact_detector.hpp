@@ -157,11 +157,11 @@ class ContactDetector {
         const std::size_t i = std::size_t(c.first), j = std::size_t(c.second);
         release(h, {ContactKind::particle_pair, contact_area<Dim>(std::min(r[i], r[j]), thickness_), r[i], r[j],
                     m[i] * m[j] / (m[i] + m[j])}, result);
-      });
+      }, threads_);
       wall_state_.carry(old_wall_pairs_, wall_pairs_, [&](const CandidatePair& c, const History& h) {
         const std::size_t i = std::size_t(c.first);
         release(h, {ContactKind::particle_wall, contact_area<Dim>(r[i], thickness_), r[i], infinity, m[i]}, result);
-      });
+      }, threads_);
       result.rebuilt = true;
     }
     if (!result.rebuilt) return result;

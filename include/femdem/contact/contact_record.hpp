@@ -7,7 +7,9 @@
 #include "femdem/contact/broad_phase/candidate_pairs.hpp"
 #include "femdem/contact/narrow_phase/block_point.hpp"
 #include "femdem/core/error.hpp"
+#include "femdem/core/parallel.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <type_traits>
@@ -114,25 +116,34 @@ struct AlignedContacts {
   }
 
   /// Moves the state from the candidates `before` to `after` (both ascending); an active
-  /// contact that is no longer a candidate is handed to released(candidate, history).
+  /// contact that is no longer a candidate is handed to released(candidate, history), in the
+  /// order of `before`. Chunks of `before` run on `threads`, each from its first candidate's
+  /// place in `after` (the merge's position there: the same moves for any chunks).
   template <class Released>
-  void carry(const std::vector<CandidatePair>& before, const std::vector<CandidatePair>& after, Released&& released) {
+  void carry(const std::vector<CandidatePair>& before, const std::vector<CandidatePair>& after, Released&& released,
+             int threads = 1) {
     old_history_.swap(history);
     old_active_.swap(active);
     history.assign(after.size(), History{});
     active.assign(after.size(), 0);
     output.resize(after.size());
-    std::size_t q = 0;
-    for (std::size_t o = 0; o < old_active_.size(); ++o) {
-      if (!old_active_[o]) continue;
-      while (q < after.size() && after[q] < before[o]) ++q;
-      if (q < after.size() && after[q] == before[o]) {
-        history[q] = old_history_[o];
-        active[q] = 1;
-      } else {
-        released(before[o], old_history_[o]);
+    const auto lost = parallel::map_chunks<std::vector<std::size_t>>(Index(old_active_.size()), threads, [&](Index lo, Index hi) {
+      std::vector<std::size_t> gone;
+      std::size_t q = std::size_t(std::lower_bound(after.begin(), after.end(), before[std::size_t(lo)]) - after.begin());
+      for (std::size_t o = std::size_t(lo); o < std::size_t(hi); ++o) {
+        if (!old_active_[o]) continue;
+        while (q < after.size() && after[q] < before[o]) ++q;
+        if (q < after.size() && after[q] == before[o]) {
+          history[q] = old_history_[o];
+          active[q] = 1;
+        } else {
+          gone.push_back(o);
+        }
       }
-    }
+      return gone;
+    });
+    for (const auto& part : lost)
+      for (std::size_t o : part) released(before[o], old_history_[o]);
   }
 
  private:

@@ -51,8 +51,9 @@ class FaceAdjacency {
   explicit FaceAdjacency(const Mesh<Dim>& mesh);
 
   /// FaceIndex(mesh).skin() of the mesh's alive elements: the faces owned by exactly one alive
-  /// element, ascending (element, local face). `mesh` must have the topology this was built on.
-  [[nodiscard]] std::vector<ElementFace> skin(const Mesh<Dim>& mesh) const;
+  /// element, ascending (element, local face), found in chunks of elements on `threads`.
+  /// `mesh` must have the topology this was built on.
+  [[nodiscard]] std::vector<ElementFace> skin(const Mesh<Dim>& mesh, int threads = 1) const;
 
   /// A digest of the mesh's connectivity (nodes, elements, their nodes): equal for the meshes
   /// this adjacency fits.
@@ -60,6 +61,9 @@ class FaceAdjacency {
   [[nodiscard]] std::uint64_t fingerprint() const { return fingerprint_; }
 
  private:
+  /// Whether local face k of the alive element id is on the skin (no other alive owner).
+  [[nodiscard]] bool open(const Mesh<Dim>& mesh, ElementId id, int k) const;
+
   std::vector<Index> first_face_;  ///< element e's faces are [first_face_[e], first_face_[e + 1])
   /// Per element face: the element on its other side, −1 on the mesh's boundary, or −2 − g for a
   /// face shared by three or more elements (a non-manifold mesh), whose owners are shared_[g].
