@@ -132,7 +132,6 @@ struct BurstRun {
   Real balance_tolerance = 0;
   std::vector<Index>* balances = nullptr;  ///< per rank, when given: how often it balanced
   Index* intervals_alive = nullptr;        ///< when given: the balance intervals that end with elements alive
-  std::vector<Index>* idle = nullptr;      ///< per rank, when given: those intervals that end with none of its own
 };
 
 /// The burst of support_burst.hpp run on the given ranks (null: one process); its fingerprint
@@ -151,12 +150,6 @@ std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how
   while (sim.step_count() < how.steps) {
     sim.step();
     if (how.intervals_alive && sim.step_count() % 60 == 0 && sim.n_elements_alive() > 0) ++*how.intervals_alive;
-    if (ranks && how.idle && sim.step_count() % 60 == 0 && sim.n_elements_alive() > 0) {
-      Index own = 0;  // (the parts of the pass just taken: a balance at this step follows)
-      for (Index e = 0; e < sim.mesh().n_elements(); ++e)
-        own += sim.mesh().alive(ElementId(e)) && sim.element_ranks().owns(e) ? 1 : 0;
-      if (own == 0) ++(*how.idle)[std::size_t(ranks->rank())];
-    }
     if (sim.step_count() == how.checkpoint_at) {
       std::string bytes = sim.save_checkpoint();
       if (!ranks || ranks->rank() == 0) *how.checkpoint = std::move(bytes);
@@ -284,14 +277,11 @@ TEST_CASE("the elements parted again by the measured load give the one-process b
   const std::vector<Real> one = burst<2, ParticleCluster>(nullptr, {.steps = 500, .intervals_alive = &intervals});
   CHECK(intervals >= 3);
   for (int n : {2, 3}) {
-    std::vector<Index> balances(static_cast<std::size_t>(n), 0), idle(static_cast<std::size_t>(n), 0);
+    std::vector<Index> balances(static_cast<std::size_t>(n), 0);
     check_same(one,
                on_ranks<2, ParticleCluster>(
-                   n, {.steps = 500, .balance_interval = 60, .balance_tolerance = -1, .balances = &balances, .idle = &idle}),
+                   n, {.steps = 500, .balance_interval = 60, .balance_tolerance = -1, .balances = &balances}),
                fmt::format("2D, {} ranks balancing", n));
-    // (whether a rank's own elements were all converted at some interval depends on the parts,
-    // which follow the measured speeds: seen here on quiet runs, not under the sanitizers — not asserted)
-    (void)idle;
     // every rank balanced alike, at each of steps 60, 120, … while any element is alive — also
     // once a rank's region is all converted: it is given the measured ranks' mean speed, and
     // elements again

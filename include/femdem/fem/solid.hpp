@@ -183,6 +183,9 @@ class Solid {
   }
   /// Whether element forces go through the buffer and the gather (threads or ranks).
   [[nodiscard]] bool buffered() const { return settings_.threads > 1 || ranks_.distributed(); }
+  /// The element-force buffer's length (Dim values per corner of every element, alive or not,
+  /// blocks in order); 0 where the forces are not buffered.
+  [[nodiscard]] std::size_t force_buffer_size() const { return element_forces_.size(); }
   /// The gather of one process on threads — node i's corners are slots[offsets[i] ..
   /// offsets[i + 1]), offsets into a buffer laid out as the element forces (Dim values per
   /// corner), in ascending element id — for the sums over a node's elements in the serial

@@ -80,25 +80,28 @@ class StableStepBound {
     // node totals and stiffness-weighted totals of the own shares, summed in element order
     node_mass_.assign(std::size_t(mesh.n_nodes()), 0);
     node_demand_.assign(std::size_t(mesh.n_nodes()), 0);
+    // an alive element's shares of its nodes' mass and demand, corner by corner
+    auto for_each_share = [&](const auto& b, const auto& bs, Index e, auto&& take) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      const auto m0 = fem::lumped_mass<S, Dim>(SolidT::template gather<S>(X, b.nodes(e)), solid.material_of(bs, e).density(), 1);
+      for (int a = 0; a < S::n_nodes; ++a) take(a, m0[a], element_lambda_[std::size_t(b.first + e)] * m0[a]);
+    };
     if (const fem::ForceGather* by_node = solid.corner_gather(mesh)) {
       // on threads: each corner's two terms where its element force goes, then each node's sums
       // over its corners in the gather's order — ascending element id, the serial loop's bits
+      corner_terms_.resize(solid.force_buffer_size());
       std::size_t offset = 0;
-      solid.for_each_block(mesh, [&](const auto& b, const auto&) { offset += std::size_t(b.size()) * std::decay_t<decltype(b)>::Shape::n_nodes * Dim; });
-      corner_terms_.resize(offset);
-      offset = 0;
       solid.for_each_block(mesh, [&](const auto& b, const auto& bs) {
         using S = typename std::decay_t<decltype(b)>::Shape;
         parallel::for_chunks(b.size(), set.threads, [&](Index lo, Index hi) {
           for (Index e = lo; e < hi; ++e) {
             if (!mesh.alive(ElementId(b.first + e))) continue;
-            const auto m0 = fem::lumped_mass<S, Dim>(SolidT::template gather<S>(X, b.nodes(e)), solid.material_of(bs, e).density(), 1);
-            for (int a = 0; a < S::n_nodes; ++a) {
-              Real* t = corner_terms_.data() + offset + (std::size_t(e) * S::n_nodes + std::size_t(a)) * Dim;
-              t[0] = m0[a];
-              t[1] = element_lambda_[std::size_t(b.first + e)] * m0[a];
+            Real* corners = corner_terms_.data() + offset + std::size_t(e) * S::n_nodes * Dim;
+            for_each_share(b, bs, e, [&](int a, Real mass, Real demand) {
+              Real* t = corners + std::size_t(a) * Dim;
+              t[0] = mass, t[1] = demand;
               if constexpr (Dim == 3) t[2] = 0;
-            }
+            });
           }
         });
         offset += std::size_t(b.size()) * S::n_nodes * Dim;
@@ -108,14 +111,12 @@ class StableStepBound {
       for (std::size_t i = 0; i < node_mass_.size(); ++i) node_mass_[i] = node_terms_[i * Dim], node_demand_[i] = node_terms_[i * Dim + 1];
     } else {
       solid.for_each_block(mesh, [&](const auto& b, const auto& bs) {
-        using S = typename std::decay_t<decltype(b)>::Shape;
         for (Index e = 0; e < b.size(); ++e) {
           if (!mesh.alive(ElementId(b.first + e))) continue;
-          const auto m0 = fem::lumped_mass<S, Dim>(SolidT::template gather<S>(X, b.nodes(e)), solid.material_of(bs, e).density(), 1);
-          for (int a = 0; a < S::n_nodes; ++a) {
-            node_mass_[std::size_t(b.nodes(e)[a])] += m0[a];
-            node_demand_[std::size_t(b.nodes(e)[a])] += element_lambda_[std::size_t(b.first + e)] * m0[a];
-          }
+          for_each_share(b, bs, e, [&](int a, Real mass, Real demand) {
+            const std::size_t i = std::size_t(b.nodes(e)[a]);
+            node_mass_[i] += mass, node_demand_[i] += demand;
+          });
         }
       });
     }
