@@ -35,6 +35,7 @@ set(femdem_unit_sources
   unit/test_parts.cpp
   unit/test_configure.cpp
   unit/test_parameters.cpp
+  unit/test_exact_sum.cpp
   unit/test_fuzz_regressions.cpp)
 set(femdem_validation_sources
   validation/test_patch.cpp

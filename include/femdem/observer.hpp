@@ -6,6 +6,7 @@
 #include "femdem/core/checkpoint.hpp"
 #include "femdem/simulator_view.hpp"
 
+#include <exception>
 #include <functional>
 #include <string>
 #include <utility>
@@ -36,6 +37,9 @@ struct Observer {
   /// ranks brings every element's to every rank before calling such an observer; outputs of
   /// nodes, particles and energies alone need not wait for that).
   bool reads_element_states = true;
+  /// Whether it calls the ranks' collectives (view.communicator()): then every rank calls it,
+  /// alike, whatever ObservedOn it was added with.
+  bool collective = false;
 };
 
 /// Where an observer is called in a run spread over ranks: on the first rank (which then sees
@@ -47,7 +51,10 @@ enum class ObservedOn { first_rank, every_rank };
 template <int Dim>
 class ObserverList {
  public:
-  void add(Observer<Dim> o, ObservedOn on = ObservedOn::first_rank) { entries_.push_back({std::move(o), 0, 0, on}); }
+  void add(Observer<Dim> o, ObservedOn on = ObservedOn::first_rank) {
+    if (o.collective) on = ObservedOn::every_rank;
+    entries_.push_back({std::move(o), 0, 0, on});
+  }
   [[nodiscard]] std::size_t size() const { return entries_.size(); }
 
   /// Every schedule starts again at time 0 and step 0 (the run starts).
@@ -82,8 +89,10 @@ class ObserverList {
   /// Calls the observers due at (time, step) and moves their schedules on; `initial`: every
   /// observer with a schedule is due (the state before the first step). `first_rank` false (the
   /// other ranks of a distributed run): only the every-rank observers are called, the others'
-  /// schedules move on.
+  /// schedules move on. An observer that throws does not stop the others (a collective one must
+  /// still meet the other ranks): the first exception is thrown after them.
   void observe_due(const SimulatorView<Dim>& view, Real time, Index step, bool initial, bool first_rank = true) {
+    std::exception_ptr failed;
     for (auto& e : entries_) {
       const Schedule& s = e.observer.schedule;
       bool due = false;
@@ -96,14 +105,17 @@ class ObserverList {
         e.next_step = step + s.steps;
       }
       if (initial && (s.seconds > 0 || s.steps > 0)) due = true;
-      if (due && called_here(e, first_rank) && e.observer.observe) e.observer.observe(view);
+      if (due && called_here(e, first_rank) && e.observer.observe) call(failed, e.observer.observe, view);
     }
+    if (failed) std::rethrow_exception(failed);
   }
 
   /// Calls the finish hooks (last outputs, collection files); `first_rank` as for observe_due().
   void finish(const SimulatorView<Dim>& view, bool first_rank = true) {
+    std::exception_ptr failed;
     for (auto& e : entries_)
-      if (called_here(e, first_rank) && e.observer.finish) e.observer.finish(view);
+      if (called_here(e, first_rank) && e.observer.finish) call(failed, e.observer.finish, view);
+    if (failed) std::rethrow_exception(failed);
   }
 
   /// The schedules and each observer's own state as one string (its hooks may be absent).
@@ -141,6 +153,15 @@ class ObserverList {
     ObservedOn on;
   };
   static bool called_here(const Entry& e, bool first_rank) { return first_rank || e.on == ObservedOn::every_rank; }
+  /// hook(view), its exception kept in `failed` when it is the first.
+  static void call(std::exception_ptr& failed, const std::function<void(const SimulatorView<Dim>&)>& hook,
+                   const SimulatorView<Dim>& view) {
+    try {
+      hook(view);
+    } catch (...) {
+      if (!failed) failed = std::current_exception();
+    }
+  }
   std::vector<Entry> entries_;
 };
 

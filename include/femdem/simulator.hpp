@@ -307,6 +307,7 @@ class Simulator final : public SimulatorView<Dim> {
   int rank() const override { return solid_.ranks().rank(); }
   int n_ranks() const override { return solid_.ranks().communicator().size(); }
   bool owns_element(ElementId e) const override { return solid_.ranks().owns(e.value); }
+  const parallel::Communicator& communicator() const override { return solid_.ranks().communicator(); }
   Index n_particles() const override {
     if constexpr (has_contact) return dem_.particles.size();
     else return 0;

@@ -2,6 +2,7 @@
 /// \file simulator_view.hpp
 /// What observers (output writers, probes, user callbacks) see of a running simulation,
 /// independent of its policies. Virtual calls, made once per observation, never in the loops.
+#include "femdem/core/communicator.hpp"
 #include "femdem/core/sym_tensor.hpp"
 #include "femdem/dem/particle_set.hpp"
 #include "femdem/mesh/mesh.hpp"
@@ -54,6 +55,9 @@ class SimulatorView {
   [[nodiscard]] virtual int rank() const { return 0; }
   [[nodiscard]] virtual int n_ranks() const { return 1; }
   [[nodiscard]] virtual bool owns_element(ElementId) const { return true; }
+  /// The ranks' collectives, for an every-rank observer that sums its rank's own elements and
+  /// then the ranks' sums (a mean-stress probe); every rank calls such an observer alike.
+  [[nodiscard]] virtual const parallel::Communicator& communicator() const { return parallel::single_rank(); }
   /// Whether the last step failed a numerical check: the fields may hold NaN then, and
   /// observers that write the final state skip it (energy() is the last checked ledger).
   [[nodiscard]] virtual bool failed() const { return false; }

@@ -42,7 +42,7 @@ void HistoryRecorder<Dim>::State::record(const SimulatorView<Dim>& sim) {
                      sim.time_step(), e.hourglass);
   rows.push_back(std::move(row));
   const auto now = std::chrono::steady_clock::now();
-  if (std::chrono::duration<double>(now - last_flush).count() >= flush_seconds) {
+  if (sim.rank() == 0 && std::chrono::duration<double>(now - last_flush).count() >= flush_seconds) {
     write();
     last_flush = now;
   }
@@ -61,11 +61,12 @@ Observer<Dim> HistoryRecorder<Dim>::observer() const {
   Observer<Dim> o{schedule_, [s](const SimulatorView<Dim>& sim) { s->record(sim); },
                   [s](const SimulatorView<Dim>& sim) {
                     if (!sim.failed()) s->record(sim);  // a failed step's state may hold NaN
-                    s->write();
+                    if (sim.rank() == 0) s->write();
                   },
                   {},
                   {},
-                  std::any_of(s->probes.begin(), s->probes.end(), [](const Probe<Dim>& p) { return p.reads_element_states(); })};
+                  false,  // (a mean stress sums its rank's own elements: collective)
+                  std::any_of(s->probes.begin(), s->probes.end(), [](const Probe<Dim>& p) { return p.collective(); })};
   o.save = [s](CheckpointWriter& w) { s->serialize(w); };
   o.restore = [s](CheckpointReader& r) {
     s->serialize(r);

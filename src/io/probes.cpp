@@ -1,10 +1,13 @@
 #include "femdem/io/probes.hpp"
 
+#include "femdem/core/exact_sum.hpp"
 #include "femdem/fem/mass.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
+#include <span>
 
 namespace femdem::io {
 
@@ -53,11 +56,12 @@ Probe<Dim>::Probe(const Mesh<Dim>& mesh, std::string name, const std::string& gr
 template <int Dim>
 Real Probe<Dim>::evaluate(const SimulatorView<Dim>& sim) const {
   if (kind_ == Kind::stress) {
+    // Σ V σ and Σ V over the alive elements this rank computes, exact, then over the ranks
     const Mesh<Dim>& mesh = sim.mesh();
-    Real sum = 0, volume = 0;
+    std::array<ExactSum, 2> sums;  // V σ, V
     const auto x = sim.positions();
     for (ElementId e : elements_) {
-      if (!mesh.alive(e)) continue;
+      if (!mesh.alive(e) || !sim.owns_element(e)) continue;
       Real V = 0;
       mesh.for_each_block([&](const auto& b) {
         using S = typename std::decay_t<decltype(b)>::Shape;
@@ -68,18 +72,24 @@ Real Probe<Dim>::evaluate(const SimulatorView<Dim>& sim) const {
           for (int k = 0; k < Dim; ++k) xe(k, a) = x[std::size_t(n[a]) * Dim + k];
         V = element_volume<S, Dim>(xe, 1);
       });
-      sum += V * sim.element_stress(e)[component_];
-      volume += V;
+      sums[0] += V * sim.element_stress(e)[component_];
+      sums[1] += V;
     }
-    return volume > 0 ? sum / volume : 0;
+    if (sim.communicator().distributed()) {
+      const std::vector<ExactSum> all = parallel::all_gather(sim.communicator(), std::span<const ExactSum>(sums));
+      sums = {};
+      for (std::size_t k = 0; k < all.size(); ++k) sums[k % 2] += all[k];
+    }
+    const Real volume = sums[1].value();
+    return volume > 0 ? sums[0].value() / volume : 0;
   }
-  Real sum = 0;
+  ExactSum sum;
   for (NodeId n : nodes_) {
     if (kind_ == Kind::reaction) sum += sim.reaction(n)[component_];
     else if (kind_ == Kind::displacement) sum += sim.displacements()[std::size_t(n.value) * Dim + std::size_t(component_)];
     else sum += sim.velocities()[std::size_t(n.value) * Dim + std::size_t(component_)];
   }
-  return kind_ == Kind::reaction ? sum : sum / Real(nodes_.size());
+  return kind_ == Kind::reaction ? sum.value() : sum.value() / Real(nodes_.size());
 }
 
 template <int Dim>

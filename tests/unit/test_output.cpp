@@ -83,12 +83,16 @@ TEST_CASE("history.csv has the contract's columns, then femdem's, and one row pe
   std::vector<io::Probe<2>> probes;
   probes.emplace_back(sim.mesh(), "top_force", "top", "reaction_y");
   probes.emplace_back(sim.mesh(), "syy", "body", "stress_yy");
-  CHECK_FALSE(probes[0].reads_element_states());
-  CHECK(probes[1].reads_element_states());
+  CHECK_FALSE(probes[0].collective());
+  CHECK(probes[1].collective());
   io::HistoryRecorder<2> history(dir.path() / "history.csv", every_steps(5), probes);
-  // a history of node probes alone does not need the elements' states of other ranks
-  CHECK(history.observer().reads_element_states);
-  CHECK_FALSE(io::HistoryRecorder<2>(dir.path() / "h.csv", every_steps(5), {probes[0]}).observer().reads_element_states);
+  // no history needs the elements' states of other ranks: a mean stress is summed on every rank
+  // (a collective observer), a history of node probes alone on the first
+  CHECK_FALSE(history.observer().reads_element_states);
+  CHECK(history.observer().collective);
+  const auto of_nodes = io::HistoryRecorder<2>(dir.path() / "h.csv", every_steps(5), {probes[0]}).observer();
+  CHECK_FALSE(of_nodes.reads_element_states);
+  CHECK_FALSE(of_nodes.collective);
   sim.add_observer(history);
   for (int s = 0; s < 20; ++s) sim.step();
   sim.finish();

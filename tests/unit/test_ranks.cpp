@@ -132,10 +132,43 @@ struct BurstRun {
   Real balance_tolerance = 0;
   std::vector<Index>* balances = nullptr;  ///< per rank, when given: how often it balanced
   Index* intervals_alive = nullptr;        ///< when given: the balance intervals that end with elements alive
+  Index probes_after = 0;                  ///< the mean stresses probed every 25 steps after this one
 };
 
+/// The fingerprint's last 17 values are the ledger and the run's counts (support_burst.hpp): its
+/// element sums are added per rank and then in rank order, so they may differ in the last bits.
+constexpr std::size_t ledger_values = 17;
+
+/// The mean stresses of the block (its group "body"), xx and the last normal component, as
+/// io::Probe evaluates them: on ranks every rank alike, each summing its own elements.
+template <int Dim, class Rule>
+std::array<Real, 2> mean_stresses(const test::RockSim<Dim, Rule>& sim) {
+  const io::Probe<Dim> xx(sim.mesh(), "sxx", "body", "stress_xx"), last(sim.mesh(), "s", "body", Dim == 2 ? "stress_yy" : "stress_zz");
+  return {xx.evaluate(sim), last.evaluate(sim)};
+}
+
+/// The same means added naively in element order (one process): within rounding of the probes'.
+template <int Dim, class Rule>
+std::array<Real, 2> naive_mean_stresses(const test::RockSim<Dim, Rule>& sim) {
+  Real sxx = 0, slast = 0, volume = 0;
+  sim.mesh().for_each_block([&](const auto& b) {
+    using S = typename std::decay_t<decltype(b)>::Shape;
+    for (Index e = 0; e < b.size(); ++e) {
+      if (!sim.mesh().alive(ElementId(b.first + e))) continue;
+      Eigen::Matrix<Real, Dim, S::n_nodes> xe;
+      for (int a = 0; a < S::n_nodes; ++a)
+        for (int k = 0; k < Dim; ++k) xe(k, a) = sim.positions()[std::size_t(b.nodes(e)[a]) * Dim + std::size_t(k)];
+      const Real V = element_volume<S, Dim>(xe, 1);
+      const auto s = sim.element_stress(ElementId(b.first + e));
+      sxx += V * s[0], slast += V * s[Dim - 1], volume += V;
+    }
+  });
+  return {sxx / volume, slast / volume};
+}
+
 /// The burst of support_burst.hpp run on the given ranks (null: one process); its fingerprint
-/// after every rank got every element's state.
+/// after every rank got every element's state, with the mean-stress probes every 25 steps (every
+/// rank holding only its own elements' stresses then) just ahead of the ledger.
 template <int Dim, class Rule>
 std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how) {
   SimulatorOptions<Dim> opt;
@@ -147,8 +180,17 @@ std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how
   test::RockSim<Dim, Rule> sim(test::block<Dim>(how.hexahedra), opt);
   test::set_up(sim);
   if (how.restore) sim.restore_checkpoint(*how.restore, "checkpoint");
+  std::vector<Real> probes;  // every 25 steps after probes_after while elements are alive
   while (sim.step_count() < how.steps) {
     sim.step();
+    if (sim.step_count() % 25 == 0 && sim.step_count() > how.probes_after && sim.n_elements_alive() > 0) {
+      const std::array<Real, 2> p = mean_stresses(sim);
+      probes.insert(probes.end(), p.begin(), p.end());
+      if (!ranks) {
+        const std::array<Real, 2> naive = naive_mean_stresses(sim);
+        for (int k : {0, 1}) CHECK(std::abs(p[k] - naive[k]) <= 1e-13 * std::abs(naive[k]));
+      }
+    }
     if (how.intervals_alive && sim.step_count() % 60 == 0 && sim.n_elements_alive() > 0) ++*how.intervals_alive;
     if (sim.step_count() == how.checkpoint_at) {
       std::string bytes = sim.save_checkpoint();
@@ -170,12 +212,11 @@ std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how
   if (ranks && how.balances) (*how.balances)[std::size_t(ranks->rank())] = sim.n_balances();
   sim.share_element_states();
   sim.share_node_states();
-  return test::fingerprint(sim);
+  std::vector<Real> f = test::fingerprint(sim);
+  f.insert(f.end() - std::ptrdiff_t(ledger_values), probes.begin(), probes.end());
+  if (!ranks && how.steps >= 400) CHECK(probes.size() >= 2 * 4);  // (the bursts: 4 to 8 rows)
+  return f;
 }
-
-/// The fingerprint's last 17 values are the ledger and the run's counts (support_burst.hpp): its
-/// element sums are added per rank and then in rank order, so they may differ in the last bits.
-constexpr std::size_t ledger_values = 17;
 
 /// Every rank's fingerprint against the one-process one: the state the same bits, the ledger
 /// within 1e-12.
@@ -215,18 +256,22 @@ void check_ranks(Index steps, Real min_conversions, bool hexahedra = false) {
 /// restored on 2 ranks).
 template <int Dim, class Rule>
 void check_ranks_restart(Index steps, Real min_conversions_after) {
-  const std::vector<Real> one = burst<Dim, Rule>(nullptr, {.steps = steps});
+  const Index half_way = steps / 2;  // (the probes are compared after it: a restart runs from there)
+  const std::vector<Real> one = burst<Dim, Rule>(nullptr, {.steps = steps, .probes_after = half_way});
   std::string of_ranks, of_one;
-  check_same(one, on_ranks<Dim, Rule>(2, {.steps = steps, .checkpoint_at = steps / 2, .checkpoint = &of_ranks}),
+  check_same(one, on_ranks<Dim, Rule>(2, {.steps = steps, .checkpoint_at = half_way, .checkpoint = &of_ranks, .probes_after = half_way}),
              fmt::format("{}D, 2 ranks saving", Dim));
-  const std::vector<Real> half = burst<Dim, Rule>(nullptr, {.steps = steps / 2, .checkpoint_at = steps / 2, .checkpoint = &of_one});
+  const std::vector<Real> half = burst<Dim, Rule>(nullptr, {.steps = half_way, .checkpoint_at = half_way, .checkpoint = &of_one});
   CHECK(one[one.size() - 3] - half[half.size() - 3] >= min_conversions_after);  // conversions after the checkpoint
   REQUIRE(!of_ranks.empty());
-  check_same(one, on_ranks<Dim, Rule>(3, {.steps = steps, .restore = &of_ranks}), fmt::format("{}D, 3 ranks from 2", Dim));
-  check_same(one, {burst<Dim, Rule>(nullptr, {.steps = steps, .restore = &of_ranks})}, fmt::format("{}D, 1 rank from 2", Dim));
-  check_same(one, {burst<Dim, Rule>(nullptr, {.steps = steps, .threads = 2, .restore = &of_ranks})},
+  check_same(one, on_ranks<Dim, Rule>(3, {.steps = steps, .restore = &of_ranks, .probes_after = half_way}),
+             fmt::format("{}D, 3 ranks from 2", Dim));
+  check_same(one, {burst<Dim, Rule>(nullptr, {.steps = steps, .restore = &of_ranks, .probes_after = half_way})},
+             fmt::format("{}D, 1 rank from 2", Dim));
+  check_same(one, {burst<Dim, Rule>(nullptr, {.steps = steps, .threads = 2, .restore = &of_ranks, .probes_after = half_way})},
              fmt::format("{}D, 2 threads from 2 ranks", Dim));
-  check_same(one, on_ranks<Dim, Rule>(2, {.steps = steps, .restore = &of_one}), fmt::format("{}D, 2 ranks from 1", Dim));
+  check_same(one, on_ranks<Dim, Rule>(2, {.steps = steps, .restore = &of_one, .probes_after = half_way}),
+             fmt::format("{}D, 2 ranks from 1", Dim));
 }
 
 /// Before the nodes are shared: every node is counted by exactly one rank, every node a rank

@@ -21,8 +21,9 @@ namespace femdem::io {
 template <int Dim>
 class HistoryRecorder {
  public:
-  /// `rank`: this process's in a run spread over ranks (only the first records and writes; it
-  /// alone rewrites the file on a restart).
+  /// `rank`: this process's in a run spread over ranks (only the first writes; it alone
+  /// rewrites the file on a restart). With a collective probe (a mean stress) the observer is
+  /// called on every rank, which sums its own elements (Observer::collective).
   HistoryRecorder(std::filesystem::path file, Schedule schedule, std::vector<Probe<Dim>> probes,
                   double flush_seconds = 2.0, int rank = 0);
   [[nodiscard]] Observer<Dim> observer() const;

@@ -5,6 +5,8 @@
 ///   displacement_x|y|z  mean displacement of the group's nodes
 ///   velocity_x|y|z      mean velocity of the group's nodes
 ///   stress_xx|yy|zz|xy|yz|xz  volume-weighted mean stress of the group's elements
+/// The sums over a group are exact and rounded once (core/exact_sum.hpp): the order of the
+/// nodes, of the elements and of the ranks that hold them does not change a bit.
 #include "femdem/simulator_view.hpp"
 
 #include <string>
@@ -18,9 +20,13 @@ class Probe {
   /// Throws InputError for an unknown quantity or group, or a component the dimension lacks.
   Probe(const Mesh<Dim>& mesh, std::string name, const std::string& group, const std::string& quantity);
   [[nodiscard]] const std::string& name() const { return name_; }
+  /// The probe's value: the same bits on any number of ranks and threads. A collective() probe
+  /// is evaluated by every rank alike (the rank sums its own elements).
   [[nodiscard]] Real evaluate(const SimulatorView<Dim>& sim) const;
-  /// Whether it reads element stresses (a mean stress), not only nodes.
-  [[nodiscard]] bool reads_element_states() const { return kind_ == Kind::stress; }
+  /// Whether it is a sum over elements (a mean stress): each rank sums the elements it computes,
+  /// exactly (core/exact_sum.hpp), and the ranks' sums are added — every rank calls evaluate(),
+  /// in the same order, and none needs the stresses of another rank's elements.
+  [[nodiscard]] bool collective() const { return kind_ == Kind::stress; }
 
  private:
   enum class Kind { reaction, displacement, velocity, stress };
