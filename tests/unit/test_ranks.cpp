@@ -133,6 +133,9 @@ struct BurstRun {
   std::vector<Index>* balances = nullptr;  ///< per rank, when given: how often it balanced
   Index* intervals_alive = nullptr;        ///< when given: the balance intervals that end with elements alive
   Index probes_after = 0;                  ///< the mean stresses probed every 25 steps after this one
+  std::vector<int>* saved_parts = nullptr;     ///< when given: the elements' ranks at the checkpoint (first rank's)
+  std::vector<int>* restored_parts = nullptr;  ///< when given: the elements' ranks just restored (first rank's)
+  Index* restored_balances = nullptr;          ///< when given: the balances counted just after the restore
 };
 
 /// The fingerprint's last 17 values are the ledger and the run's counts (support_burst.hpp): its
@@ -179,7 +182,10 @@ std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how
   opt.balance_tolerance = how.balance_tolerance;
   test::RockSim<Dim, Rule> sim(test::block<Dim>(how.hexahedra), opt);
   test::set_up(sim);
+  const bool first = !ranks || ranks->rank() == 0;
   if (how.restore) sim.restore_checkpoint(*how.restore, "checkpoint");
+  if (how.restored_parts && first) *how.restored_parts = sim.element_ranks().parts();
+  if (how.restored_balances && first) *how.restored_balances = sim.n_balances();
   std::vector<Real> probes;  // every 25 steps after probes_after while elements are alive
   while (sim.step_count() < how.steps) {
     sim.step();
@@ -194,7 +200,8 @@ std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how
     if (how.intervals_alive && sim.step_count() % 60 == 0 && sim.n_elements_alive() > 0) ++*how.intervals_alive;
     if (sim.step_count() == how.checkpoint_at) {
       std::string bytes = sim.save_checkpoint();
-      if (!ranks || ranks->rank() == 0) *how.checkpoint = std::move(bytes);
+      if (first) *how.checkpoint = std::move(bytes);
+      if (how.saved_parts && first) *how.saved_parts = sim.element_ranks().parts();
     }
   }
   if (ranks && how.held) {
@@ -352,6 +359,42 @@ TEST_CASE("a conversion burst over 2 and 3 ranks gives the one-process bits (2D 
 TEST_CASE("a checkpoint of 2 ranks restores on 3 ranks, one process and 2 threads to the one-process bits", "[unit][ranks]") {
   check_ranks_restart<2, ParticleCluster>(500, 5);
   check_ranks_restart<3, InscribedParticle>(400, 5);
+}
+
+TEST_CASE("a checkpoint keeps the balanced parts for a restart on as many ranks; another number parts afresh", "[unit][ranks]") {
+  const Index steps = 500, half_way = 250;
+  const std::vector<Real> one = burst<2, ParticleCluster>(nullptr, {.steps = steps, .probes_after = half_way});
+  // saved on 2 ranks balancing at every 60 steps: the parts at step 250 follow the measured
+  // speeds and the elements alive at step 240
+  std::string checkpoint;
+  std::vector<int> saved;
+  std::vector<Index> balances(2, 0);
+  check_same(one,
+             on_ranks<2, ParticleCluster>(2, {.steps = steps, .checkpoint_at = half_way, .checkpoint = &checkpoint,
+                                              .balance_interval = 60, .balance_tolerance = -1, .balances = &balances,
+                                              .probes_after = half_way, .saved_parts = &saved}),
+             "2 ranks balancing, saving");
+  const Mesh<2> block = test::block<2>();
+  const std::vector<int> even2 = partition_elements(block, 2), even3 = partition_elements(block, 3);
+  REQUIRE(saved.size() == std::size_t(block.n_elements()));
+  CHECK(saved != even2);  // (the balances moved elements)
+  // restored on 2 ranks: the saved parts and the 4 balances before step 250 (60, 120, 180, 240)
+  std::vector<int> restored;
+  Index restored_balances = -1;
+  check_same(one,
+             on_ranks<2, ParticleCluster>(2, {.steps = steps, .restore = &checkpoint, .probes_after = half_way,
+                                              .restored_parts = &restored, .restored_balances = &restored_balances}),
+             "2 ranks from 2 balanced");
+  CHECK(restored == saved);
+  CHECK(restored_balances == 4);
+  // on 3 ranks: parted afresh, as a run on 3 ranks starts
+  check_same(one, on_ranks<2, ParticleCluster>(3, {.steps = steps, .restore = &checkpoint, .probes_after = half_way, .restored_parts = &restored}),
+             "3 ranks from 2 balanced");
+  CHECK(restored == even3);
+  // one process: no parts
+  check_same(one, {burst<2, ParticleCluster>(nullptr, {.steps = steps, .restore = &checkpoint, .probes_after = half_way, .restored_parts = &restored})},
+             "1 rank from 2 balanced");
+  CHECK(restored.empty());
 }
 
 TEST_CASE("an error on one rank ends every rank with the same kind of error", "[unit][ranks]") {

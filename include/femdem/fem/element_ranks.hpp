@@ -39,6 +39,8 @@ class ElementRanks {
   [[nodiscard]] int rank() const { return communicator().rank(); }
   [[nodiscard]] int owner(Index element) const { return owner_.empty() ? 0 : owner_[std::size_t(element)]; }
   [[nodiscard]] bool owns(Index element) const { return owner(element) == rank(); }
+  /// Every element's rank (empty before distribute()).
+  [[nodiscard]] const std::vector<int>& parts() const { return owner_; }
 
   /// Per element: alive and computed by this rank — the kernels' and the energy sums' flags,
   /// set by plan() (the alive flags change only with the topology, which plans again).
