@@ -361,7 +361,7 @@ TEST_CASE("a checkpoint of 2 ranks restores on 3 ranks, one process and 2 thread
   check_ranks_restart<3, InscribedParticle>(400, 5);
 }
 
-TEST_CASE("a checkpoint keeps the balanced parts for a restart on as many ranks; another number parts afresh", "[unit][ranks]") {
+TEST_CASE("a checkpoint keeps the balanced parts for a restart on as many ranks, another number parts afresh", "[unit][ranks]") {
   const Index steps = 500, half_way = 250;
   const std::vector<Real> one = burst<2, ParticleCluster>(nullptr, {.steps = steps, .probes_after = half_way});
   // saved on 2 ranks balancing at every 60 steps: the parts at step 250 follow the measured
