@@ -24,6 +24,7 @@
 #include "femdem/fem/boundary_conditions.hpp"
 #include "femdem/fem/node_set.hpp"
 #include "femdem/fem/solid.hpp"
+#include "femdem/fem/yield_cost_fit.hpp"
 #include "femdem/material/concepts.hpp"
 #include "femdem/mesh/mesh.hpp"
 #include "femdem/mesh/partition.hpp"
@@ -304,6 +305,9 @@ class Simulator final : public SimulatorView<Dim> {
   bool element_reached_limit(ElementId e) const override { return solid_.reached_limit(mesh_, e); }
   /// On ranks: how often the elements were parted again by the measured load (balance_ranks()).
   [[nodiscard]] Index n_balances() const { return n_balances_; }
+  /// On ranks: what an element whose material yielded costs in elastic ones, as the balance last
+  /// measured it (1 before two checks have told them apart).
+  [[nodiscard]] double yield_cost_factor() const { return yield_fit_.factor(); }
   int rank() const override { return solid_.ranks().rank(); }
   int n_ranks() const override { return solid_.ranks().communicator().size(); }
   bool owns_element(ElementId e) const override { return solid_.ranks().owns(e.value); }
@@ -425,6 +429,10 @@ class Simulator final : public SimulatorView<Dim> {
   bool prepared_ = false;
   bool nodes_whole_ = true;  ///< on ranks: every rank holds every node's current state
   Index n_balances_ = 0;     ///< on ranks: how often balance_ranks() parted the elements again
+  /// On ranks, for the balance: the elements' state digests at the last check (what changed
+  /// since yielded), and the cost of a yielding element fitted to the checks' measurements.
+  std::vector<std::uint64_t> state_digests_;
+  fem::YieldCostFit yield_fit_;
   Real time_ = 0, dt_ = 0, dt_prev_ = 0;
   Index step_ = 0;
   mutable Real floor_ = -1;

@@ -261,12 +261,13 @@ void FEMDEM_SIMULATOR::serialize(Archive& ar) {
   }
   ar(converter_, n_alive_, profile_, initial_overlap_, ledger_, checked_ledger_, failed_, ledger_step_,
      checked_ledger_step_, force_ledger_, time_, dt_, dt_prev_, step_, floor_, observers_);
-  // the elements' parts on ranks (balanced by measured load since the start): a restart on as
-  // many ranks takes them, one on another number parts afresh — the bits are the same either way
+  // the elements' parts on ranks (balanced by measured load since the start) and what the
+  // balance measured: a restart on as many ranks takes the parts, one on another number parts
+  // afresh — the bits are the same either way
   const fem::ElementRanks& ranks = solid_.ranks();
   std::int32_t parts_ranks = ranks.distributed() ? ranks.communicator().size() : 1;
   std::vector<int> parts = Archive::loading || !ranks.distributed() ? std::vector<int>{} : ranks.parts();
-  ar(parts_ranks, parts, n_balances_);
+  ar(parts_ranks, parts, n_balances_, state_digests_, yield_fit_);
   if constexpr (Archive::loading) {
     if (ranks.distributed() && parts_ranks == ranks.communicator().size() && parts.size() == std::size_t(mesh_.n_elements())) {
       for (int q : parts)

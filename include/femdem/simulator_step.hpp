@@ -335,22 +335,44 @@ void FEMDEM_SIMULATOR::balance_ranks() {
   const fem::ElementRanks& ranks = solid_.ranks();
   const Index every = options_.balance_interval;
   if (!ranks.distributed() || every <= 0 || step_ % every != 0 || n_alive_ == 0) return;
-  // every rank decides alike: the kernels' seconds came with the last pass's forces
+  // every rank decides alike: the kernels' seconds since the last check came with the last
+  // pass's forces, and every rank gets every element's state
   const parallel::Communicator& comm = ranks.communicator();
   const std::size_t n = std::size_t(comm.size());
-  std::vector<double> cost(n, 0), seconds(n, 0), speed(n, 0);
+  solid_.share_all_states(mesh_);  // (the digests below; what the new owners compute from)
+  // an element whose material state changed since the last check yielded (or damaged) in it:
+  // its material's return costs more than the elastic path — in 3D several times — and a
+  // shear band stays where it formed, so the parts weigh it by the cost measured below
+  std::vector<std::uint64_t> digests = solid_.state_digests(mesh_);
+  const bool compared = digests.size() == state_digests_.size();
+  std::vector<std::uint8_t> yielded(std::size_t(mesh_.n_elements()), 0);
+  std::vector<double> elastic(n, 0), yielding(n, 0), seconds(n, 0), cost(n, 0), speed(n, 0);
+  std::vector<Index> shape_cost(std::size_t(mesh_.n_elements()), 0);
   mesh_.for_each_block([&](const auto& b) {
     using S = typename std::decay_t<decltype(b)>::Shape;
-    for (Index e = 0; e < b.size(); ++e)
-      if (mesh_.alive(ElementId(b.first + e))) cost[std::size_t(ranks.owner(b.first + e))] += double(element_cost<S>());
+    for (Index e = 0; e < b.size(); ++e) {
+      const std::size_t id = std::size_t(b.first + e);
+      if (!mesh_.alive(ElementId(Index(id)))) continue;
+      shape_cost[id] = element_cost<S>();
+      yielded[id] = compared && digests[id] != state_digests_[id];
+      (yielded[id] ? yielding : elastic)[std::size_t(ranks.owner(Index(id)))] += double(shape_cost[id]);
+    }
   });
+  state_digests_ = std::move(digests);
+  for (std::size_t q = 0; q < n; ++q) seconds[q] = ranks.kernel_seconds_of(int(q));
+  solid_.restart_kernel_seconds();  // (every rank at this step: the next check measures from here)
+  for (std::size_t q = 0; q < n; ++q) yield_fit_.add(elastic[q], yielding[q], seconds[q]);
+  const double yield_factor = yield_fit_.factor();
+  std::vector<Index> costs(shape_cost.size(), 0);
+  for (std::size_t e = 0; e < costs.size(); ++e)
+    costs[e] = yielded[e] ? Index(std::lround(double(shape_cost[e]) * yield_factor)) : shape_cost[e];
   // a rank left without alive elements (its region converted) has nothing measured: it is given
   // the measured ranks' mean speed, and its time now (none) makes the imbalance that hands it
   // elements again
   double measured_speed = 0;
   int n_measured = 0;
   for (std::size_t q = 0; q < n; ++q) {
-    seconds[q] = ranks.kernel_seconds_of(int(q));
+    cost[q] = elastic[q] + yield_factor * yielding[q];
     if (seconds[q] > 0 && cost[q] > 0) {
       speed[q] = cost[q] / seconds[q];
       measured_speed += speed[q];
@@ -367,9 +389,8 @@ void FEMDEM_SIMULATOR::balance_ranks() {
     slowest = std::max(slowest, time);
   }
   if (slowest <= (1 + options_.balance_tolerance) * mean) return;
-  solid_.share_all_states(mesh_);  // (what the new owners compute from)
   share_node_states();
-  solid_.distribute(comm, partition_elements(mesh_, int(n), nullptr, speed));
+  solid_.distribute(comm, partition_elements(mesh_, int(n), nullptr, speed, costs));
   solid_.fit_force_buffer(mesh_);
   watch_nodes();
   ++n_balances_;

@@ -91,7 +91,7 @@ template <class Conversion, class Sim>
     summary.set("exchange_bytes_per_step", f.exchange_bytes);
     summary.set("shared_nodes", f.shared_nodes).set("shared_corners", f.shared_corners);
     if constexpr (requires { sim.n_balances(); })  // (SimulatorOptions::balance_interval)
-      summary.set("load_balances", static_cast<long long>(sim.n_balances()));
+      summary.set("load_balances", static_cast<long long>(sim.n_balances())).set("yield_cost_factor", sim.yield_cost_factor());
   }
   summary.set("restarted_from", f.restarted_from);
   summary.set("n_checkpoints", static_cast<long long>(f.n_checkpoints));

@@ -72,7 +72,8 @@ std::vector<int> by_order(const std::vector<Index>& cost, const std::vector<doub
 }  // namespace
 
 template <int Dim>
-std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::string* method, std::span<const double> targets) {
+std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::string* method, std::span<const double> targets,
+                                    std::span<const Index> costs) {
   if (parts < 1) throw Error("partition_elements", fmt::format("{} parts asked for", parts), "ask for one part or more");
   std::vector<double> share(std::size_t(parts), 1.0 / parts);
   if (!targets.empty()) {
@@ -84,7 +85,13 @@ std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::strin
                   "give one positive share per part");
     for (std::size_t q = 0; q < share.size(); ++q) share[q] = targets[q] / sum;
   }
-  const ElementGraph<Dim> g = element_graph(mesh);
+  ElementGraph<Dim> g = element_graph(mesh);
+  if (!costs.empty()) {
+    if (costs.size() != std::size_t(mesh.n_elements()) || std::any_of(costs.begin(), costs.end(), [](Index c) { return c < 0; }))
+      throw Error("partition_elements", fmt::format("{} costs for {} elements", costs.size(), mesh.n_elements()),
+                  "give one cost of 0 or more per element");
+    g.cost.assign(costs.begin(), costs.end());
+  }
   if (method) *method = "element order";
   if (parts == 1 || mesh.n_elements() == 0) return std::vector<int>(std::size_t(mesh.n_elements()), 0);
 #ifdef FEMDEM_WITH_METIS
@@ -114,7 +121,7 @@ std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::strin
   return by_order(g.cost, share);
 }
 
-template std::vector<int> partition_elements<2>(const Mesh<2>&, int, std::string*, std::span<const double>);
-template std::vector<int> partition_elements<3>(const Mesh<3>&, int, std::string*, std::span<const double>);
+template std::vector<int> partition_elements<2>(const Mesh<2>&, int, std::string*, std::span<const double>, std::span<const Index>);
+template std::vector<int> partition_elements<3>(const Mesh<3>&, int, std::string*, std::span<const double>, std::span<const Index>);
 
 }  // namespace femdem

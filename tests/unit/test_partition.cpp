@@ -1,6 +1,7 @@
 // The element partition of a run over ranks (mesh/partition.hpp): balanced costs, short cuts,
 // the same parts on every call.
 #include "femdem/mesh/generators.hpp"
+#include "femdem/fem/yield_cost_fit.hpp"
 #include "femdem/mesh/partition.hpp"
 
 #include <catch2/catch.hpp>
@@ -84,4 +85,53 @@ TEST_CASE("parts take their target shares of the cost, and dead elements cost no
   for (Index c : alive) CHECK(std::abs(double(c) - 800.0) <= 0.031 * 800.0);
   CHECK_THROWS_AS(partition_elements(mesh, 2, nullptr, std::vector<double>{1.0}), Error);
   CHECK_THROWS_AS(partition_elements(mesh, 2, nullptr, std::vector<double>{0.5, -0.5}), Error);
+}
+
+TEST_CASE("parts take equal shares of given element costs: a dear band is split between them", "[unit][partition]") {
+  // a band of elements five times dearer than the rest (a shear band whose material yields)
+  const Mesh<2> mesh = structured_rectangle(Vec<2>(1, 1), 40, 40, CellShape::triangle);
+  std::vector<Index> costs(std::size_t(mesh.n_elements()), 3);
+  Index total = 0, in_band = 0;
+  for (Index e = 0; e < mesh.n_elements(); ++e) {
+    Real x = 0;
+    for (NodeId n : mesh.element_nodes(ElementId(e))) x += mesh.reference_position(n)[0] / 3;
+    if (x < 0.25) costs[std::size_t(e)] = 15, ++in_band;
+    total += costs[std::size_t(e)];
+  }
+  REQUIRE(in_band > 300);
+  for (int parts : {2, 3}) {
+    std::vector<Index> cost(std::size_t(parts), 0), count(std::size_t(parts), 0);
+    const std::vector<int> part = partition_elements(mesh, parts, nullptr, {}, costs);
+    for (Index e = 0; e < mesh.n_elements(); ++e)
+      cost[std::size_t(part[std::size_t(e)])] += costs[std::size_t(e)], ++count[std::size_t(part[std::size_t(e)])];
+    for (Index c : cost) CHECK(std::abs(double(c) - double(total) / parts) <= 0.031 * double(total) / parts);
+    // (counted by elements, the parts are far from equal: the band's part holds fewer)
+    CHECK(*std::max_element(count.begin(), count.end()) > 1.3 * *std::min_element(count.begin(), count.end()));
+  }
+  CHECK_THROWS_AS(partition_elements(mesh, 2, nullptr, {}, std::vector<Index>{1, 2}), Error);
+  std::vector<Index> negative = costs;
+  negative[7] = -1;
+  CHECK_THROWS_AS(partition_elements(mesh, 2, nullptr, {}, negative), Error);
+}
+
+TEST_CASE("the cost of a yielding element is fitted to the ranks' seconds", "[unit][partition]") {
+  // seconds = 2e-9 · (elastic + 5 · yielding) for mixes that differ: the factor is 5
+  fem::YieldCostFit fit;
+  CHECK(fit.factor() == 1);  // nothing measured
+  fit.add(1000, 0, 2e-9 * 1000);
+  fit.add(2000, 0, 2e-9 * 2000);
+  CHECK(fit.factor() == 1);  // no yielding element yet: the costs are not told apart
+  fit.add(600, 400, 2e-9 * (600 + 5 * 400));
+  fit.add(900, 100, 2e-9 * (900 + 5 * 100));
+  CHECK(fit.factor() == Approx(5).epsilon(1e-9));
+  fit.add(500, 500, 0);  // (a rank without seconds adds nothing)
+  CHECK(fit.factor() == Approx(5).epsilon(1e-9));
+  // the bounds: yielding cheaper than elastic (noise) gives 1, far dearer 16
+  fem::YieldCostFit cheaper, dearer;
+  for (double y : {100.0, 400.0}) {
+    cheaper.add(1000 - y, y, 1e-9 * (1000 - y + 0.5 * y));
+    dearer.add(1000 - y, y, 1e-9 * (1000 - y + 40 * y));
+  }
+  CHECK(cheaper.factor() == 1);
+  CHECK(dearer.factor() == 16);
 }

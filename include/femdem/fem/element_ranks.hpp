@@ -212,10 +212,13 @@ class ElementRanks {
   }
   /// Every rank's pass and node values of the last complete_forces(), n_values per rank in rank order.
   [[nodiscard]] const std::vector<Real>& pass_values() const { return pass_values_; }
-  /// The element kernels' seconds on this rank since the ranks were set up (sent with the
-  /// forces), and those of rank q as the last complete_forces() brought them — the measured
-  /// load that Simulator's balance compares.
+  /// The element kernels' seconds on this rank since the ranks were set up or the count was
+  /// restarted (sent with the forces), and those of rank q as the last complete_forces() brought
+  /// them — the measured load that Simulator's balance compares.
   void add_kernel_seconds(double seconds) { kernel_seconds_ += seconds; }
+  /// Counts the kernels' seconds from 0 again (every rank at the same step: the next pass
+  /// sends those since then).
+  void restart_kernel_seconds() { kernel_seconds_ = 0; }
   [[nodiscard]] double kernel_seconds() const { return kernel_seconds_; }
   [[nodiscard]] double kernel_seconds_of(int q) const {
     const std::size_t at = std::size_t(q) * n_values + (n_pass_values - 1);

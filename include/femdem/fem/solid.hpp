@@ -374,6 +374,26 @@ class Solid {
       });
     }
   }
+  /// Per element a digest of its material state at its integration points (0 for a material
+  /// without state): what changed between two digests is an element whose material yielded or
+  /// damaged between them. The same on every rank where the states are whole.
+  [[nodiscard]] std::vector<std::uint64_t> state_digests(const Mesh<Dim>& mesh) const {
+    std::vector<std::uint64_t> digest(std::size_t(mesh.n_elements()), 0);
+    for_each_block(mesh, [&](const auto& b, const auto& bs) {
+      using S = typename std::decay_t<decltype(b)>::Shape;
+      if constexpr (std::decay_t<decltype(bs)>::stores_state) {
+        constexpr std::size_t bytes = S::n_points * sizeof(bs.state[0]);
+        for (Index e = 0; e < b.size(); ++e) {
+          const auto* p = reinterpret_cast<const unsigned char*>(bs.state.data() + std::size_t(e) * S::n_points);
+          std::uint64_t h = 1469598103934665603ull;  // FNV-1a
+          for (std::size_t k = 0; k < bytes; ++k) h = (h ^ p[k]) * 1099511628211ull;
+          digest[std::size_t(b.first + e)] = h;
+        }
+      }
+    });
+    return digest;
+  }
+  void restart_kernel_seconds() { ranks_.restart_kernel_seconds(); }
   /// share_states() of every alive element.
   void share_all_states(const Mesh<Dim>& mesh) {
     if (!ranks_.distributed()) return;

@@ -24,10 +24,12 @@ template <ElementShape S>
 /// part[e] in [0, parts) for every element (dead ones too: they keep a part and cost nothing).
 /// `method` is set to "metis" or "element order". `targets` (parts fractions summing to 1;
 /// empty: equal) is the share of the cost each part gets — a measured balance gives the faster
-/// ranks more (Simulator's balance_interval).
+/// ranks more (Simulator's balance_interval). `costs` (empty: element_cost() of each alive
+/// element, 0 for a dead one) is each element's cost — a balance counts the elements whose
+/// material yields as dearer.
 template <int Dim>
 [[nodiscard]] std::vector<int> partition_elements(const Mesh<Dim>& mesh, int parts, std::string* method = nullptr,
-                                                  std::span<const double> targets = {});
+                                                  std::span<const double> targets = {}, std::span<const Index> costs = {});
 
 /// Whether partition_elements() uses METIS in this build.
 [[nodiscard]] bool built_with_metis();
