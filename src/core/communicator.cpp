@@ -93,6 +93,24 @@ class MpiWorld final : public Communicator {
     MPI_Allreduce(&mine, &out, 1, MPI_LONG, MPI_MAX, MPI_COMM_WORLD);
     return out;
   }
+  void exchange(std::span<const Outgoing> sends, std::span<const Incoming> receives) const override {
+    // the receives first (no message waits for a buffer); one tag: MPI keeps each pair's order
+    constexpr int tag = 19;
+    std::vector<MPI_Request> requests(receives.size() + sends.size());
+    std::size_t r = 0;
+    for (const Incoming& in : receives)
+      MPI_Irecv(in.bytes.data(), checked_count(in.bytes.size()), MPI_BYTE, in.rank, tag, MPI_COMM_WORLD, &requests[r++]);
+    for (const Outgoing& out : sends)
+      MPI_Isend(out.bytes.data(), checked_count(out.bytes.size()), MPI_BYTE, out.rank, tag, MPI_COMM_WORLD, &requests[r++]);
+    std::vector<MPI_Status> statuses(requests.size());
+    MPI_Waitall(int(requests.size()), requests.data(), statuses.data());
+    for (std::size_t q = 0; q < receives.size(); ++q) {
+      int got = 0;
+      MPI_Get_count(&statuses[q], MPI_BYTE, &got);
+      if (std::size_t(got) != receives[q].bytes.size())
+        throw Error("MPI exchange", "a rank sent another size than this rank planned for", "report this as a bug");
+    }
+  }
 
  private:
   int rank_ = 0, size_ = 1;

@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <condition_variable>
 #include <cmath>
 #include <cstring>
@@ -77,6 +79,18 @@ class InProcessRanks {
       for (std::size_t q = 0; q < sizes.size(); ++q) m = std::max(m, reinterpret_cast<const long*>(joined.data())[q]);
       return m;
     }
+    void exchange(std::span<const Outgoing> sends, std::span<const Incoming> receives) const override {
+      auto& from_me = all_->mail_[std::size_t(rank_)];
+      for (auto& box : from_me) box.clear();
+      for (const Outgoing& out : sends) from_me[std::size_t(out.rank)].assign(out.bytes.begin(), out.bytes.end());
+      all_->sync_.arrive_and_wait();
+      for (const Incoming& in : receives) {
+        const auto& box = all_->mail_[std::size_t(in.rank)][std::size_t(rank_)];
+        if (box.size() != in.bytes.size()) throw std::logic_error("exchange: a rank sent another size than this rank planned for");
+        std::copy(box.begin(), box.end(), in.bytes.begin());
+      }
+      all_->sync_.arrive_and_wait();
+    }
 
    private:
     InProcessRanks* all_;
@@ -84,7 +98,8 @@ class InProcessRanks {
   };
 
  public:
-  explicit InProcessRanks(int n) : n_(n), sync_(n), parts_(std::size_t(n)) {
+  explicit InProcessRanks(int n)
+      : n_(n), sync_(n), parts_(std::size_t(n)), mail_(std::size_t(n), std::vector<std::vector<std::byte>>(std::size_t(n))) {
     for (int r = 0; r < n; ++r) ranks_.push_back(std::make_unique<Rank>(*this, r));
   }
   /// Runs f(rank's communicator, rank) on n threads at once; rethrows the first failure.
@@ -109,6 +124,7 @@ class InProcessRanks {
   int n_;
   Barrier sync_;
   std::vector<std::vector<std::byte>> parts_;
+  std::vector<std::vector<std::vector<std::byte>>> mail_;  ///< [from][to]: the last exchange's messages
   std::vector<std::unique_ptr<Rank>> ranks_;
 };
 
@@ -410,4 +426,112 @@ TEST_CASE("an error on one rank ends every rank with the same kind of error", "[
     }
   });
   CHECK(kinds == std::vector<int>{1, 2, 2});  // the first rank its own error, the others the same kind
+}
+
+namespace {
+
+/// Six two-node elements in a row (nodes 0 … 6) parted 0 0 | 1 1 | 2 2 over 3 ranks: node 2 is
+/// shared by ranks 0 and 1, node 4 by ranks 1 and 2; ranks 0 and 2 share nothing. Corner a of
+/// element e lies at slot (2e + a)·Dim of the element forces; a node gathers its corners in
+/// ascending element id.
+struct RowOfSix {
+  static constexpr int Dim = 2;
+  fem::ForceGather gather;
+  std::vector<Index> slot_element;
+  std::vector<int> owner{0, 0, 1, 1, 2, 2};
+  RowOfSix() {
+    gather.offsets.push_back(0);
+    for (Index i = 0; i <= 6; ++i) {
+      for (Index e = std::max<Index>(i - 1, 0); e <= std::min<Index>(i, 5); ++e) {
+        gather.slots.push_back((2 * e + (i == e ? 0 : 1)) * Dim);
+        slot_element.push_back(e);
+      }
+      gather.offsets.push_back(Index(gather.slots.size()));
+    }
+  }
+  /// Element e's force on its corner a, component k: distinct for each.
+  static Real force(Index e, int a, int k) { return 100.0 * Real(e) + 10.0 * a + k + 0.25; }
+};
+
+}  // namespace
+
+TEST_CASE("the halo exchange sends a part's corner forces to the ranks of their nodes alone, watched motion to the ranks without it",
+          "[unit][ranks]") {
+  constexpr int Dim = RowOfSix::Dim;
+  const RowOfSix row;
+  const std::vector<std::uint8_t> alive(6, 1);
+  constexpr std::size_t values = fem::ElementRanks::n_values;
+  for (const bool watch_first : {false, true}) {
+    INFO((watch_first ? "node 0 watched" : "nothing watched"));
+    InProcessRanks ranks(3);
+    std::vector<std::vector<int>> peers(3);
+    std::vector<std::vector<Real>> f_int(3), x(3), v(3), pass_values(3);
+    std::vector<std::vector<Index>> counted(3);
+    std::vector<std::size_t> bytes(3);
+    ranks.run([&](const parallel::Communicator& comm, int r) {
+      fem::ElementRanks split(comm, row.owner);
+      split.plan<Dim>(row.gather, row.slot_element, 7, alive);
+      std::vector<std::uint8_t> watched(7, 0);
+      watched[0] = watch_first;
+      split.watch<Dim>(watched);
+      // each rank knows only its own elements' forces and its own nodes' motion: the rest is NaN
+      const Real nan = std::numeric_limits<Real>::quiet_NaN();
+      std::vector<Real> forces(6 * 2 * Dim, nan);
+      for (Index e = 0; e < 6; ++e)
+        if (split.owns(e))
+          for (int a = 0; a < 2; ++a)
+            for (int k = 0; k < Dim; ++k) forces[std::size_t((2 * e + a) * Dim + k)] = RowOfSix::force(e, a, k);
+      std::vector<Real>& position = x[std::size_t(r)];
+      std::vector<Real>& velocity = v[std::size_t(r)];
+      position.assign(7 * Dim, nan), velocity.assign(7 * Dim, nan);
+      for (Index i : split.counted_nodes())
+        for (int k = 0; k < Dim; ++k) position[std::size_t(i * Dim + k)] = Real(i) + 0.5 * k, velocity[std::size_t(i * Dim + k)] = -Real(i);
+      f_int[std::size_t(r)].assign(7 * Dim, nan);
+      std::array<Real, fem::ElementRanks::n_pass_values> pass{};
+      std::array<Real, fem::ElementRanks::n_node_values> node{};
+      pass[0] = Real(r + 1), node[0] = Real(10 * (r + 1));
+      split.complete_forces<Dim>(row.gather, forces.data(), f_int[std::size_t(r)].data(), position.data(), velocity.data(), 1,
+                                 false, pass, node);
+      peers[std::size_t(r)] = split.peers();
+      counted[std::size_t(r)].assign(split.counted_nodes().begin(), split.counted_nodes().end());
+      pass_values[std::size_t(r)] = split.pass_values();
+      bytes[std::size_t(r)] = split.bytes_per_step();
+    });
+    // neighbours alone exchange forces; a watched node's motion goes to every rank without it
+    if (watch_first) CHECK(peers == std::vector<std::vector<int>>{{1, 2}, {0, 2}, {0, 1}});
+    else CHECK(peers == std::vector<std::vector<int>>{{1}, {0, 2}, {1}});
+    // each node counted once: a shared one by its lowest rank
+    CHECK(counted == std::vector<std::vector<Index>>{{0, 1, 2}, {3, 4}, {5, 6}});
+    // every node a rank updates has the one-process force: its corners summed in element order
+    const std::vector<std::vector<Index>> updated{{0, 1, 2}, {2, 3, 4}, {4, 5, 6}};
+    for (int r = 0; r < 3; ++r)
+      for (Index i = 0; i <= 6; ++i)
+        for (int k = 0; k < Dim; ++k) {
+          const Real got = f_int[std::size_t(r)][std::size_t(i * Dim + k)];
+          if (std::find(updated[std::size_t(r)].begin(), updated[std::size_t(r)].end(), i) == updated[std::size_t(r)].end()) {
+            CHECK(std::isnan(got));  // (never gathered there)
+            continue;
+          }
+          Real want = 0;
+          for (Index e = std::max<Index>(i - 1, 0); e <= std::min<Index>(i, 5); ++e) want += RowOfSix::force(e, i == e ? 0 : 1, k);
+          CHECK(got == want);
+        }
+    // node 0's motion reached ranks 1 and 2 when watched, and only then
+    for (int r = 1; r < 3; ++r) {
+      CHECK(std::isnan(x[std::size_t(r)][0]) == !watch_first);
+      if (watch_first) CHECK((x[std::size_t(r)][1] == 0.5 && v[std::size_t(r)][0] == 0));
+    }
+    // every rank's values on every rank, in rank order
+    for (int r = 0; r < 3; ++r) {
+      REQUIRE(pass_values[std::size_t(r)].size() == 3 * values);
+      for (std::size_t q = 0; q < 3; ++q) {
+        CHECK(pass_values[std::size_t(r)][q * values] == Real(q + 1));
+        CHECK(pass_values[std::size_t(r)][q * values + fem::ElementRanks::n_pass_values] == Real(10 * (q + 1)));
+      }
+    }
+    // received per step: 4 corner forces (nodes 2 and 4, one corner each way), node 0's position
+    // and velocity on 2 ranks when watched, each rank's values on the 2 others
+    const std::size_t want = (4 * Dim + (watch_first ? 2 * 2 * Dim : 0) + 3 * 2 * values) * sizeof(Real);
+    CHECK(bytes == std::vector<std::size_t>(3, want));
+  }
 }

@@ -36,6 +36,21 @@ class Communicator {
   /// The largest of every rank's value (exact: no rounding).
   [[nodiscard]] virtual long max(long mine) const = 0;
 
+  /// Bytes for, or from, one other rank in exchange().
+  struct Outgoing {
+    int rank = 0;
+    std::span<const std::byte> bytes;
+  };
+  struct Incoming {
+    int rank = 0;
+    std::span<std::byte> bytes;
+  };
+  /// A halo exchange, point to point: this rank's messages go to the ranks they name and those
+  /// it expects arrive, each of the size both ranks planned (a rank named in no message is not
+  /// waited for). Every rank calls it at the same point of the step, with or without messages,
+  /// as it calls the collectives.
+  virtual void exchange(std::span<const Outgoing> sends, std::span<const Incoming> receives) const = 0;
+
   [[nodiscard]] bool distributed() const { return size() > 1; }
 };
 
@@ -52,6 +67,7 @@ class SingleRank final : public Communicator {
     std::memcpy(all.data(), mine.data(), mine.size());
   }
   [[nodiscard]] long max(long mine) const override { return mine; }
+  void exchange(std::span<const Outgoing>, std::span<const Incoming>) const override {}  // (no other rank)
 };
 
 /// The one-process communicator.

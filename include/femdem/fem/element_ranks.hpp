@@ -1,21 +1,23 @@
 #pragma once
 /// \file fem/element_ranks.hpp
 /// The element pass spread over ranks (MPI): each rank computes the elements it owns (a part of
-/// mesh/partition.hpp) and the ranks then complete the internal forces they need with one
-/// all-gather. A node whose elements all belong to one rank is summed there alone; a node on a
-/// boundary between parts is summed by every rank from its elements' forces, which their owners
-/// send. Both sums run over the node's elements in ascending id, as on one rank — the same bits
-/// for any number of ranks.
+/// mesh/partition.hpp) and the ranks then complete the internal forces they need with a halo
+/// exchange between neighbouring parts. A node whose elements all belong to one rank is summed
+/// there alone; a node on a boundary between parts is summed by each rank of its elements from
+/// their forces, which the other ranks of the node send it. Both sums run over the node's elements
+/// in ascending id, as on one rank — the same bits for any number of ranks.
 ///
-/// The nodes follow: a rank updates the nodes only its elements use and every shared node (from
-/// the same complete forces everywhere: the same bits), and its step's sums count its own nodes
-/// (the shared ones count on the first rank). The other ranks' own nodes go stale there, except
-/// the watched ones (what every rank reads in a step — the blocks' boundary for the contacts, the
-/// loaded facets), whose positions and velocities their owner sends with its forces.
-/// share_whole_nodes() brings every node to every rank when the whole model is read (outputs,
-/// conversion, checkpoints); share_states() does so for the elements' stresses and states. What is
-/// sent per step: a position and velocity per watched node plus a force per element corner on the
-/// parts' boundaries.
+/// The nodes follow: a rank updates the nodes its elements use (a shared node from the same
+/// complete forces on each of its ranks: the same bits), and its step's sums count its own nodes
+/// and the shared ones of which it is the lowest rank. The other nodes go stale there, except the
+/// watched ones (what every rank reads in a step — the blocks' boundary for the contacts, the
+/// loaded facets), whose positions and velocities the rank that counts them sends with its forces
+/// to the ranks that do not update them. Every rank's pass and node values (energies, counts,
+/// kernel seconds) travel in one small all-gather. share_whole_nodes() brings every node to every
+/// rank when the whole model is read (outputs, conversion, checkpoints); share_states() does so
+/// for the elements' stresses and states. What is sent per step: a force per element corner on
+/// the parts' boundaries to each other rank of its node, a position and velocity per watched node
+/// to each rank that does not update it, and n_values per rank.
 #include "femdem/core/communicator.hpp"
 #include "femdem/core/parallel.hpp"
 #include "femdem/fem/internal_force.hpp"
@@ -56,36 +58,43 @@ class ElementRanks {
     const int ranks = communicator().size(), me = rank();
     active_.resize(alive.size());
     for (std::size_t e = 0; e < alive.size(); ++e) active_[e] = std::uint8_t(alive[e] && owner_[e] == me);
-    own_nodes_.clear(), shared_nodes_.clear();
+    own_nodes_.clear(), shared_nodes_.clear(), counted_nodes_.clear(), uncounted_nodes_.clear();
     buffered_.assign(alive.size(), 0);
-    boundary_nodes_ = 0;
-    whole_.assign(std::size_t(ranks), {}), slots_.assign(std::size_t(ranks), {});
+    boundary_nodes_ = corners_ = corner_messages_ = 0;
+    whole_.assign(std::size_t(ranks), {});
+    slots_out_.assign(std::size_t(ranks), {}), slots_in_.assign(std::size_t(ranks), {});
+    node_ranks_.clear(), node_ranks_start_.assign(std::size_t(n_nodes) + 1, 0);
     for (Index i = 0; i < n_nodes; ++i) {
       const Index b = g.offsets[std::size_t(i)], e = g.offsets[std::size_t(i) + 1];
-      int only = b < e ? owner(slot_element[std::size_t(b)]) : -1;
-      for (Index s = b; s < e && only >= 0; ++s)
-        if (owner(slot_element[std::size_t(s)]) != only) only = -1;
-      if (only >= 0) {
-        whole_[std::size_t(only)].push_back(i);
-        if (only == me) own_nodes_.push_back(i);
+      const std::size_t first = node_ranks_.size();
+      for (Index s = b; s < e; ++s) node_ranks_.push_back(owner(slot_element[std::size_t(s)]));
+      std::sort(node_ranks_.begin() + std::ptrdiff_t(first), node_ranks_.end());
+      node_ranks_.erase(std::unique(node_ranks_.begin() + std::ptrdiff_t(first), node_ranks_.end()), node_ranks_.end());
+      node_ranks_start_[std::size_t(i) + 1] = node_ranks_.size();
+      const std::span<const int> of = ranks_of(i);
+      // a node without elements is the same everywhere (at rest): every rank updates it, the first counts it
+      const bool here = of.empty() || std::binary_search(of.begin(), of.end(), me);
+      const int counter = of.empty() ? 0 : of.front();
+      if (!of.empty()) whole_[std::size_t(counter)].push_back(i);
+      if (of.size() > 1) ++boundary_nodes_, corners_ += std::size_t(e - b), corner_messages_ += std::size_t(e - b) * (of.size() - 1);
+      if (!here) continue;
+      (counter == me ? counted_nodes_ : uncounted_nodes_).push_back(i);
+      if (of.size() == 1) {
+        own_nodes_.push_back(i);
         continue;
       }
-      shared_nodes_.push_back(i);  // (a node without elements too: its sum is 0 everywhere)
-      if (b < e) ++boundary_nodes_;
+      shared_nodes_.push_back(i);
+      // the halo: this rank's corners at the node go to its other ranks, theirs come here
       for (Index s = b; s < e; ++s) {
         const int q = owner(slot_element[std::size_t(s)]);
-        slots_[std::size_t(q)].push_back(g.slots[std::size_t(s)]);
-        if (q == me) buffered_[std::size_t(slot_element[std::size_t(s)])] = 1;
+        if (q != me) {
+          slots_in_[std::size_t(q)].push_back(g.slots[std::size_t(s)]);
+          continue;
+        }
+        buffered_[std::size_t(slot_element[std::size_t(s)])] = 1;
+        for (int r : of)
+          if (r != me) slots_out_[std::size_t(r)].push_back(g.slots[std::size_t(s)]);
       }
-    }
-    // the step's node sums: own nodes here, the shared ones on the first rank
-    counted_nodes_ = own_nodes_;
-    uncounted_nodes_.clear();
-    if (me == 0) {
-      counted_nodes_.insert(counted_nodes_.end(), shared_nodes_.begin(), shared_nodes_.end());
-      std::sort(counted_nodes_.begin(), counted_nodes_.end());
-    } else {
-      uncounted_nodes_ = shared_nodes_;
     }
     counted_.assign(std::size_t(n_nodes), 0);
     for (Index i : counted_nodes_) counted_[std::size_t(i)] = 1;
@@ -111,8 +120,8 @@ class ElementRanks {
   /// After this rank's pass put its elements' forces in element_forces (and, when
   /// `own_nodes_complete`, also added them to f_int, which completes the nodes only its elements
   /// use): the internal force of every node this rank updates, the positions and velocities of
-  /// the other ranks' watched nodes, and every rank's pass and node values, rank after rank
-  /// (pass_values()).
+  /// the watched nodes it does not update, and every rank's pass and node values, rank after rank
+  /// (pass_values()). The halo's messages, then the values' all-gather.
   template <int Dim>
   void complete_forces(const ForceGather& g, Real* element_forces, Real* f_int, Real* position, Real* velocity,
                        int threads, bool own_nodes_complete, const std::array<Real, n_pass_values>& pass,
@@ -121,43 +130,38 @@ class ElementRanks {
       parallel::for_chunks(Index(own_nodes_.size()), threads, [&](Index lo, Index hi) {
         for (Index k = lo; k < hi; ++k) gather_node<Dim>(g, element_forces, f_int, own_nodes_[std::size_t(k)]);
       });
-    const auto& sent = sent_[std::size_t(rank())];
-    const auto& slots = slots_[std::size_t(rank())];
-    send_.resize(n_values + sent.size() * 2 * Dim + slots.size() * Dim);
-    Real* out = std::copy(node_values.begin(), node_values.end(), std::copy(pass.begin(), pass.end(), send_.data()));
-    for (Index i : sent) {
-      for (int k = 0; k < Dim; ++k) *out++ = position[std::size_t(i) * Dim + k];
-      for (int k = 0; k < Dim; ++k) *out++ = velocity[std::size_t(i) * Dim + k];
+    for (const Peer& p : sends_) {  // (each message: the watched nodes' motion, then the corners' forces)
+      Real* out = halo_.data() + p.at;
+      for (Index i : watched_out_[std::size_t(p.rank)]) {
+        for (int k = 0; k < Dim; ++k) *out++ = position[std::size_t(i) * Dim + k];
+        for (int k = 0; k < Dim; ++k) *out++ = velocity[std::size_t(i) * Dim + k];
+      }
+      for (std::int64_t s : slots_out_[std::size_t(p.rank)])
+        for (int k = 0; k < Dim; ++k) *out++ = element_forces[s + k];
     }
-    for (std::int64_t s : slots)
-      for (int k = 0; k < Dim; ++k) *out++ = element_forces[s + k];
-    communicator().all_gather_known(std::as_bytes(std::span<const Real>(send_)), std::as_writable_bytes(std::span<Real>(received_)),
-                                    bytes_);
-    const std::vector<Real>& all = received_;
-    std::size_t at = 0;
+    outgoing_.clear(), incoming_.clear();
+    for (const Peer& p : sends_) outgoing_.push_back({p.rank, std::as_bytes(std::span<const Real>(halo_.data() + p.at, p.size))});
+    for (const Peer& p : receives_) incoming_.push_back({p.rank, std::as_writable_bytes(std::span<Real>(halo_.data() + p.at, p.size))});
+    communicator().exchange(outgoing_, incoming_);
+    for (const Peer& p : receives_) {
+      const Real* in = halo_.data() + p.at;
+      for (Index i : watched_in_[std::size_t(p.rank)]) {
+        for (int k = 0; k < Dim; ++k) position[std::size_t(i) * Dim + k] = *in++;
+        for (int k = 0; k < Dim; ++k) velocity[std::size_t(i) * Dim + k] = *in++;
+      }
+      for (std::int64_t s : slots_in_[std::size_t(p.rank)])
+        for (int k = 0; k < Dim; ++k) element_forces[s + k] = *in++;
+    }
+    std::array<Real, n_values> mine;
+    std::copy(node_values.begin(), node_values.end(), std::copy(pass.begin(), pass.end(), mine.begin()));
     pass_values_.resize(whole_.size() * n_values);
-    for (std::size_t q = 0; q < whole_.size(); ++q) {
-      const bool mine = int(q) == rank();
-      for (std::size_t k = 0; k < n_values; ++k) pass_values_[q * n_values + k] = all[at++];
-      for (Index i : sent_[q]) {
-        if (!mine)
-          for (int k = 0; k < Dim; ++k) {
-            position[std::size_t(i) * Dim + k] = all[at + std::size_t(k)];
-            velocity[std::size_t(i) * Dim + k] = all[at + std::size_t(Dim + k)];
-          }
-        at += 2 * Dim;
-      }
-      for (std::int64_t s : slots_[q]) {
-        if (!mine)
-          for (int k = 0; k < Dim; ++k) element_forces[s + k] = all[at + std::size_t(k)];
-        at += Dim;
-      }
-    }
+    communicator().all_gather_known(std::as_bytes(std::span<const Real>(mine)), std::as_writable_bytes(std::span<Real>(pass_values_)),
+                                    values_bytes_);
     for (Index i : shared_nodes_) gather_node<Dim>(g, element_forces, f_int, i);
   }
 
-  /// Brings `fields` (each n_nodes × Dim, node-major) of every node from the rank that updates it
-  /// alone to every rank (one collective; the shared nodes are the same everywhere already).
+  /// Brings `fields` (each n_nodes × Dim, node-major) of every node from the rank that counts it
+  /// to every rank (one collective; a node without elements is the same everywhere already).
   template <int Dim>
   void share_whole_nodes(std::span<Real* const> fields) const {
     const std::size_t width = fields.size() * Dim;
@@ -165,8 +169,9 @@ class ElementRanks {
     std::size_t total = 0;
     for (std::size_t q = 0; q < whole_.size(); ++q) counts[q] = whole_[q].size() * width * sizeof(Real), total += counts[q];
     std::vector<Real> mine, all(total / sizeof(Real));
-    mine.reserve(own_nodes_.size() * width);
-    for (Index i : own_nodes_)
+    const std::vector<Index>& counted_whole = whole_[std::size_t(rank())];
+    mine.reserve(counted_whole.size() * width);
+    for (Index i : counted_whole)
       for (Real* f : fields) mine.insert(mine.end(), f + std::size_t(i) * Dim, f + std::size_t(i) * Dim + Dim);
     communicator().all_gather_known(std::as_bytes(std::span<const Real>(mine)), std::as_writable_bytes(std::span<Real>(all)),
                                     counts);
@@ -204,11 +209,22 @@ class ElementRanks {
       if (alive[e]) values[e] = all[at[std::size_t(owner_[e])]++];
   }
 
-  /// The bytes all ranks send per step (for the run's summary).
+  /// The bytes that travel between the ranks per step, each counted once per rank that
+  /// receives it (for the run's summary): the halo's messages, and the values' all-gather
+  /// (n_values of each rank to every other).
   [[nodiscard]] std::size_t bytes_per_step() const {
-    std::size_t total = 0;
-    for (std::size_t b : bytes_) total += b;
-    return total;
+    const std::size_t dim = std::size_t(dim_), ranks = whole_.size();
+    return (corner_messages_ * dim + watched_messages_ * 2 * dim + ranks * (ranks - 1) * n_values) * sizeof(Real);
+  }
+  /// The ranks this rank sends to and receives from in a step, ascending: its part's neighbours,
+  /// and with watched nodes every rank that does not update some of them.
+  [[nodiscard]] std::vector<int> peers() const {
+    std::vector<int> p;
+    for (const Peer& q : sends_) p.push_back(q.rank);
+    for (const Peer& q : receives_) p.push_back(q.rank);
+    std::sort(p.begin(), p.end());
+    p.erase(std::unique(p.begin(), p.end()), p.end());
+    return p;
   }
   /// Every rank's pass and node values of the last complete_forces(), n_values per rank in rank order.
   [[nodiscard]] const std::vector<Real>& pass_values() const { return pass_values_; }
@@ -230,43 +246,72 @@ class ElementRanks {
   [[nodiscard]] std::span<const Index> counted_nodes() const { return counted_nodes_; }
   [[nodiscard]] std::span<const Index> uncounted_nodes() const { return uncounted_nodes_; }
   [[nodiscard]] const std::uint8_t* counted() const { return counted_.data(); }
-  /// Nodes whose elements lie on more than one rank (every rank sums them), and the element
-  /// corners there: what a halo exchange between neighbouring parts would carry.
+  /// Nodes whose elements lie on more than one rank (each of those ranks sums them), and the
+  /// element corners there, whose forces the halo exchange carries.
   [[nodiscard]] std::size_t shared_nodes() const { return boundary_nodes_; }
-  [[nodiscard]] std::size_t shared_corners() const {
-    std::size_t n = 0;
-    for (const auto& s : slots_) n += s.size();
-    return n;
+  [[nodiscard]] std::size_t shared_corners() const { return corners_; }
+  /// The ranks whose elements use node i, ascending (none: a node without elements).
+  [[nodiscard]] std::span<const int> ranks_of(Index i) const {
+    return {node_ranks_.data() + node_ranks_start_[std::size_t(i)], node_ranks_.data() + node_ranks_start_[std::size_t(i) + 1]};
   }
 
  private:
   const parallel::Communicator* comm_ = nullptr;
   std::vector<int> owner_;
   std::vector<std::uint8_t> active_, buffered_;
-  std::vector<Index> own_nodes_, shared_nodes_;  ///< summed here alone; summed by every rank
-  std::size_t boundary_nodes_ = 0;               ///< of shared_nodes_, those with elements
+  std::vector<Index> own_nodes_, shared_nodes_;  ///< updated here: summed here alone; summed with other ranks
+  std::size_t boundary_nodes_ = 0, corners_ = 0;  ///< (all ranks') nodes with elements on several ranks, their corners
+  std::size_t corner_messages_ = 0, watched_messages_ = 0;  ///< (all ranks') corner forces and watched nodes sent per step
+  int dim_ = 0;
   double kernel_seconds_ = 0;
-  std::vector<std::vector<Index>> whole_;          ///< per rank: the nodes it sums whole
-  std::vector<std::vector<std::int64_t>> slots_;   ///< per rank: its element slots at shared nodes
+  std::vector<std::vector<Index>> whole_;  ///< per rank: the nodes it counts (sends whole), but those without elements
+  std::vector<int> node_ranks_;            ///< per node, from node_ranks_start_: its elements' ranks, ascending
+  std::vector<std::size_t> node_ranks_start_;
+  std::vector<std::vector<std::int64_t>> slots_out_, slots_in_;  ///< per rank: the corner slots sent to it, received from it
+  std::vector<std::vector<Index>> watched_out_, watched_in_;   ///< per rank: the watched nodes whose motion goes to it, comes from it
   std::vector<Index> counted_nodes_, uncounted_nodes_;
   std::vector<std::uint8_t> counted_, watched_;
-  std::vector<std::vector<Index>> sent_;  ///< per rank: its watched nodes, whose motion it sends
-  std::vector<Real> send_, received_, pass_values_;
-  std::vector<std::size_t> bytes_;  ///< per rank: what it sends per step
+  struct Peer {
+    int rank = 0;
+    std::size_t at = 0, size = 0;  ///< where its message lies in halo_, and its values
+  };
+  std::vector<Peer> sends_, receives_;
+  std::vector<parallel::Communicator::Outgoing> outgoing_;  // (scratch of complete_forces: spans into halo_)
+  std::vector<parallel::Communicator::Incoming> incoming_;
+  std::vector<Real> halo_, pass_values_;
+  std::vector<std::size_t> values_bytes_;
 
   template <int Dim>
   void plan_messages() {
-    sent_.assign(whole_.size(), {});
-    for (std::size_t q = 0; q < whole_.size(); ++q)
-      for (Index i : whole_[q])
-        if (std::size_t(i) < watched_.size() && watched_[std::size_t(i)]) sent_[q].push_back(i);
-    bytes_.resize(whole_.size());
-    std::size_t total = 0;
-    for (std::size_t q = 0; q < whole_.size(); ++q) {
-      bytes_[q] = (n_values + sent_[q].size() * 2 * Dim + slots_[q].size() * Dim) * sizeof(Real);
-      total += bytes_[q];
+    const std::size_t ranks = whole_.size();
+    const int me = rank();
+    dim_ = Dim;
+    // a watched node's motion goes from the rank that counts it to each rank that does not update it
+    watched_out_.assign(ranks, {}), watched_in_.assign(ranks, {});
+    watched_messages_ = 0;
+    for (std::size_t q = 0; q < ranks; ++q)
+      for (Index i : whole_[q]) {
+        if (std::size_t(i) >= watched_.size() || !watched_[std::size_t(i)]) continue;
+        const std::span<const int> of = ranks_of(i);
+        watched_messages_ += ranks - of.size();
+        for (std::size_t r = 0; r < ranks; ++r) {
+          if (std::binary_search(of.begin(), of.end(), int(r))) continue;
+          if (int(q) == me) watched_out_[r].push_back(i);
+          if (int(r) == me) watched_in_[q].push_back(i);
+        }
+      }
+    sends_.clear(), receives_.clear();
+    std::size_t size = 0;
+    for (std::size_t r = 0; r < ranks; ++r) {
+      const std::size_t out = watched_out_[r].size() * 2 * Dim + slots_out_[r].size() * Dim;
+      if (out > 0) sends_.push_back({int(r), size, out}), size += out;
     }
-    received_.resize(total / sizeof(Real));
+    for (std::size_t r = 0; r < ranks; ++r) {
+      const std::size_t in = watched_in_[r].size() * 2 * Dim + slots_in_[r].size() * Dim;
+      if (in > 0) receives_.push_back({int(r), size, in}), size += in;
+    }
+    halo_.assign(size, 0);
+    values_bytes_.assign(ranks, n_values * sizeof(Real));
   }
 };
 
