@@ -11,15 +11,17 @@ thread, `mpirun -np 2` with one thread per rank, and one process on two threads,
 and DIR/ranks.md (the table and the model).
 
 The model (docs/performance.md, "Ranks"): what a rank sends per step is counted by the run
-itself (summary.json: exchange_bytes_per_step, shared_nodes, shared_corners). This stop's exchange
-is an all-gather — each rank receives every part's message per step (a part's boundary corners'
-forces and its watched nodes' motion, measured at 2 ranks as exchange_bytes_per_step / 2), so
-P times a part's message — against a halo exchange (the design's next step),
-where a rank receives only its boundary corners' forces: measured here as shared_corners x Dim
-x 8 B over the ranks, and, for a weak-scaled 3D part of n nodes, growing as n^(2/3). A step on P
-ranks of a weak-scaled run then costs t_1 + P·alpha·log2 P ... (all-gather) or t_1 + k·alpha + bytes/beta
-(halo, k neighbours) with alpha = 2 us latency and beta = 10 GB/s per link (an InfiniBand EDR
-node pair; assumed, not measured here).
+itself (summary.json: exchange_bytes_per_step, shared_nodes, shared_corners). The exchange
+(fem/element_ranks.hpp) is a halo: a rank sends its boundary corners' forces to the ranks of
+those nodes alone (measured here as shared_corners x Dim x 8 B over the ranks; a weak-scaled 3D
+part of n nodes has ~n^(2/3) of them, and up to 2·Dim face neighbours), its watched nodes'
+motion to every rank that does not update them — every other rank while the contacts run whole
+on every rank (the rest of exchange_bytes_per_step at 2 ranks) — and its 16 pass and node values
+in an all-gather. A step on P ranks of a weak-scaled run then costs
+t_1 + k·alpha + k·halo/beta (the corners) + (P-1)·(alpha + watched/beta) + log2 P·alpha + P·128 B/beta,
+against t_1 + k·alpha + k·halo/beta + log2 P·alpha + P·128 B/beta once the contacts are
+distributed too (the design's next step: only the parts' boundaries travel), with alpha = 2 us
+latency and beta = 10 GB/s per link (an InfiniBand EDR node pair; assumed, not measured here).
 """
 import argparse
 import json
@@ -92,13 +94,16 @@ def main():
         # the model of a weak-scaled run: each rank holds this case's mesh
         dim = 3 if "3d" in name else 2
         step = one / s1["steps"]
-        part_bytes = s2["exchange_bytes_per_step"] / 2  # what one part sends per step (2 ranks)
         halo_bytes = s2["shared_corners"] * dim * 8 / 2  # per rank, at 2 ranks (one boundary)
+        values_bytes = 16 * 8  # a rank's pass and node values
+        # a part's watched motion: what its 2-rank message holds beyond the corners and the values
+        watched_bytes = max(0.0, (s2["exchange_bytes_per_step"] - 2 * halo_bytes - 2 * values_bytes) / 2)
         model.append(f"| {name} | {step * 1e6:.0f} µs | " + " | ".join(
-            f"{allgather_efficiency(step, part_bytes, P):.2f} / {halo_efficiency(step, halo_bytes, dim, P):.2f}"
+            f"{efficiency(step, halo_bytes, watched_bytes, dim, P):.2f} / {efficiency(step, halo_bytes, 0, dim, P):.2f}"
             for P in (2, 8, 64, 1000)) + " |")
     text = "\n".join(rows) + "\n\nWeak scaling (each rank a copy of the case's mesh), the model's parallel efficiency, " \
-        "all-gather (this stop) / halo (the design):\n\n| case | step on 1 rank | P = 2 | 8 | 64 | 1000 |\n|---|---|---|---|---|---|\n" \
+        "this exchange (the halo, the watched boundary to every rank) / the halo alone (contacts distributed, the design):" \
+        "\n\n| case | step on 1 rank | P = 2 | 8 | 64 | 1000 |\n|---|---|---|---|---|---|\n" \
         + "\n".join(model) + "\n"
     (out / "ranks.md").write_text(text)
     (out / "ranks.csv").write_text("\n".join(csv) + "\n")
@@ -107,21 +112,16 @@ def main():
     shutil.rmtree(work, ignore_errors=True)
 
 
-def allgather_efficiency(step, part_bytes, ranks):
-    """Every rank receives the message of all P parts (each what a part of this case's mesh
-    sends, measured at 2 ranks): P·part_bytes, log2 P latencies."""
-    if ranks == 1:
-        return 1.0
-    comm = math.log2(ranks) * ALPHA + ranks * part_bytes / BETA
-    return step / (step + comm)
-
-
-def halo_efficiency(step, halo_bytes, dim, ranks):
-    """A rank exchanges its boundary with its neighbours: up to 2·dim faces of a cube of parts."""
+def efficiency(step, halo_bytes, watched_bytes, dim, ranks):
+    """A rank exchanges its boundary corners with its neighbours (up to 2·dim faces of a cube of
+    parts), sends its watched motion to every other rank (none once the contacts are
+    distributed) and all-gathers the 16 values of every rank."""
     if ranks == 1:
         return 1.0
     neighbours = min(ranks - 1, 2 * dim)
-    comm = neighbours * ALPHA + neighbours * halo_bytes / BETA
+    comm = neighbours * (ALPHA + halo_bytes / BETA) + math.log2(ranks) * ALPHA + ranks * 16 * 8 / BETA
+    if watched_bytes > 0:
+        comm += (ranks - 1) * (ALPHA + watched_bytes / BETA)
     return step / (step + comm)
 
 
