@@ -212,10 +212,7 @@ class ElementRanks {
   /// The bytes that travel between the ranks per step, each counted once per rank that
   /// receives it (for the run's summary): the halo's messages, and the values' all-gather
   /// (n_values of each rank to every other).
-  [[nodiscard]] std::size_t bytes_per_step() const {
-    const std::size_t dim = std::size_t(dim_), ranks = whole_.size();
-    return (corner_messages_ * dim + watched_messages_ * 2 * dim + ranks * (ranks - 1) * n_values) * sizeof(Real);
-  }
+  [[nodiscard]] std::size_t bytes_per_step() const { return bytes_per_step_; }
   /// The ranks this rank sends to and receives from in a step, ascending: its part's neighbours,
   /// and with watched nodes every rank that does not update some of them.
   [[nodiscard]] std::vector<int> peers() const {
@@ -261,8 +258,8 @@ class ElementRanks {
   std::vector<std::uint8_t> active_, buffered_;
   std::vector<Index> own_nodes_, shared_nodes_;  ///< updated here: summed here alone; summed with other ranks
   std::size_t boundary_nodes_ = 0, corners_ = 0;  ///< (all ranks') nodes with elements on several ranks, their corners
-  std::size_t corner_messages_ = 0, watched_messages_ = 0;  ///< (all ranks') corner forces and watched nodes sent per step
-  int dim_ = 0;
+  std::size_t corner_messages_ = 0;  ///< (all ranks') corner forces sent per step
+  std::size_t bytes_per_step_ = 0;
   double kernel_seconds_ = 0;
   std::vector<std::vector<Index>> whole_;  ///< per rank: the nodes it counts (sends whole), but those without elements
   std::vector<int> node_ranks_;            ///< per node, from node_ranks_start_: its elements' ranks, ascending
@@ -285,15 +282,14 @@ class ElementRanks {
   void plan_messages() {
     const std::size_t ranks = whole_.size();
     const int me = rank();
-    dim_ = Dim;
     // a watched node's motion goes from the rank that counts it to each rank that does not update it
     watched_out_.assign(ranks, {}), watched_in_.assign(ranks, {});
-    watched_messages_ = 0;
+    std::size_t watched_messages = 0;  // (all ranks')
     for (std::size_t q = 0; q < ranks; ++q)
       for (Index i : whole_[q]) {
         if (std::size_t(i) >= watched_.size() || !watched_[std::size_t(i)]) continue;
         const std::span<const int> of = ranks_of(i);
-        watched_messages_ += ranks - of.size();
+        watched_messages += ranks - of.size();
         for (std::size_t r = 0; r < ranks; ++r) {
           if (std::binary_search(of.begin(), of.end(), int(r))) continue;
           if (int(q) == me) watched_out_[r].push_back(i);
@@ -312,6 +308,7 @@ class ElementRanks {
     }
     halo_.assign(size, 0);
     values_bytes_.assign(ranks, n_values * sizeof(Real));
+    bytes_per_step_ = (corner_messages_ * Dim + watched_messages * 2 * Dim + ranks * (ranks - 1) * n_values) * sizeof(Real);
   }
 };
 
