@@ -340,10 +340,14 @@ void FEMDEM_SIMULATOR::balance_ranks() {
   const parallel::Communicator& comm = ranks.communicator();
   const std::size_t n = std::size_t(comm.size());
   solid_.share_all_states(mesh_);  // (the digests below; what the new owners compute from)
-  // an element whose material state changed since the last check yielded (or damaged) in it:
-  // its material's return costs more than the elastic path — in 3D several times — and a
-  // shear band stays where it formed, so the parts weigh it by the cost measured below
+  // an element whose material state changed since the last check yielded (or damaged) in it,
+  // and one whose stress lies on or near a surface takes its material's return each step even
+  // while it stays elastic (Solid::costly_elements; without them the parts swung from rank to
+  // rank as a band formed and unloaded): either costs more than the elastic path — in 3D
+  // several times — and a shear band stays where it formed, so the parts weigh both by the
+  // cost measured below
   std::vector<std::uint64_t> digests = solid_.state_digests(mesh_);
+  const std::vector<std::uint8_t> costly = solid_.costly_elements(mesh_);
   const bool compared = digests.size() == state_digests_.size();
   std::vector<std::uint8_t> yielded(std::size_t(mesh_.n_elements()), 0);
   std::vector<double> elastic(n, 0), yielding(n, 0), seconds(n, 0), cost(n, 0), speed(n, 0);
@@ -354,7 +358,7 @@ void FEMDEM_SIMULATOR::balance_ranks() {
       const std::size_t id = std::size_t(b.first + e);
       if (!mesh_.alive(ElementId(Index(id)))) continue;
       shape_cost[id] = element_cost<S>();
-      yielded[id] = compared && digests[id] != state_digests_[id];
+      yielded[id] = costly[id] || (compared && digests[id] != state_digests_[id]);
       (yielded[id] ? yielding : elastic)[std::size_t(ranks.owner(Index(id)))] += double(shape_cost[id]);
     }
   });

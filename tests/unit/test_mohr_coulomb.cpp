@@ -366,3 +366,67 @@ TEST_CASE("heterogeneity: a Weibull modulus below 1 is refused", "[unit][mohr_co
   p.strength_weibull_modulus = infinity;
   REQUIRE_THROWS_WITH(MohrCoulombSoftening(p), Catch::Matchers::Contains("strength_weibull_modulus"));
 }
+
+TEST_CASE("Mohr-Coulomb: takes_return names the points the cheap elastic test cannot clear, elastic ones included",
+          "[unit][mohr_coulomb]") {
+  // 3D principal stresses {-10, -5, -1} MPa: f^s = -10 + 1 n_phi + 2 C0 sqrt(n_phi) = 7.47 MPa > 0,
+  // σ3 below T0: elastic. On the axes the Gershgorin discs are the principal values themselves;
+  // turned about (1, 2, 3) by 50° they reach past the shear surface, and the point takes the
+  // principal-stress return although it stays elastic (no work, no state change)
+  const MohrCoulombSoftening m(seed_rock());
+  const auto st0 = m.initial_state({0.01});
+  const Eigen::Matrix3d principal = Eigen::Vector3d(-10e6, -5e6, -1e6).asDiagonal();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(50 * std::numbers::pi / 180, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d turned = R * principal * R.transpose();
+  auto voigt = [](const Eigen::Matrix3d& t) {
+    Voigt<3> s;
+    s << t(0, 0), t(1, 1), t(2, 2), t(0, 1), t(1, 2), t(0, 2);
+    return s;
+  };
+  auto gershgorin_clears = [](const Voigt<3>& s) {  // the bounds of σ1 from below, σ3 from above
+    const Real r0 = std::abs(s[3]) + std::abs(s[5]), r1 = std::abs(s[3]) + std::abs(s[4]), r2 = std::abs(s[4]) + std::abs(s[5]);
+    const Real lo = std::min({s[0] - r0, s[1] - r1, s[2] - r2}), hi = std::max({s[0] + r0, s[1] + r1, s[2] + r2});
+    return lo - hi * n_phi + 2 * C0 * std::sqrt(n_phi) >= 0 && hi <= T0;
+  };
+  const Voigt<3> on_axes = voigt(principal), off_axes = voigt(turned);
+  REQUIRE(gershgorin_clears(on_axes));
+  REQUIRE_FALSE(gershgorin_clears(off_axes));
+  CHECK_FALSE(m.takes_return(on_axes, st0));
+  CHECK(m.takes_return(off_axes, st0));
+  // off the axes the update is still elastic: the same stress, no work, the state untouched
+  Voigt<3> s = off_axes;
+  auto st = st0;
+  CHECK(m.update(s, Voigt<3>(Voigt<3>::Zero()), st) == 0);
+  for (int k = 0; k < 6; ++k) CHECK(s[k] == Approx(off_axes[k]).margin(1e-9 * 10e6));
+  CHECK(st.e_ps == 0);
+  CHECK(st.e_pt == 0);
+  // past the shear surface ({-20, -5, -1}: f^s < 0) it returns, on the axes too
+  const Voigt<3> beyond = voigt(Eigen::Vector3d(-20e6, -5e6, -1e6).asDiagonal());
+  CHECK(m.takes_return(beyond, st0));
+  // a softened point: C = 0.1 C0 makes {-10, -5, -1} violate the surface
+  auto softened = st0;
+  softened.e_ps = 0.9f * softened.shear_limit;
+  REQUIRE(f_shear({-10e6, -5e6, -1e6}, m.cohesion(softened)) < 0);
+  CHECK(m.takes_return(on_axes, softened));
+
+  // the Solid asks it of each element (any of its points): what the ranks' balance weighs
+  const Mesh<3> mesh = structured_box(Vec<3>(1, 1, 1), 1, 1, 2, CellShape::tet);
+  Solid<3, MohrCoulombSoftening> solid(mesh, {Plane::strain, 1, 1});
+  solid.set_material(mesh, "body", m);
+  solid.allocate(mesh);
+  solid.set_stress(mesh, mesh.group("body"), on_axes);
+  Group turned_one, beyond_one;
+  turned_one.elements = {ElementId(1)};
+  beyond_one.elements = {ElementId(4)};
+  solid.set_stress(mesh, turned_one, off_axes);
+  solid.set_stress(mesh, beyond_one, beyond);
+  std::vector<std::uint8_t> expected(std::size_t(mesh.n_elements()), 0);
+  expected[1] = expected[4] = 1;
+  CHECK(solid.costly_elements(mesh) == expected);
+  // a material that never decomposes has nothing costly
+  Solid<3, LinearElastic> elastic(mesh, {Plane::strain, 1, 1});
+  elastic.set_material(mesh, "body", LinearElastic(2700, 30e9, 0.25));
+  elastic.allocate(mesh);
+  elastic.set_stress(mesh, mesh.group("body"), beyond);
+  CHECK(elastic.costly_elements(mesh) == std::vector<std::uint8_t>(std::size_t(mesh.n_elements()), 0));
+}

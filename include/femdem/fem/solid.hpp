@@ -393,6 +393,28 @@ class Solid {
     });
     return digest;
   }
+  /// Per element whether a point of it takes its material's costly path at its present stress
+  /// (Material::takes_return: a point on or near a surface, which costs its kernel several times
+  /// an elastic one even while it stays elastic); all 0 for a material without the question.
+  /// The same on every rank where the states are whole.
+  [[nodiscard]] std::vector<std::uint8_t> costly_elements(const Mesh<Dim>& mesh) const {
+    std::vector<std::uint8_t> costly(std::size_t(mesh.n_elements()), 0);
+    constexpr int N = voigt_size<Dim>;
+    if constexpr (requires(const Material& m, const VoigtN<N>& s, const typename Material::State& st) {
+                    { m.takes_return(s, st) } -> std::convertible_to<bool>;
+                  })
+      for_each_block(mesh, [&](const auto& b, const auto& bs) {
+        using S = typename std::decay_t<decltype(b)>::Shape;
+        for (Index e = 0; e < b.size(); ++e) {
+          const Material& m = material_of(bs, e);
+          for (std::size_t p = std::size_t(e) * S::n_points; p < std::size_t(e + 1) * S::n_points && !costly[std::size_t(b.first + e)]; ++p) {
+            const VoigtN<N> stress = Eigen::Map<const VoigtN<N>>(bs.stress.data() + p * N);
+            costly[std::size_t(b.first + e)] = m.takes_return(stress, point_state(bs, p));
+          }
+        }
+      });
+    return costly;
+  }
   void restart_kernel_seconds() { ranks_.restart_kernel_seconds(); }
   /// share_states() of every alive element.
   void share_all_states(const Mesh<Dim>& mesh) {

@@ -216,6 +216,29 @@ class MohrCoulombSoftening {
     const Real lt = a2_ * (dstrain[0] + dstrain[1] + dstrain[2]), two_mu = a1_ - a2_;
     for (int k = 0; k < 3; ++k) stress[k] += lt + two_mu * dstrain[k];
     for (int k = 3; k < N; ++k) stress[k] += two_mu * dstrain[k];
+    const Surfaces f = surfaces(st);
+    if (surely_elastic<N>(stress, f)) [[likely]] {
+      if (st.mode & (shear_now | tension_now)) st.mode &= std::uint8_t(~(shear_now | tension_now));
+      return 0;
+    }
+    return plastic_return<N>(stress, st, f.C, f.sigma_t, f.n_phi, f.n_psi, f.root);
+  }
+
+  /// Whether update() at this stress (no further increment) would leave the cheap elastic test
+  /// for the principal-stress return: a point on or near a surface, whose step costs several
+  /// times an elastic one in 3D even where it stays elastic (what the ranks' balance weighs).
+  template <int N>
+  [[nodiscard]] bool takes_return(const VoigtN<N>& stress, const State& st) const {
+    return !surely_elastic<N>(stress, surfaces(st));
+  }
+
+ private:
+  /// What the surfaces of a state are made of: the friction and dilation factors (or their
+  /// tables at the plastic shear strain) and the current strengths, σ_t the tension plane.
+  struct Surfaces {
+    Real n_phi, n_psi, tan_phi, root, C, sigma_t;
+  };
+  [[nodiscard]] Surfaces surfaces(const State& st) const {
     Real n_phi = n_phi_, n_psi = n_psi_, tan_phi = tan_phi_, root = root_n_phi_;
     if (has_angle_tables_) [[unlikely]] {
       if (!p_.friction_table.empty()) {
@@ -231,31 +254,28 @@ class MohrCoulombSoftening {
     }
     const Real C = cohesion(st), T = tensile_strength(st);
     const Real sigma_t = tan_phi > 0 && C < T * tan_phi ? C / tan_phi : T;
-
-    // Most points stay elastic: bound σ1 from below and σ3 from above cheaply first (2D: the
-    // exact in-plane values; 3D: Gershgorin discs), and decompose only when a surface may be hit.
-    {
-      Real lo, hi;
-      if constexpr (N == 4) {
-        const Real half = 0.5 * (stress[0] - stress[1]), r = std::sqrt(half * half + stress[3] * stress[3]);
-        const Real mean = 0.5 * (stress[0] + stress[1]);
-        lo = std::min(mean - r, stress[2]);
-        hi = std::max(mean + r, stress[2]);
-      } else {
-        const Real r0 = std::abs(stress[3]) + std::abs(stress[5]), r1 = std::abs(stress[3]) + std::abs(stress[4]),
-                   r2 = std::abs(stress[4]) + std::abs(stress[5]);
-        lo = std::min({stress[0] - r0, stress[1] - r1, stress[2] - r2});
-        hi = std::max({stress[0] + r0, stress[1] + r1, stress[2] + r2});
-      }
-      if (lo - hi * n_phi + 2 * C * root >= 0 && hi <= sigma_t) [[likely]] {
-        if (st.mode & (shear_now | tension_now)) st.mode &= std::uint8_t(~(shear_now | tension_now));
-        return 0;
-      }
+    return {n_phi, n_psi, tan_phi, root, C, sigma_t};
+  }
+  /// Most points stay elastic: bound σ1 from below and σ3 from above cheaply (2D: the exact
+  /// in-plane values; 3D: Gershgorin discs); true when no surface can be reached, so that the
+  /// stress need not be decomposed.
+  template <int N>
+  [[nodiscard]] static bool surely_elastic(const VoigtN<N>& stress, const Surfaces& f) {
+    Real lo, hi;
+    if constexpr (N == 4) {
+      const Real half = 0.5 * (stress[0] - stress[1]), r = std::sqrt(half * half + stress[3] * stress[3]);
+      const Real mean = 0.5 * (stress[0] + stress[1]);
+      lo = std::min(mean - r, stress[2]);
+      hi = std::max(mean + r, stress[2]);
+    } else {
+      const Real r0 = std::abs(stress[3]) + std::abs(stress[5]), r1 = std::abs(stress[3]) + std::abs(stress[4]),
+                 r2 = std::abs(stress[4]) + std::abs(stress[5]);
+      lo = std::min({stress[0] - r0, stress[1] - r1, stress[2] - r2});
+      hi = std::max({stress[0] + r0, stress[1] + r1, stress[2] + r2});
     }
-    return plastic_return<N>(stress, st, C, sigma_t, n_phi, n_psi, root);
+    return lo - hi * f.n_phi + 2 * f.C * f.root >= 0 && hi <= f.sigma_t;
   }
 
- private:
   /// The principal-stress return of a trial stress that may violate a surface (out of line:
   /// the elastic path above stays small enough to inline into the element loop).
   template <int N>
