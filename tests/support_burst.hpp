@@ -42,7 +42,9 @@ void set_up(RockSim<Dim, Rule>& sim) {
   sim.add_wall(wall_point, wall_normal);
   sim.set_damping(LocalDamping{0.7});
   sim.set_release_time(2e-6);
-  sim.set_checks({.energy_interval = 13});
+  // the stable bound evaluated every 50 steps, not only at conversions (when every rank holds
+  // every node): on ranks the periodic one reads the other parts' nodes too
+  sim.set_checks({.energy_interval = 13, .time_step_interval = 50});
 }
 
 /// The block: Tri3 in 2D; Tet4 in 3D, or one-point hexahedra (Hex8R) with `hexahedra`.
@@ -84,7 +86,7 @@ std::vector<Real> fingerprint(const RockSim<Dim, Rule>& sim) {
   f.insert(f.end(), p.angular_velocities().begin(), p.angular_velocities().end());
   f.insert(f.end(), p.forces().begin(), p.forces().end());
   for (const auto& c : sim.contact_detector().contacts()) f.insert(f.end(), c.force.data(), c.force.data() + Dim);
-  // the stable bound and the element that sets it (on ranks each evaluates its own elements)
+  // the stable bound and the element that sets it (on ranks each evaluates an equal share)
   f.push_back(sim.stable_time_step().dt);
   f.push_back(Real(sim.stable_time_step().element));
   const EnergyLedger e = sim.energy();

@@ -91,6 +91,13 @@ void FEMDEM_SIMULATOR::refresh_external_forces(Real t) {
 
 FEMDEM_SIMULATOR_MEMBER
 void FEMDEM_SIMULATOR::update_stable_step() {
+  // on ranks the bound computes an equal count of elements on each, not its own part's: the
+  // positions of the other parts' nodes come first (a conversion has shared every node already)
+  const fem::ElementRanks& ranks = solid_.ranks();
+  if (ranks.distributed() && !nodes_whole_) {
+    const std::array<Real*, 1> positions{nodes_.x.data()};
+    ranks.template share_whole_nodes<Dim>(positions);
+  }
   const auto c = contact_stiffness();
   bound_.evaluate(mesh_, solid_, nodes_.x, damping_time_step_factor(), c ? &*c : nullptr);
 }

@@ -535,3 +535,53 @@ TEST_CASE("the halo exchange sends a part's corner forces to the ranks of their 
     CHECK(bytes == std::vector<std::size_t>(3, want));
   }
 }
+
+TEST_CASE("the stable step's eigenvalues are split into equal counts of alive elements, whatever the pass's parts",
+          "[unit][ranks]") {
+  // ten elements, two of them gone, all but one in rank 0's part: the pass's parts would give
+  // rank 0 seven of the eight eigenvalues
+  const std::vector<std::uint8_t> alive{1, 0, 1, 1, 1, 0, 1, 1, 1, 1};
+  const std::vector<int> owner{0, 0, 0, 0, 0, 0, 0, 0, 0, 2};
+  const Real nan = std::numeric_limits<Real>::quiet_NaN();
+  for (const int n_ranks : {2, 3, 4}) {
+    INFO(n_ranks << " ranks");
+    InProcessRanks ranks(n_ranks);
+    std::vector<std::pair<Index, Index>> share(static_cast<std::size_t>(n_ranks));
+    std::vector<std::vector<Real>> values(static_cast<std::size_t>(n_ranks));
+    ranks.run([&](const parallel::Communicator& comm, int r) {
+      const fem::ElementRanks split(comm, owner);
+      share[std::size_t(r)] = split.even_share(alive);
+      // each rank knows the values of its share alone, the dead elements keep their -1
+      std::vector<Real>& v = values[std::size_t(r)];
+      v.assign(alive.size(), nan);
+      for (std::size_t e = 0; e < alive.size(); ++e)
+        if (!alive[e]) v[e] = -1;
+        else if (Index(e) >= share[std::size_t(r)].first && Index(e) < share[std::size_t(r)].second) v[e] = Real(e) + 0.5;
+      split.share_even(v, alive);
+    });
+    // the eight alive elements' ordinals [8q/N, 8(q+1)/N) as ids: 0 2 3 4 | 6 7 8 9 on 2 ranks,
+    // 0 2 | 3 4 6 | 7 8 9 on 3, 0 2 | 3 4 | 6 7 | 8 9 on 4
+    const std::vector<std::vector<std::pair<Index, Index>>> want{
+        {{0, 6}, {6, 10}}, {{0, 3}, {3, 7}, {7, 10}}, {{0, 3}, {3, 6}, {6, 8}, {8, 10}}};
+    CHECK(share == want[std::size_t(n_ranks - 2)]);
+    for (int r = 0; r < n_ranks; ++r)
+      for (std::size_t e = 0; e < alive.size(); ++e) CHECK(values[std::size_t(r)][e] == (alive[e] ? Real(e) + 0.5 : -1));
+  }
+  // more ranks than alive elements: the first shares are empty, and the values still arrive
+  const std::vector<std::uint8_t> two{0, 1, 0, 1};
+  InProcessRanks ranks(3);
+  std::vector<std::pair<Index, Index>> share(3);
+  std::vector<std::vector<Real>> values(3);
+  ranks.run([&](const parallel::Communicator& comm, int r) {
+    const fem::ElementRanks split(comm, std::vector<int>(4, 0));
+    share[std::size_t(r)] = split.even_share(two);
+    std::vector<Real>& v = values[std::size_t(r)];
+    v.assign(4, 0);
+    for (Index e = share[std::size_t(r)].first; e < share[std::size_t(r)].second; ++e)
+      if (two[std::size_t(e)]) v[std::size_t(e)] = 10 * Real(e);
+    split.share_even(v, two);
+  });
+  CHECK(share[0].first == share[0].second);  // empty
+  CHECK((share[1] == std::pair<Index, Index>{1, 3} && share[2] == std::pair<Index, Index>{3, 4}));
+  for (const auto& v : values) CHECK(v == std::vector<Real>{0, 10, 0, 30});
+}

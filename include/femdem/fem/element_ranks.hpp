@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <span>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace femdem::fem {
@@ -191,22 +192,43 @@ class ElementRanks {
   /// (this rank sends those of its own; one collective).
   template <class T>
   void share_per_element(std::vector<T>& values, const std::vector<std::uint8_t>& alive) const {
-    static_assert(std::is_trivially_copyable_v<T>, "femdem: share_per_element sends the bytes of trivially copyable values");
-    const int me = rank();
-    std::vector<std::size_t> counts(std::size_t(communicator().size()), 0);
-    std::vector<T> mine;
+    share_by(values, alive, owner_);
+  }
+
+  /// For work that costs the same for every element (the stable step's eigenvalues), unlike the
+  /// pass, whose parts weigh yielding elements more: the alive elements split into equal counts
+  /// in ascending id, this rank's share as the ids [first, last) (alive ones only count).
+  [[nodiscard]] std::pair<Index, Index> even_share(const std::vector<std::uint8_t>& alive) const {
+    const std::size_t n = std::size_t(std::count(alive.begin(), alive.end(), std::uint8_t(1)));
+    const std::size_t ranks = std::size_t(communicator().size()), me = std::size_t(rank());
+    const std::size_t from = n * me / ranks, to = n * (me + 1) / ranks;  // ordinals among the alive
+    Index first = Index(alive.size()), last = Index(alive.size());
+    std::size_t ordinal = 0;
     for (std::size_t e = 0; e < alive.size(); ++e) {
       if (!alive[e]) continue;
-      counts[std::size_t(owner_[e])] += sizeof(T);
-      if (owner_[e] == me) mine.push_back(values[e]);
+      if (ordinal == from) first = Index(e);
+      if (ordinal == to) {
+        last = Index(e);
+        break;
+      }
+      ++ordinal;
     }
-    std::vector<std::size_t> at(counts.size(), 0);
-    std::size_t total = 0;
-    for (std::size_t q = 0; q < counts.size(); ++q) at[q] = total / sizeof(T), total += counts[q];
-    std::vector<T> all(total / sizeof(T));
-    communicator().all_gather_known(std::as_bytes(std::span<const T>(mine)), std::as_writable_bytes(std::span<T>(all)), counts);
-    for (std::size_t e = 0; e < alive.size(); ++e)
-      if (alive[e]) values[e] = all[at[std::size_t(owner_[e])]++];
+    return {std::min(first, last), last};
+  }
+
+  /// values[e] of every alive element from the rank whose even_share() holds it (one collective).
+  template <class T>
+  void share_even(std::vector<T>& values, const std::vector<std::uint8_t>& alive) const {
+    const std::size_t n = std::size_t(std::count(alive.begin(), alive.end(), std::uint8_t(1)));
+    const std::size_t ranks = std::size_t(communicator().size());
+    std::vector<int> holder(alive.size(), 0);
+    std::size_t ordinal = 0, q = 0;
+    for (std::size_t e = 0; e < alive.size(); ++e) {
+      if (!alive[e]) continue;
+      while (ordinal >= n * (q + 1) / ranks) ++q;
+      holder[e] = int(q), ++ordinal;
+    }
+    share_by(values, alive, holder);
   }
 
   /// The bytes that travel between the ranks per step, each counted once per rank that
@@ -253,6 +275,28 @@ class ElementRanks {
   }
 
  private:
+  /// values[e] of every alive element from rank holder[e] on every rank: each rank sends its
+  /// own in ascending e, one all-gather.
+  template <class T>
+  void share_by(std::vector<T>& values, const std::vector<std::uint8_t>& alive, const std::vector<int>& holder) const {
+    static_assert(std::is_trivially_copyable_v<T>, "femdem: the ranks share the bytes of trivially copyable values");
+    const int me = rank();
+    std::vector<std::size_t> counts(std::size_t(communicator().size()), 0);
+    std::vector<T> mine;
+    for (std::size_t e = 0; e < alive.size(); ++e) {
+      if (!alive[e]) continue;
+      counts[std::size_t(holder[e])] += sizeof(T);
+      if (holder[e] == me) mine.push_back(values[e]);
+    }
+    std::vector<std::size_t> at(counts.size(), 0);
+    std::size_t total = 0;
+    for (std::size_t q = 0; q < counts.size(); ++q) at[q] = total / sizeof(T), total += counts[q];
+    std::vector<T> all(total / sizeof(T));
+    communicator().all_gather_known(std::as_bytes(std::span<const T>(mine)), std::as_writable_bytes(std::span<T>(all)), counts);
+    for (std::size_t e = 0; e < alive.size(); ++e)
+      if (alive[e]) values[e] = all[at[std::size_t(holder[e])]++];
+  }
+
   const parallel::Communicator* comm_ = nullptr;
   std::vector<int> owner_;
   std::vector<std::uint8_t> active_, buffered_;

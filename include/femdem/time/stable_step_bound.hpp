@@ -17,6 +17,7 @@
 #include <cmath>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace femdem::time {
@@ -50,16 +51,23 @@ class StableStepBound {
     const SolidSettings& set = solid.settings();
     const bool plane_stress = Dim == 2 && set.plane == Plane::stress;
     const auto& X = mesh.reference_positions();
-    // on ranks each computes its own elements' eigenvalues (pass 1 and 2) and the ranks share
-    // pass 1's and take the smallest step of pass 2: the one-process result, the element too
-    const std::uint8_t* computed = solid.computed_here(mesh);
+    // on ranks each computes the eigenvalues (pass 1 and 2) of an equal count of elements — not
+    // of its pass's part, which weighs yielding elements more than their eigenvalues cost — and
+    // the ranks share pass 1's and take the smallest step of pass 2: the one-process result,
+    // the element too
     const fem::ElementRanks& ranks = solid.ranks();
+    const std::vector<std::uint8_t>& alive = mesh.alive_flags();
+    const auto [first, last] = ranks.distributed() ? ranks.even_share(alive) : std::pair<Index, Index>{0, mesh.n_elements()};
+    // the first and the end of this process's share in block b, by block-local index
+    auto share_begin = [&](const auto& b) { return std::clamp<Index>(first - b.first, 0, b.size()); };
+    auto share_end = [&](const auto& b) { return std::clamp<Index>(last - b.first, 0, b.size()); };
     element_lambda_.assign(std::size_t(mesh.n_elements()), 0);
     solid.for_each_block(mesh, [&](const auto& b, const auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
-      parallel::for_chunks(b.size(), set.threads, [&](Index lo, Index hi) {
-        for (Index e = lo; e < hi; ++e) {
-          if (!computed[b.first + e]) continue;
+      const Index from = share_begin(b);
+      parallel::for_chunks(share_end(b) - from, set.threads, [&](Index lo, Index hi) {
+        for (Index e = from + lo; e < from + hi; ++e) {
+          if (!alive[std::size_t(b.first + e)]) continue;
           const Material& m = solid.material_of(bs, e);
           element_lambda_[std::size_t(b.first + e)] = element_max_eigenvalue<S, Dim>(
               SolidT::template gather<S>(x, b.nodes(e)), m.elastic_moduli(),
@@ -68,7 +76,7 @@ class StableStepBound {
         }
       });
     });
-    if (ranks.distributed()) ranks.share_per_element(element_lambda_, mesh.alive_flags());
+    if (ranks.distributed()) ranks.share_even(element_lambda_, alive);
     StableStep inverted;
     for (std::size_t e = 0; e < element_lambda_.size() && inverted.element < 0; ++e)
       if (!std::isfinite(element_lambda_[e])) inverted = {0, Index(e)};
@@ -123,11 +131,12 @@ class StableStepBound {
     StableStep best;
     solid.for_each_block(mesh, [&](const auto& b, const auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
-      const auto parts = parallel::map_chunks<StableStep>(b.size(), set.threads, [&](Index lo, Index hi) {
+      const Index from = share_begin(b);
+      const auto parts = parallel::map_chunks<StableStep>(share_end(b) - from, set.threads, [&](Index lo, Index hi) {
         StableStep st;
-        for (Index e = lo; e < hi; ++e) {
+        for (Index e = from + lo; e < from + hi; ++e) {
           const ElementId id(b.first + e);
-          if (!computed[id.value]) continue;
+          if (!alive[std::size_t(id.value)]) continue;
           const Material& mat = solid.material_of(bs, e);
           auto m = fem::lumped_mass<S, Dim>(SolidT::template gather<S>(X, b.nodes(e)), mat.density(), 1);
           const Real lambda0 = element_lambda_[std::size_t(id.value)];
