@@ -393,11 +393,13 @@ TEST_CASE("Mohr-Coulomb: takes_return names the points the cheap elastic test ca
   REQUIRE_FALSE(gershgorin_clears(off_axes));
   CHECK_FALSE(m.takes_return(on_axes, st0));
   CHECK(m.takes_return(off_axes, st0));
-  // off the axes the update is still elastic: the same stress, no work, the state untouched
+  // off the axes the update is still elastic: the same stress to the bit (the return leaves a
+  // stress inside both surfaces untouched, not rebuilt from its principal values), no work, the
+  // state untouched
   Voigt<3> s = off_axes;
   auto st = st0;
   CHECK(m.update(s, Voigt<3>(Voigt<3>::Zero()), st) == 0);
-  for (int k = 0; k < 6; ++k) CHECK(s[k] == Approx(off_axes[k]).margin(1e-9 * 10e6));
+  for (int k = 0; k < 6; ++k) CHECK(s[k] == off_axes[k]);
   CHECK(st.e_ps == 0);
   CHECK(st.e_pt == 0);
   // past the shear surface ({-20, -5, -1}: f^s < 0) it returns, on the axes too
