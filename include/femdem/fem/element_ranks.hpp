@@ -199,7 +199,7 @@ class ElementRanks {
   /// pass, whose parts weigh yielding elements more: the alive elements split into equal counts
   /// in ascending id, this rank's share as the ids [first, last) (alive ones only count).
   [[nodiscard]] std::pair<Index, Index> even_share(const std::vector<std::uint8_t>& alive) const {
-    const std::size_t n = std::size_t(std::count(alive.begin(), alive.end(), std::uint8_t(1)));
+    const std::size_t n = alive_count(alive);
     const std::size_t ranks = std::size_t(communicator().size()), me = std::size_t(rank());
     const std::size_t from = n * me / ranks, to = n * (me + 1) / ranks;  // ordinals among the alive
     Index first = Index(alive.size()), last = Index(alive.size());
@@ -219,7 +219,7 @@ class ElementRanks {
   /// values[e] of every alive element from the rank whose even_share() holds it (one collective).
   template <class T>
   void share_even(std::vector<T>& values, const std::vector<std::uint8_t>& alive) const {
-    const std::size_t n = std::size_t(std::count(alive.begin(), alive.end(), std::uint8_t(1)));
+    const std::size_t n = alive_count(alive);
     const std::size_t ranks = std::size_t(communicator().size());
     std::vector<int> holder(alive.size(), 0);
     std::size_t ordinal = 0, q = 0;
@@ -275,6 +275,11 @@ class ElementRanks {
   }
 
  private:
+  /// How many elements are alive (a nonzero flag, as Mesh::alive() reads it).
+  static std::size_t alive_count(const std::vector<std::uint8_t>& alive) {
+    return std::size_t(std::count_if(alive.begin(), alive.end(), [](std::uint8_t a) { return a != 0; }));
+  }
+
   /// values[e] of every alive element from rank holder[e] on every rank: each rank sends its
   /// own in ascending e, one all-gather.
   template <class T>

@@ -407,9 +407,12 @@ class Solid {
         using S = typename std::decay_t<decltype(b)>::Shape;
         for (Index e = 0; e < b.size(); ++e) {
           const Material& m = material_of(bs, e);
-          for (std::size_t p = std::size_t(e) * S::n_points; p < std::size_t(e + 1) * S::n_points && !costly[std::size_t(b.first + e)]; ++p) {
+          for (std::size_t p = std::size_t(e) * S::n_points; p < std::size_t(e + 1) * S::n_points; ++p) {
             const VoigtN<N> stress = Eigen::Map<const VoigtN<N>>(bs.stress.data() + p * N);
-            costly[std::size_t(b.first + e)] = m.takes_return(stress, point_state(bs, p));
+            if (m.takes_return(stress, point_state(bs, p))) {
+              costly[std::size_t(b.first + e)] = 1;
+              break;
+            }
           }
         }
       });
