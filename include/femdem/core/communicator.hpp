@@ -9,14 +9,17 @@
 /// MPI_COMM_WORLD when femdem was built with MPI and the process was started by mpirun (see
 /// `start_ranks()`), else the single rank. The calls are per step, never per element: virtual.
 #include "femdem/core/error.hpp"
+#include "femdem/core/parallel.hpp"
 #include "femdem/core/types.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstring>
 #include <exception>
 #include <span>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace femdem::parallel {
@@ -123,6 +126,67 @@ template <std::size_t N>
   for (std::size_t q = 0; q * N < all.size(); ++q)
     for (std::size_t k = 0; k < N; ++k) total[k] += all[q * N + k];
   return total;
+}
+
+namespace detail {
+/// How a value travels between ranks: as its bytes when trivially copyable, a std::pair of such
+/// members as a plain struct of the two (std::pair's assignment makes it not trivially copyable).
+template <class T>
+struct Wire {
+  using type = T;
+  static T to(const T& v) { return v; }
+  static T from(const T& w) { return w; }
+};
+template <class A, class B>
+struct Wire<std::pair<A, B>> {
+  struct type {
+    A first;
+    B second;
+  };
+  static type to(const std::pair<A, B>& v) { return {v.first, v.second}; }
+  static std::pair<A, B> from(const type& w) { return {w.first, w.second}; }
+};
+}  // namespace detail
+
+/// Every rank's list, joined in rank order (one all-gather; a std::pair travels as its two
+/// members); counts[q]: how many entries rank q sent.
+template <class T>
+[[nodiscard]] std::vector<T> all_gather_list(const Communicator& comm, const std::vector<T>& mine,
+                                             std::vector<std::size_t>* counts = nullptr) {
+  using Wire = detail::Wire<T>;
+  std::vector<typename Wire::type> sent(mine.size());
+  std::transform(mine.begin(), mine.end(), sent.begin(), Wire::to);
+  const auto all = all_gather<typename Wire::type>(comm, std::span<const typename Wire::type>(sent), counts);
+  std::vector<T> out(all.size());
+  std::transform(all.begin(), all.end(), out.begin(), Wire::from);
+  return out;
+}
+
+/// The first item of rank q's even share when n items are split over `ranks` ranks into equal
+/// ascending ranges: rank q takes [n q / ranks, n (q + 1) / ranks).
+[[nodiscard]] inline std::size_t even_share_start(std::size_t n, std::size_t q, std::size_t ranks) { return n * q / ranks; }
+
+/// A list made item by item in ascending order — fill(first, last, out) appends the entries of
+/// items [first, last) to out — each rank making that of its even share of the n items (cut into
+/// chunks on `threads` threads), joined in chunk and rank order on every rank (one all-gather):
+/// the list one process makes whole, the same bits. Without ranks (comm null or one rank) the
+/// process makes it all. Collective on ranks.
+template <class T, class Fill>
+void make_over_ranks(const Communicator* comm, Index n, int threads, std::vector<T>& out, Fill&& fill) {
+  auto make = [&](Index first, Index last, std::vector<T>& list) {
+    const auto parts = map_chunks<std::vector<T>>(last - first, threads, [&](Index lo, Index hi) {
+      std::vector<T> part;
+      fill(first + lo, first + hi, part);
+      return part;
+    });
+    for (const auto& part : parts) list.insert(list.end(), part.begin(), part.end());
+  };
+  out.clear();
+  if (!comm || !comm->distributed()) return make(Index(0), n, out);
+  const std::size_t ranks = std::size_t(comm->size()), me = std::size_t(comm->rank());
+  std::vector<T> mine;
+  make(Index(even_share_start(std::size_t(n), me, ranks)), Index(even_share_start(std::size_t(n), me + 1, ranks)), mine);
+  out = all_gather_list(*comm, mine);
 }
 
 /// Runs f on every rank (collective) and, when it threw on any rank, throws on every rank: the

@@ -200,8 +200,8 @@ class ElementRanks {
   /// in ascending id, this rank's share as the ids [first, last) (alive ones only count).
   [[nodiscard]] std::pair<Index, Index> even_share(const std::vector<std::uint8_t>& alive) const {
     const std::size_t n = alive_count(alive);
-    const std::size_t ranks = std::size_t(communicator().size()), me = std::size_t(rank());
-    const std::size_t from = n * me / ranks, to = n * (me + 1) / ranks;  // ordinals among the alive
+    const std::size_t me = std::size_t(rank());
+    const std::size_t from = even_share_start(me, n), to = even_share_start(me + 1, n);  // alive ordinals
     Index first = Index(alive.size()), last = Index(alive.size());
     std::size_t ordinal = 0;
     for (std::size_t e = 0; e < alive.size(); ++e) {
@@ -220,12 +220,11 @@ class ElementRanks {
   template <class T>
   void share_even(std::vector<T>& values, const std::vector<std::uint8_t>& alive) const {
     const std::size_t n = alive_count(alive);
-    const std::size_t ranks = std::size_t(communicator().size());
     std::vector<int> holder(alive.size(), 0);
     std::size_t ordinal = 0, q = 0;
     for (std::size_t e = 0; e < alive.size(); ++e) {
       if (!alive[e]) continue;
-      while (ordinal >= n * (q + 1) / ranks) ++q;
+      while (ordinal >= even_share_start(q + 1, n)) ++q;
       holder[e] = int(q), ++ordinal;
     }
     share_by(values, alive, holder);
@@ -278,6 +277,12 @@ class ElementRanks {
   /// How many elements are alive (a nonzero flag, as Mesh::alive() reads it).
   static std::size_t alive_count(const std::vector<std::uint8_t>& alive) {
     return std::size_t(std::count_if(alive.begin(), alive.end(), [](std::uint8_t a) { return a != 0; }));
+  }
+
+  /// The first alive ordinal of rank q's even share of n alive elements (the one rule of
+  /// even_share and share_even: parallel::even_share_start's).
+  [[nodiscard]] std::size_t even_share_start(std::size_t q, std::size_t n) const {
+    return parallel::even_share_start(n, q, std::size_t(communicator().size()));
   }
 
   /// values[e] of every alive element from rank holder[e] on every rank: each rank sends its
