@@ -5,6 +5,7 @@
 #include "femdem/core/communicator.hpp"
 #include "femdem/femdem.hpp"
 #include "support_burst.hpp"
+#include "support_ranks.hpp"
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
@@ -12,121 +13,13 @@
 #include <algorithm>
 #include <array>
 #include <limits>
-#include <condition_variable>
 #include <cmath>
-#include <cstring>
-#include <exception>
-#include <memory>
-#include <mutex>
-#include <stdexcept>
 #include <string>
-#include <thread>
 
 using namespace femdem;
+using femdem::testing::InProcessRanks;
 
 namespace {
-
-/// A barrier of n threads on a mutex and a condition variable (libstdc++ 12's std::barrier can
-/// miss a wake-up and hang: it did under ctest here).
-class Barrier {
- public:
-  explicit Barrier(int n) : n_(n) {}
-  void arrive_and_wait() {
-    std::unique_lock lock(mutex_);
-    const long generation = generation_;
-    if (++arrived_ == n_) {
-      arrived_ = 0, ++generation_;
-      woken_.notify_all();
-      return;
-    }
-    woken_.wait(lock, [&] { return generation_ != generation; });
-  }
-
- private:
-  int n_, arrived_ = 0;
-  long generation_ = 0;
-  std::mutex mutex_;
-  std::condition_variable woken_;
-};
-
-/// N ranks in one process: each collective waits for all, reads the others' parts, waits again.
-class InProcessRanks {
-  class Rank final : public parallel::Communicator {
-   public:
-    Rank(InProcessRanks& all, int rank) : all_(&all), rank_(rank) {}
-    [[nodiscard]] int rank() const override { return rank_; }
-    [[nodiscard]] int size() const override { return all_->n_; }
-    void all_gather(std::span<const std::byte> mine, std::vector<std::byte>& all, std::vector<std::size_t>& counts) const override {
-      all_->parts_[std::size_t(rank_)].assign(mine.begin(), mine.end());
-      all_->sync_.arrive_and_wait();
-      all.clear(), counts.clear();
-      for (const auto& p : all_->parts_) all.insert(all.end(), p.begin(), p.end()), counts.push_back(p.size());
-      all_->sync_.arrive_and_wait();
-    }
-    void all_gather_known(std::span<const std::byte> mine, std::span<std::byte> all, std::span<const std::size_t> counts) const override {
-      std::vector<std::byte> joined;
-      std::vector<std::size_t> sizes;
-      all_gather(mine, joined, sizes);
-      if (!std::equal(sizes.begin(), sizes.end(), counts.begin(), counts.end()))
-        throw std::logic_error("all_gather_known: the ranks' sizes differ from the agreed ones");
-      std::copy(joined.begin(), joined.end(), all.begin());
-    }
-    [[nodiscard]] long max(long mine) const override {
-      std::vector<std::byte> joined;
-      std::vector<std::size_t> sizes;
-      all_gather(std::as_bytes(std::span<const long>(&mine, 1)), joined, sizes);
-      long m = mine;
-      for (std::size_t q = 0; q < sizes.size(); ++q) m = std::max(m, reinterpret_cast<const long*>(joined.data())[q]);
-      return m;
-    }
-    void exchange(std::span<const Outgoing> sends, std::span<const Incoming> receives) const override {
-      auto& from_me = all_->mail_[std::size_t(rank_)];
-      for (auto& box : from_me) box.clear();
-      for (const Outgoing& out : sends) from_me[std::size_t(out.rank)].assign(out.bytes.begin(), out.bytes.end());
-      all_->sync_.arrive_and_wait();
-      for (const Incoming& in : receives) {
-        const auto& box = all_->mail_[std::size_t(in.rank)][std::size_t(rank_)];
-        if (box.size() != in.bytes.size()) throw std::logic_error("exchange: a rank sent another size than this rank planned for");
-        std::copy(box.begin(), box.end(), in.bytes.begin());
-      }
-      all_->sync_.arrive_and_wait();
-    }
-
-   private:
-    InProcessRanks* all_;
-    int rank_;
-  };
-
- public:
-  explicit InProcessRanks(int n)
-      : n_(n), sync_(n), parts_(std::size_t(n)), mail_(std::size_t(n), std::vector<std::vector<std::byte>>(std::size_t(n))) {
-    for (int r = 0; r < n; ++r) ranks_.push_back(std::make_unique<Rank>(*this, r));
-  }
-  /// Runs f(rank's communicator, rank) on n threads at once; rethrows the first failure.
-  template <class F>
-  void run(F&& f) {
-    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(n_));
-    std::vector<std::thread> threads;
-    for (int r = 0; r < n_; ++r)
-      threads.emplace_back([&, r] {
-        try {
-          f(static_cast<const parallel::Communicator&>(*ranks_[std::size_t(r)]), r);
-        } catch (...) {
-          errors[std::size_t(r)] = std::current_exception();
-        }
-      });
-    for (auto& t : threads) t.join();
-    for (auto& e : errors)
-      if (e) std::rethrow_exception(e);
-  }
-
- private:
-  int n_;
-  Barrier sync_;
-  std::vector<std::vector<std::byte>> parts_;
-  std::vector<std::vector<std::vector<std::byte>>> mail_;  ///< [from][to]: the last exchange's messages
-  std::vector<std::unique_ptr<Rank>> ranks_;
-};
 
 /// What a rank holds before its nodes are shared: the nodes it counts, those it keeps current
 /// (the nodes it updates and the blocks' boundary, ascending) and its positions and velocities.
@@ -584,4 +477,49 @@ TEST_CASE("the stable step's eigenvalues are split into equal counts of alive el
   CHECK(share[0].first == share[0].second);  // empty
   CHECK((share[1] == std::pair<Index, Index>{1, 3} && share[2] == std::pair<Index, Index>{3, 4}));
   for (const auto& v : values) CHECK(v == std::vector<Real>{0, 10, 0, 30});
+}
+
+TEST_CASE("a list made on even shares of its items over the ranks is the one-process list on every rank", "[unit][ranks]") {
+  // item i gives i mod 3 entries (i, 0), (i, 1): items 0, 3 and 6 give none
+  const Index n = 7;
+  auto fill = [](Index lo, Index hi, std::vector<std::pair<Index, Index>>& out) {
+    for (Index i = lo; i < hi; ++i)
+      for (Index k = 0; k < i % 3; ++k) out.emplace_back(i, k);
+  };
+  const std::vector<std::pair<Index, Index>> want{{1, 0}, {2, 0}, {2, 1}, {4, 0}, {5, 0}, {5, 1}};
+  std::vector<std::pair<Index, Index>> alone;
+  parallel::make_over_ranks(nullptr, n, 1, alone, fill);
+  CHECK(alone == want);
+  // the items each rank made, [7q/N, 7(q+1)/N): 0 1 2 | 3 4 5 6 on 2 ranks, 0 1 | 2 3 | 4 5 6 on
+  // 3, and on 9 ranks shares of none or one item (7q/9 = 0 0 1 2 3 3 4 5 6 7)
+  const std::vector<std::vector<std::pair<Index, Index>>> shares{
+      {{0, 3}, {3, 7}}, {{0, 2}, {2, 4}, {4, 7}}, {{0, 0}, {0, 1}, {1, 2}, {2, 3}, {3, 3}, {3, 4}, {4, 5}, {5, 6}, {6, 7}}};
+  for (const auto& share : shares) {
+    const int n_ranks = int(share.size());
+    INFO(n_ranks << " ranks");
+    InProcessRanks ranks(n_ranks);
+    std::vector<std::vector<std::pair<Index, Index>>> lists(share.size()), made(share.size());
+    ranks.run([&](const parallel::Communicator& comm, int r) {
+      lists[std::size_t(r)] = {{-1, -1}};  // what was there before goes
+      parallel::make_over_ranks(&comm, n, 2, lists[std::size_t(r)], [&](Index lo, Index hi, auto& out) {
+        made[std::size_t(r)].emplace_back(lo, hi);
+        fill(lo, hi, out);
+      });
+    });
+    for (int r = 0; r < n_ranks; ++r) {
+      CHECK(lists[std::size_t(r)] == want);
+      // a share of a few items is one chunk; an empty share makes nothing
+      const auto& s = share[std::size_t(r)];
+      CHECK(made[std::size_t(r)] == (s.first == s.second ? std::vector<std::pair<Index, Index>>{} : std::vector{s}));
+    }
+  }
+  // no items: an empty list on every rank
+  InProcessRanks three(3);
+  std::vector<std::size_t> sizes(3, 1);
+  three.run([&](const parallel::Communicator& comm, int r) {
+    std::vector<std::pair<Index, Index>> list{{1, 1}};
+    parallel::make_over_ranks(&comm, 0, 1, list, fill);
+    sizes[std::size_t(r)] = list.size();
+  });
+  CHECK(sizes == std::vector<std::size_t>(3, 0));
 }
