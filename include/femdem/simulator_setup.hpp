@@ -123,6 +123,12 @@ void FEMDEM_SIMULATOR::prepare_model() {
   nodes_.reset(mesh_.reference_positions());
   if (options_.ranks && options_.ranks->distributed() && mesh_.n_elements() > 0)
     solid_.distribute(*options_.ranks, partition_elements(mesh_, options_.ranks->size()));
+  if constexpr (has_contact)
+    if (options_.ranks && options_.ranks->distributed() && dem_.detector) {
+      // the contact lists' queries on shares of the particles and boundary nodes (the same lists)
+      dem_.detector->set_ranks(options_.ranks);
+      if (dem_.faces) dem_.faces->set_ranks(options_.ranks);
+    }
   solid_.allocate(mesh_);
   solid_.add_masses(mesh_, nodes_);
   for (Index i = 0; i < mesh_.n_nodes(); ++i)

@@ -7,6 +7,7 @@
 #include "femdem/contact/contact_detector.hpp"
 #include "femdem/contact/laws/linear_spring_mohr_coulomb.hpp"
 #include "femdem/dem/generators.hpp"
+#include "support_ranks.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -170,7 +171,50 @@ void check_facets_against_brute_force(Index n, Index n_facets, unsigned seed, in
   CHECK(grid.facet_pairs() == expected);
   CHECK(expected.size() > std::size_t(n_facets));
 }
+/// The grid's lists when each of n_ranks ranks queries its even share of the particles (the
+/// lists joined in rank order): brute force's on every rank.
+template <int Dim>
+void check_shared_builds(Index n, Index n_facets, unsigned seed, int n_ranks, bool flat = false) {
+  auto [x, r] = random_scene<Dim>(n, seed);
+  // flat: the particles in a layer thinner than a cell, so fewer planes of cells than ranks
+  // (some ranks' shares of the planes are empty)
+  if (flat)
+    for (std::size_t i = 0; i < r.size(); ++i) x[i * Dim + Dim - 1] *= 1e-3;
+  Real side = 0;
+  for (Real v : x) side = std::max(side, v);
+  auto [lo, hi] = random_facet_boxes<Dim>(n_facets, seed + 1, 1.2 * side, 0.2);
+  const Real skin = 0.002;
+  if (flat) REQUIRE(CellGrid<Dim>::around(x, r, skin).cells()[Dim - 1] < n_ranks);
+  const auto pairs = brute_force_pairs<Dim>(x, r, skin);
+  const auto facet_pairs = brute_force_facet_pairs<Dim>(x, r, lo, hi, skin);
+  REQUIRE((pairs.size() > std::size_t(n / 2) && facet_pairs.size() > std::size_t(n_facets)));
+  testing::InProcessRanks ranks(n_ranks);
+  std::vector<std::vector<CandidatePair>> got_pairs(static_cast<std::size_t>(n_ranks)), got_facets(static_cast<std::size_t>(n_ranks));
+  ranks.run([&](const parallel::Communicator& comm, int q) {
+    auto grid = CellGrid<Dim>::around(x, r, skin);
+    grid.set_ranks(&comm);
+    grid.build(x, r);
+    grid.build_facets(x, r, lo, hi);
+    got_pairs[std::size_t(q)] = grid.pairs();
+    got_facets[std::size_t(q)] = grid.facet_pairs();
+  });
+  for (int q = 0; q < n_ranks; ++q) {
+    INFO(n_ranks << " ranks, rank " << q);
+    CHECK(got_pairs[std::size_t(q)] == pairs);
+    CHECK(got_facets[std::size_t(q)] == facet_pairs);
+  }
+}
 }  // namespace
+
+TEST_CASE("the cell grid's lists with each rank querying its share of the particles equal brute force on every rank",
+          "[unit][broad_phase][ranks]") {
+  for (const int n_ranks : {2, 3, 4}) {
+    check_shared_builds<2>(3000, 1000, 31, n_ranks);
+    check_shared_builds<3>(3000, 1000, 32, n_ranks);
+  }
+  check_shared_builds<2>(1000, 300, 33, 3, true);
+  check_shared_builds<3>(1000, 300, 34, 3, true);
+}
 
 TEST_CASE("particle-facet candidates of the cell grid equal brute force", "[unit][broad_phase]") {
   check_facets_against_brute_force<2>(1000, 300, 11);
@@ -189,7 +233,7 @@ namespace {
 /// A detector's forces after `passes` steps of a loose random packing falling onto a floor edge
 /// or face (simple explicit updates), and its candidate lists: the same bits for any broad phase.
 template <int Dim, class Broad>
-std::pair<std::vector<Real>, std::vector<CandidatePair>> packing_forces(int passes) {
+std::pair<std::vector<Real>, std::vector<CandidatePair>> packing_forces(int passes, const parallel::Communicator* ranks = nullptr) {
   auto [x, r] = random_scene<Dim>(300, 7, 0.5);
   ParticleSet<Dim> p(0.05);
   for (std::size_t i = 0; i < r.size(); ++i) {
@@ -204,6 +248,7 @@ std::pair<std::vector<Real>, std::vector<CandidatePair>> packing_forces(int pass
   prm.friction_angle = 25;
   prm.damping_ratio = 0.1;
   ContactDetector<Dim, LinearSpringMohrCoulomb<Dim>, Broad> det(LinearSpringMohrCoulomb<Dim>(prm), 0.05, 0.002);
+  det.set_ranks(ranks);  // (on ranks: a thread each here, and Catch's checks are the caller's)
   // a floor facet under the packing (its nodes held), a plane wall on one side
   BlockBoundary<Dim> boundary;
   Facet floor;
@@ -236,7 +281,7 @@ std::pair<std::vector<Real>, std::vector<CandidatePair>> packing_forces(int pass
         xs[i * Dim + std::size_t(k)] += dt * vs[i * Dim + std::size_t(k)];
       }
   }
-  REQUIRE(det.size() > Index(r.size() / 4));  // a packing with contacts of every kind
+  if (!ranks) REQUIRE(det.size() > Index(r.size() / 4));  // a packing with contacts of every kind
   std::vector<Real> out(p.forces().begin(), p.forces().end());
   out.insert(out.end(), p.moments().begin(), p.moments().end());
   out.insert(out.end(), F.begin(), F.end());
@@ -259,6 +304,19 @@ TEMPLATE_TEST_CASE_SIG("a detector on BruteForcePairs gives the same lists and t
   Real largest = 0;
   for (Real v : grid.first) largest = std::max(largest, std::abs(v));
   CHECK(largest > 0);  // forces to compare
+}
+
+TEMPLATE_TEST_CASE_SIG("a detector whose list builds 3 ranks share gives the one-process lists and force bits on every rank",
+                       "[unit][broad_phase][contact][ranks]", ((int Dim), Dim), 2, 3) {
+  const auto alone = packing_forces<Dim, CellGrid<Dim>>(400);
+  testing::InProcessRanks ranks(3);
+  std::vector<std::pair<std::vector<Real>, std::vector<CandidatePair>>> shared(3);
+  ranks.run([&](const parallel::Communicator& comm, int q) { shared[std::size_t(q)] = packing_forces<Dim, CellGrid<Dim>>(400, &comm); });
+  for (int q = 0; q < 3; ++q) {
+    INFO("rank " << q);
+    CHECK(shared[std::size_t(q)].second == alone.second);
+    CHECK(shared[std::size_t(q)].first == alone.first);
+  }
 }
 
 namespace {

@@ -247,6 +247,11 @@ class ContactDetector {
 
   /// The threads of the passes (at least 1).
   void set_threads(int threads) { threads_ = std::max(1, threads); }
+  /// The ranks that share the lists' builds (the grid's search, CellGrid::set_ranks, and the
+  /// walls' and reachable facets' filters on even shares, joined in rank order: the same lists,
+  /// the same bits); null, one process. Every rank holds the same particles and boundary and so
+  /// rebuilds at the same passes.
+  void set_ranks(const parallel::Communicator* ranks) { ranks_ = ranks; }
   [[nodiscard]] int threads() const { return threads_; }
 
  private:
@@ -377,6 +382,7 @@ class ContactDetector {
       grid_skin_ = skin_;
     }
     if constexpr (requires(Broad& b) { b.set_threads(1); }) grid_->set_threads(threads_);  // where it builds in parallel
+    if constexpr (requires(Broad& b) { b.set_ranks(ranks_); }) grid_->set_ranks(ranks_);  // where ranks share its queries
     grid_->build(x, r);
     partners_.offsets.clear();  // stale: the gather rebuilds it (only a gather on threads needs it)
     facet_boxes<Dim>(boundary, nodes.position, box_lo_, box_hi_, threads_);
@@ -384,38 +390,33 @@ class ContactDetector {
     // the candidates within reach before the next build (distance now < r + skin), in the grid's
     // order, with their distance now (a lower bound), and where the particles are now
     const auto& facet_pairs = grid_->facet_pairs();
-    reachable_facets_.clear();
-    reachable_distance_.clear();
     struct Reachable {
-      std::vector<CandidatePair> pairs;
-      std::vector<Real> distance;
+      Index particle, facet;
+      Real distance;
     };
-    for (const auto& part : parallel::map_chunks<Reachable>(Index(facet_pairs.size()), threads_, [&](Index b, Index e) {
-           Reachable near;
-           for (Index c = b; c < e; ++c) {
-             const auto [i, f] = facet_pairs[std::size_t(c)];
-             const Real d = distance_lower_bound<Dim>(boundary.facets()[std::size_t(f)], p.position(ParticleId(i)), nodes.position);
-             if (d > (r[std::size_t(i)] + skin_) * (1 + 1e-6)) continue;
-             near.pairs.emplace_back(i, f);
-             near.distance.push_back(d);
-           }
-           return near;
-         })) {
-      reachable_facets_.insert(reachable_facets_.end(), part.pairs.begin(), part.pairs.end());
-      reachable_distance_.insert(reachable_distance_.end(), part.distance.begin(), part.distance.end());
+    std::vector<Reachable> reachable;
+    parallel::make_over_ranks(ranks_, Index(facet_pairs.size()), threads_, reachable, [&](Index b, Index e, std::vector<Reachable>& near) {
+      for (Index c = b; c < e; ++c) {
+        const auto [i, f] = facet_pairs[std::size_t(c)];
+        const Real d = distance_lower_bound<Dim>(boundary.facets()[std::size_t(f)], p.position(ParticleId(i)), nodes.position);
+        if (!(d > (r[std::size_t(i)] + skin_) * (1 + 1e-6))) near.push_back({i, f, d});
+      }
+    });
+    reachable_facets_.resize(reachable.size());
+    reachable_distance_.resize(reachable.size());
+    for (std::size_t c = 0; c < reachable.size(); ++c) {
+      reachable_facets_[c] = {reachable[c].particle, reachable[c].facet};
+      reachable_distance_[c] = reachable[c].distance;
     }
     particle_x_at_build_.assign(x.begin(), x.end());
     // wall candidates: closer than r + skin (a handful of walls: every particle against each)
     wall_pairs_.clear();
     if (!walls_.empty())
-      for (const auto& part : parallel::map_chunks<std::vector<CandidatePair>>(p.size(), threads_, [&](Index b, Index e) {
-             std::vector<CandidatePair> near;
-             for (Index i = b; i < e; ++i)
-               for (std::size_t wi = 0; wi < walls_.size(); ++wi)
-                 if (walls_[wi].distance(p.position(ParticleId(i))) < r[std::size_t(i)] + skin_) near.emplace_back(i, Index(wi));
-             return near;
-           }))
-        wall_pairs_.insert(wall_pairs_.end(), part.begin(), part.end());
+      parallel::make_over_ranks(ranks_, p.size(), threads_, wall_pairs_, [&](Index b, Index e, std::vector<CandidatePair>& near) {
+        for (Index i = b; i < e; ++i)
+          for (std::size_t wi = 0; wi < walls_.size(); ++wi)
+            if (walls_[wi].distance(p.position(ParticleId(i))) < r[std::size_t(i)] + skin_) near.emplace_back(i, Index(wi));
+      });
     walls_changed_ = false;
     built_particles_ = p.size();
     stiffness_.estimate(law_, thickness_, p, boundary, nodes, grid_->pairs(), grid_->facet_pairs(), wall_pairs_, threads_);
@@ -470,6 +471,7 @@ class ContactDetector {
   std::vector<detail::Spin<Dim>> cross_moment_;
   detail::PartnerIndex partners_;
   int threads_ = 1;
+  const parallel::Communicator* ranks_ = nullptr;
   std::vector<Real> node_x_at_build_, box_lo_, box_hi_;
   std::vector<CandidatePair> reachable_facets_;
   // each reachable facet's distance at the build (a lower bound), the particles' positions then,

@@ -202,6 +202,9 @@ class FaceContact {
 
   /// The threads of the passes (at least 1).
   void set_threads(int threads) { threads_ = std::max(1, threads); }
+  /// The ranks that share a rebuild's candidate search (CellGrid::set_ranks: the same list on
+  /// every rank); null, one process.
+  void set_ranks(const parallel::Communicator* ranks) { ranks_ = ranks; }
 
  private:
   /// What one chunk of boundary nodes' pass produced, combined in chunk order.
@@ -327,6 +330,7 @@ class FaceContact {
       const Vec<Dim> margin = Vec<Dim>::Constant(cell);
       CellGrid<Dim> grid(lo - margin, hi + margin, cell, skin_);
       grid.set_threads(threads_);
+      grid.set_ranks(ranks_);
       radius_.assign(slot_node_.size(), 0);
       grid.bin(x_at_build_, radius_);  // (the nodes' pairs among themselves are not wanted)
       grid.build_facets(x_at_build_, radius_, box_lo_, box_hi_);
@@ -436,6 +440,7 @@ class FaceContact {
   std::vector<Record> contacts_;
   std::vector<ChunkPart> parts_;
   int threads_ = 1;
+  const parallel::Communicator* ranks_ = nullptr;
   std::vector<Real> node_lambda_;
   Index boundary_version_ = -1, n_builds_ = 0;
 };

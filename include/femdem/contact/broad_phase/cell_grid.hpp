@@ -7,6 +7,7 @@
 /// monotone, so neighbours stay neighbours). With a skin the list is a Verlet list: it stays valid
 /// until some particle has moved skin/2 since the build, and update() rebuilds only then.
 #include "femdem/contact/broad_phase/candidate_pairs.hpp"
+#include "femdem/core/communicator.hpp"
 #include "femdem/core/error.hpp"
 #include "femdem/core/parallel.hpp"
 
@@ -55,11 +56,8 @@ class CellGrid {
     const Index n = Index(r.size());
     bin(x, r);
     // the main loop over particles: own and neighbouring cells, partners j > i, in ascending j;
-    // chunks of particles in parallel, their lists joined in chunk order
-    parts_.resize(std::size_t(parallel::chunk_count(n)));
-    parallel::for_each_chunk(n, threads_, [&](Index chunk, Index lo, Index hi) {
-      auto& out = parts_[std::size_t(chunk)];
-      out.clear();
+    // chunks of particles in parallel (on ranks, each its share), their lists joined in order
+    parallel::make_over_ranks(ranks_, n, threads_, pairs_, [&](Index lo, Index hi, std::vector<CandidatePair>& out) {
       std::vector<Index> found;
       for (Index i = lo; i < hi; ++i) {
         const auto c = cell_coordinates(x, i);
@@ -74,7 +72,6 @@ class CellGrid {
         for (Index j : found) out.emplace_back(i, j);
       }
     });
-    join_parts(pairs_);
     x_at_build_.assign(x.begin(), x.end());
     ++n_builds_;
   }
@@ -112,7 +109,9 @@ class CellGrid {
     // each facet's block of cells (its box grown by the reach), then the registration over slabs
     // of cell planes (the last coordinate) in parallel: a slab's cells are a contiguous range of
     // linear ids, and each slab visits the facets in ascending order, so every cell's list is the
-    // same whatever the slabs — their number follows the threads
+    // same whatever the slabs — their number follows the threads. On ranks each rank registers
+    // and queries the cells of its share of the planes only (the others' lists stay empty here),
+    // and the lists are joined particle by particle from the rank of each one's plane.
     facet_cells_.resize(std::size_t(n_facets) * 2 * Dim);
     parallel::for_chunks(n_facets, threads_, [&](Index lo, Index hi) {
       for (Index f = lo; f < hi; ++f)
@@ -122,8 +121,12 @@ class CellGrid {
         }
     });
     const std::int64_t planes = n_cells_[Dim - 1], plane_cells = std::int64_t(cell_start_.size() - 1) / planes;
-    const Index n_slabs = threads_ == 1 ? 1 : Index(std::min<std::int64_t>(planes, 4 * threads_));
-    auto first_plane = [&](Index slab) { return planes * slab / n_slabs; };
+    const bool shared = ranks_ && ranks_->distributed();
+    const std::size_t n_ranks = shared ? std::size_t(ranks_->size()) : 1, me = shared ? std::size_t(ranks_->rank()) : 0;
+    const std::vector<std::int64_t> rank_first = shared ? plane_shares(n_facets, n_ranks) : std::vector<std::int64_t>{0, planes};
+    const std::int64_t my_first = rank_first[me], my_planes = rank_first[me + 1] - my_first;
+    const Index n_slabs = threads_ == 1 ? 1 : Index(std::clamp<std::int64_t>(my_planes, 1, 4 * threads_));
+    auto first_plane = [&](Index slab) { return my_first + my_planes * slab / n_slabs; };
     auto for_registrations = [&](Index slab, auto&& g) {
       const std::int64_t p0 = first_plane(slab), p1 = first_plane(slab + 1) - 1;
       for (Index f = 0; f < n_facets; ++f) {
@@ -156,20 +159,38 @@ class CellGrid {
     facet_members_.resize(std::size_t(slab_total.back()));
     parallel::ChunkPool::instance().run(n_slabs, threads_, enter);
     const Index n = Index(r.size());
-    parts_.resize(std::size_t(parallel::chunk_count(n)));
-    parallel::for_each_chunk(n, threads_, [&](Index chunk, Index lo, Index hi) {
-      auto& out = parts_[std::size_t(chunk)];
-      out.clear();
+    std::vector<std::int64_t> plane_of(static_cast<std::size_t>(n));  // (each particle's cell plane: its rank on ranks)
+    const auto found = parallel::map_chunks<std::vector<CandidatePair>>(n, threads_, [&](Index lo, Index hi) {
+      std::vector<CandidatePair> out;
       for (Index i = lo; i < hi; ++i) {
         const std::int64_t c = linear(cell_coordinates(x, i));
+        const std::int64_t plane = c / plane_cells;
+        plane_of[std::size_t(i)] = plane;
+        if (plane < my_first || plane >= my_first + my_planes) continue;  // another rank's
         // facets are registered in ascending order, so each cell's list is sorted already
         for (std::int64_t s = facet_start_[std::size_t(c)]; s < facet_start_[std::size_t(c) + 1]; ++s) {
           const Index f = facet_members_[std::size_t(s)];
           if (box_within_skin<Dim>(x, r, i, box_lo, box_hi, f, skin_)) out.emplace_back(i, f);
         }
       }
+      return out;
     });
-    join_parts(facet_pairs_);
+    facet_pairs_.clear();
+    for (const auto& part : found) facet_pairs_.insert(facet_pairs_.end(), part.begin(), part.end());
+    if (!shared) return;
+    // every rank's list (ascending particle), then particle by particle from its plane's rank
+    std::vector<std::size_t> counts;
+    const auto all = parallel::all_gather_list(*ranks_, facet_pairs_, &counts);
+    std::vector<std::size_t> at(n_ranks, 0), end(n_ranks, 0);
+    for (std::size_t q = 0; q < n_ranks; ++q) end[q] = (q > 0 ? end[q - 1] : 0) + counts[q], at[q] = end[q] - counts[q];
+    facet_pairs_.clear();
+    facet_pairs_.reserve(all.size());
+    for (Index i = 0; i < n; ++i) {
+      // the rank whose planes hold i's: the last one starting at or below its plane
+      const std::size_t q = std::size_t(std::upper_bound(rank_first.begin() + 1, rank_first.end() - 1, plane_of[std::size_t(i)]) -
+                                        (rank_first.begin() + 1));
+      for (; at[q] < end[q] && all[at[q]].first == i; ++at[q]) facet_pairs_.push_back(all[at[q]]);
+    }
   }
 
   /// The (particle, facet) candidates of the last build_facets().
@@ -192,11 +213,43 @@ class CellGrid {
   [[nodiscard]] std::array<std::int64_t, Dim> cells() const { return n_cells_; }
   /// Threads of the builds (the lists are the same for any number).
   void set_threads(int threads) { threads_ = std::max(1, threads); }
+  /// The ranks that share the builds (the same lists on every rank): build()'s queries by even
+  /// shares of the particles, build_facets()' registration and queries by shares of the cell
+  /// planes of equal weight (plane_shares()); null, one process. Every rank then builds
+  /// together (collective).
+  void set_ranks(const parallel::Communicator* ranks) { ranks_ = ranks; }
 
  private:
-  void join_parts(std::vector<CandidatePair>& list) const {
-    list.clear();
-    for (const auto& part : parts_) list.insert(list.end(), part.begin(), part.end());
+  /// The first cell plane of each rank's share (n_ranks + 1 entries, the last = the planes):
+  /// cuts at equal cumulative weight, a plane weighing its facet registrations (each facet's
+  /// block of cells in it) and its particles' expected candidates (its particles × the
+  /// registrations per cell there) — the two loops the shares split. From the facets' blocks
+  /// and the binned particles, which every rank holds whole: the same cuts on every rank.
+  [[nodiscard]] std::vector<std::int64_t> plane_shares(Index n_facets, std::size_t n_ranks) const {
+    const std::int64_t planes = n_cells_[Dim - 1], plane_cells = std::int64_t(cell_start_.size() - 1) / planes;
+    std::vector<std::int64_t> registrations(std::size_t(planes) + 1, 0);  // (a difference array, then the counts)
+    for (Index f = 0; f < n_facets; ++f) {
+      const std::int64_t* block = facet_cells_.data() + std::ptrdiff_t(f) * 2 * Dim;
+      std::int64_t area = 1;
+      for (int k = 0; k < Dim - 1; ++k) area *= block[Dim + k] - block[k] + 1;
+      registrations[std::size_t(block[Dim - 1])] += area;
+      registrations[std::size_t(block[2 * Dim - 1]) + 1] -= area;
+    }
+    std::vector<std::int64_t> cumulative(std::size_t(planes) + 1, 0);
+    std::int64_t in_plane = 0;
+    for (std::int64_t p = 0; p < planes; ++p) {
+      in_plane += registrations[std::size_t(p)];
+      const std::int64_t particles = cell_start_[std::size_t((p + 1) * plane_cells)] - cell_start_[std::size_t(p * plane_cells)];
+      cumulative[std::size_t(p) + 1] = cumulative[std::size_t(p)] + in_plane + particles * in_plane / plane_cells;
+    }
+    // rank q starts at the first plane whose cumulative weight reaches q / n_ranks of the total
+    const std::int64_t total = cumulative.back();
+    std::vector<std::int64_t> first(n_ranks + 1, planes);
+    for (std::size_t q = 0; q < n_ranks; ++q) {
+      const auto target = std::int64_t(parallel::even_share_start(std::size_t(total), q, n_ranks));
+      first[q] = std::int64_t(std::lower_bound(cumulative.begin(), cumulative.end() - 1, target) - cumulative.begin());
+    }
+    return first;
   }
 
   void resize(Real cell_size) {
@@ -280,8 +333,8 @@ class CellGrid {
   std::vector<Index> facet_members_;
   std::vector<std::int64_t> facet_cells_;  ///< scratch of build_facets(): each facet's cell block
   std::vector<CandidatePair> facet_pairs_;
-  std::vector<std::vector<CandidatePair>> parts_;  ///< a build's lists per chunk of particles
   int threads_ = 1;
+  const parallel::Communicator* ranks_ = nullptr;
   std::vector<Real> x_at_build_;
   Index n_builds_ = 0;
 };
