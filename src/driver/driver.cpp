@@ -5,6 +5,7 @@
 #include "check_report.hpp"
 #include "output_directory.hpp"
 #include "run_summary.hpp"
+#include "../io/nearest_name.hpp"
 
 #include "femdem/core/communicator.hpp"
 #include "femdem/femdem.hpp"
@@ -23,6 +24,7 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -31,6 +33,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 #include <numbers>
 #include <ostream>
 #include <thread>
@@ -102,13 +105,24 @@ const char* usage =
     "       femdem check SCENE.toml\n"
     "       femdem --version\n";
 
+/// The fix for an unknown option: the option it was likely meant as (one whose name begins it or
+/// that it begins, --output or --thread, else the nearest spelling), then the usage.
+std::string unknown_option_fix(std::string_view option) {
+  static constexpr std::array<std::string_view, 5> options{"--out", "--threads", "--quiet", "--profile", "--restart"};
+  std::string meant;
+  for (std::string_view o : options)
+    if (meant.empty() && option.size() >= 4 && (option.starts_with(o) || o.starts_with(option))) meant = o;
+  if (meant.empty()) meant = io::nearest_name(option, options);
+  return (meant.empty() ? std::string("the options are:") : fmt::format("did you mean {}?", meant)) + "\n" + usage;
+}
+
 Arguments parse_arguments(const std::vector<std::string>& args) {
   Arguments a;
   if (args.empty()) throw InputError("femdem", "no command given", std::string("run femdem --help\n") + usage);
   a.command = args[0];
   if (a.command == "--version" || a.command == "--help" || a.command == "-h") return a;
   if (a.command != "run" && a.command != "check")
-    throw InputError("femdem", fmt::format("unknown command '{}'", a.command), std::string("\n") + usage);
+    throw InputError("femdem", fmt::format("unknown command '{}'", a.command), std::string("the commands are:\n") + usage);
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& s = args[i];
     if (s == "--help" || s == "-h") {  // `femdem run --help` asks for the usage, as `femdem --help` does
@@ -137,11 +151,11 @@ Arguments parse_arguments(const std::vector<std::string>& args) {
     } else if (s == "--quiet") a.quiet = true;
     else if (s == "--profile") a.profile = true;
     else if (!s.empty() && s[0] == '-')
-      throw InputError("femdem", fmt::format("unknown option '{}'", s), std::string("\n") + usage);
+      throw InputError("femdem", fmt::format("unknown option '{}'", s), unknown_option_fix(s));
     else if (a.scene.empty()) a.scene = s;
     else throw InputError("femdem", fmt::format("unexpected argument '{}'", s), "give one scene file");
   }
-  if (a.scene.empty()) throw InputError("femdem", fmt::format("{} needs a scene file", a.command), std::string("\n") + usage);
+  if (a.scene.empty()) throw InputError("femdem", fmt::format("{} needs a scene file", a.command), std::string("give one:\n") + usage);
   if (a.command == "check" && (a.out || a.quiet || a.profile || a.restart))
     throw InputError("femdem", "check takes only the scene file", "femdem check SCENE.toml");
   return a;

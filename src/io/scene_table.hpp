@@ -6,6 +6,7 @@
 #include "femdem/core/error.hpp"
 #include "femdem/core/parameters.hpp"
 #include "femdem/io/scene.hpp"
+#include "nearest_name.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -20,21 +21,6 @@
 #include <vector>
 
 namespace femdem::io::scene_reader {
-
-inline std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
 
 inline std::string type_name(const toml::node& n) {
   if (n.is_string()) return "a string";
@@ -190,17 +176,11 @@ class Section {
     for (const auto& [k, v] : t_) {
       const std::string key(k.str());
       if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
-      std::string best;
-      std::size_t best_d = 99;
-      for (const auto& cand : known_) {
-        const std::size_t d = edit_distance(key, cand);
-        if (d < best_d) best_d = d, best = cand;
-      }
+      const std::string best = nearest_name(key, known_);
       std::string list;
       for (const auto& c : known_) list += (list.empty() ? "" : ", ") + c;
-      const std::string fix = best_d <= std::max<std::size_t>(2, key.size() / 3)
-                                  ? fmt::format("did you mean '{}'?", best)
-                                  : fmt::format("the keys of {} are: {}", name_, list);
+      const std::string fix = !best.empty() ? fmt::format("did you mean '{}'?", best)
+                                            : fmt::format("the keys of {} are: {}", name_, list);
       throw InputError(where(&v), fmt::format("unknown key '{}' in {}", key, name_), fix);
     }
   }

@@ -71,6 +71,16 @@ TEST_CASE("femdem --version and usage errors", "[unit][cli]") {
   r = test::run_femdem("run /nonexistent.toml");
   CHECK(r.status == 1);
   CHECK_THAT(r.output, Contains("cannot open the scene file"));
+  // a mistyped option: the fix names the option meant (by its beginning, or the nearest spelling)
+  for (const auto& [typed, meant] : std::vector<std::pair<std::string, std::string>>{
+           {"--output", "--out"}, {"--thread", "--threads"}, {"--quite", "--quiet"}, {"--restrat", "--restart"}}) {
+    r = test::run_femdem("run scene.toml " + typed + " x");
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Contains("unknown option '" + typed + "'") && Contains("did you mean " + meant + "?") && Contains("usage:"));
+  }
+  r = test::run_femdem("run scene.toml --frobnicate");
+  CHECK(r.status == 1);
+  CHECK_THAT(r.output, Contains("unknown option '--frobnicate'") && !Contains("did you mean") && Contains("the options are:\nusage:"));
   for (const char* help : {"--help", "run --help", "check scene.toml -h"}) {
     r = test::run_femdem(help);
     CHECK(r.status == 0);
