@@ -171,27 +171,18 @@ void check_facets_against_brute_force(Index n, Index n_facets, unsigned seed, in
   CHECK(grid.facet_pairs() == expected);
   CHECK(expected.size() > std::size_t(n_facets));
 }
-/// The grid's lists when each of n_ranks ranks queries its even share of the particles (the
-/// lists joined in rank order): brute force's on every rank.
-template <int Dim>
-void check_shared_builds(Index n, Index n_facets, unsigned seed, int n_ranks, bool flat = false) {
-  auto [x, r] = random_scene<Dim>(n, seed);
-  // flat: the particles in a layer thinner than a cell, so fewer planes of cells than ranks
-  // (some ranks' shares of the planes are empty)
-  if (flat)
-    for (std::size_t i = 0; i < r.size(); ++i) x[i * Dim + Dim - 1] *= 1e-3;
-  Real side = 0;
-  for (Real v : x) side = std::max(side, v);
-  auto [lo, hi] = random_facet_boxes<Dim>(n_facets, seed + 1, 1.2 * side, 0.2);
-  const Real skin = 0.002;
-  if (flat) REQUIRE(CellGrid<Dim>::around(x, r, skin).cells()[Dim - 1] < n_ranks);
+/// The lists of a grid from make_grid() when each of n_ranks ranks builds its share of them
+/// (joined in rank order): brute force's on every rank.
+template <int Dim, class MakeGrid>
+void check_shared_lists(const std::vector<Real>& x, const std::vector<Real>& r, const std::vector<Real>& lo,
+                        const std::vector<Real>& hi, Real skin, int n_ranks, MakeGrid&& make_grid) {
   const auto pairs = brute_force_pairs<Dim>(x, r, skin);
   const auto facet_pairs = brute_force_facet_pairs<Dim>(x, r, lo, hi, skin);
-  REQUIRE((pairs.size() > std::size_t(n / 2) && facet_pairs.size() > std::size_t(n_facets)));
+  REQUIRE((pairs.size() > r.size() / 2 && facet_pairs.size() > lo.size() / Dim));
   testing::InProcessRanks ranks(n_ranks);
   std::vector<std::vector<CandidatePair>> got_pairs(static_cast<std::size_t>(n_ranks)), got_facets(static_cast<std::size_t>(n_ranks));
   ranks.run([&](const parallel::Communicator& comm, int q) {
-    auto grid = CellGrid<Dim>::around(x, r, skin);
+    CellGrid<Dim> grid = make_grid();
     grid.set_ranks(&comm);
     grid.build(x, r);
     grid.build_facets(x, r, lo, hi);
@@ -204,6 +195,44 @@ void check_shared_builds(Index n, Index n_facets, unsigned seed, int n_ranks, bo
     CHECK(got_facets[std::size_t(q)] == facet_pairs);
   }
 }
+
+/// check_shared_lists on a random scene, in a grid around the particles.
+template <int Dim>
+void check_shared_builds(Index n, Index n_facets, unsigned seed, int n_ranks, bool flat = false) {
+  auto [x, r] = random_scene<Dim>(n, seed);
+  // flat: the particles in a layer thinner than a cell, so fewer planes of cells than ranks
+  // (some ranks' shares of the planes are empty)
+  if (flat)
+    for (std::size_t i = 0; i < r.size(); ++i) x[i * Dim + Dim - 1] *= 1e-3;
+  Real side = 0;
+  for (Real v : x) side = std::max(side, v);
+  auto [lo, hi] = random_facet_boxes<Dim>(n_facets, seed + 1, 1.2 * side, 0.2);
+  const Real skin = 0.002;
+  if (flat) REQUIRE(CellGrid<Dim>::around(x, r, skin).cells()[Dim - 1] < n_ranks);
+  check_shared_lists<Dim>(x, r, lo, hi, skin, n_ranks, [&] { return CellGrid<Dim>::around(x, r, skin); });
+}
+
+/// Every particle and facet in the last of eleven planes of cells: the weight of the planes
+/// lies in one, which the first rank takes; the later ranks' shares are empty, at the end.
+template <int Dim>
+void check_all_in_last_plane(int n_ranks) {
+  std::mt19937_64 rng(41 + Dim);
+  std::uniform_real_distribution<Real> u(0, 1);
+  std::vector<Real> x, r, lo, hi;
+  for (int i = 0; i < 300; ++i) {
+    for (int k = 0; k < Dim - 1; ++k) x.push_back(u(rng));
+    x.push_back(1.04 + 0.02 * u(rng));  // (beyond the grid's top, in its last plane)
+    r.push_back(0.02 + 0.01 * u(rng));
+  }
+  for (int f = 0; f < 60; ++f) {
+    for (int k = 0; k < Dim - 1; ++k) {
+      const Real a = u(rng), b = a + 0.1 * u(rng);
+      lo.push_back(a), hi.push_back(b);
+    }
+    lo.push_back(1.02), hi.push_back(1.08);
+  }
+  check_shared_lists<Dim>(x, r, lo, hi, 0.002, n_ranks, [] { return CellGrid<Dim>(Vec<Dim>::Zero(), Vec<Dim>::Ones(), 0.1, 0.002); });
+}
 }  // namespace
 
 TEST_CASE("the cell grid's lists with each rank querying its share of the particles equal brute force on every rank",
@@ -214,6 +243,8 @@ TEST_CASE("the cell grid's lists with each rank querying its share of the partic
   }
   check_shared_builds<2>(1000, 300, 33, 3, true);
   check_shared_builds<3>(1000, 300, 34, 3, true);
+  check_all_in_last_plane<2>(3);
+  check_all_in_last_plane<3>(3);
 }
 
 TEST_CASE("particle-facet candidates of the cell grid equal brute force", "[unit][broad_phase]") {

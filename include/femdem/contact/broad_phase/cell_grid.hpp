@@ -151,6 +151,7 @@ class CellGrid {
     for (std::size_t q = 1; q < slab_total.size(); ++q) slab_total[q] += slab_total[q - 1];
     auto enter = [&](Index slab) {  // (facet_start_[a], the previous slab's end, is its to write)
       const std::int64_t a = first_plane(slab) * plane_cells, b = first_plane(slab + 1) * plane_cells;
+      if (a == b) return;  // (a rank's empty share, which may begin past the last cell)
       for (std::int64_t c = a; c < b; ++c) facet_start_[std::size_t(c) + 1] += slab_total[std::size_t(slab)];
       fill_[std::size_t(a)] = slab_total[std::size_t(slab)];
       for (std::int64_t c = a + 1; c < b; ++c) fill_[std::size_t(c)] = facet_start_[std::size_t(c)];
