@@ -65,12 +65,15 @@ class ElementRanks {
     whole_.assign(std::size_t(ranks), {});
     slots_out_.assign(std::size_t(ranks), {}), slots_in_.assign(std::size_t(ranks), {});
     node_ranks_.clear(), node_ranks_start_.assign(std::size_t(n_nodes) + 1, 0);
+    std::vector<Index> listed_at(std::size_t(ranks), -1);  // per rank: the last node whose list holds it
     for (Index i = 0; i < n_nodes; ++i) {
       const Index b = g.offsets[std::size_t(i)], e = g.offsets[std::size_t(i) + 1];
       const std::size_t first = node_ranks_.size();
-      for (Index s = b; s < e; ++s) node_ranks_.push_back(owner(slot_element[std::size_t(s)]));
+      // each rank once (a Tet4 node has some 20 elements and one or two ranks), then sorted
+      for (Index s = b; s < e; ++s)
+        if (const int q = owner(slot_element[std::size_t(s)]); listed_at[std::size_t(q)] != i)
+          listed_at[std::size_t(q)] = i, node_ranks_.push_back(q);
       std::sort(node_ranks_.begin() + std::ptrdiff_t(first), node_ranks_.end());
-      node_ranks_.erase(std::unique(node_ranks_.begin() + std::ptrdiff_t(first), node_ranks_.end()), node_ranks_.end());
       node_ranks_start_[std::size_t(i) + 1] = node_ranks_.size();
       const std::span<const int> of = ranks_of(i);
       // a node without elements is the same everywhere (at rest): every rank updates it, the first counts it
@@ -200,8 +203,9 @@ class ElementRanks {
   /// in ascending id, this rank's share as the ids [first, last) (alive ones only count).
   [[nodiscard]] std::pair<Index, Index> even_share(const std::vector<std::uint8_t>& alive) const {
     const std::size_t n = alive_count(alive);
-    const std::size_t me = std::size_t(rank());
-    const std::size_t from = even_share_start(me, n), to = even_share_start(me + 1, n);  // alive ordinals
+    const std::size_t me = std::size_t(rank()), ranks = std::size_t(communicator().size());
+    // alive ordinals [from, to): parallel::even_share_start's rule, as share_even's
+    const std::size_t from = parallel::even_share_start(n, me, ranks), to = parallel::even_share_start(n, me + 1, ranks);
     Index first = Index(alive.size()), last = Index(alive.size());
     std::size_t ordinal = 0;
     for (std::size_t e = 0; e < alive.size(); ++e) {
@@ -219,12 +223,12 @@ class ElementRanks {
   /// values[e] of every alive element from the rank whose even_share() holds it (one collective).
   template <class T>
   void share_even(std::vector<T>& values, const std::vector<std::uint8_t>& alive) const {
-    const std::size_t n = alive_count(alive);
+    const std::size_t n = alive_count(alive), ranks = std::size_t(communicator().size());
     std::vector<int> holder(alive.size(), 0);
     std::size_t ordinal = 0, q = 0;
     for (std::size_t e = 0; e < alive.size(); ++e) {
       if (!alive[e]) continue;
-      while (ordinal >= even_share_start(q + 1, n)) ++q;
+      while (ordinal >= parallel::even_share_start(n, q + 1, ranks)) ++q;
       holder[e] = int(q), ++ordinal;
     }
     share_by(values, alive, holder);
@@ -277,12 +281,6 @@ class ElementRanks {
   /// How many elements are alive (a nonzero flag, as Mesh::alive() reads it).
   static std::size_t alive_count(const std::vector<std::uint8_t>& alive) {
     return std::size_t(std::count_if(alive.begin(), alive.end(), [](std::uint8_t a) { return a != 0; }));
-  }
-
-  /// The first alive ordinal of rank q's even share of n alive elements (the one rule of
-  /// even_share and share_even: parallel::even_share_start's).
-  [[nodiscard]] std::size_t even_share_start(std::size_t q, std::size_t n) const {
-    return parallel::even_share_start(n, q, std::size_t(communicator().size()));
   }
 
   /// values[e] of every alive element from rank holder[e] on every rank: each rank sends its
