@@ -4,6 +4,7 @@
 #include "femdem/contact/contact_detector.hpp"
 #include "femdem/contact/laws/linear_spring_mohr_coulomb.hpp"
 #include "femdem/geometry/predicates.hpp"
+#include "femdem/mesh/generators.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <set>
 
 using namespace femdem;
 using namespace femdem::contact;
@@ -31,6 +33,36 @@ Real naive_edge_side(const Vec<3>& p, const Vec<3>& a, const Vec<3>& b, const Ve
   return s + t2;
 }
 }  // namespace
+
+TEST_CASE("the block boundary's nodes are its facets' nodes, ascending, once each, as elements die",
+          "[unit][contact]") {
+  // against a std::set of every facet's corners, on meshes losing a fifth of their elements a
+  // round (the nodes the contacts watch and the face contacts' slots)
+  std::mt19937 rng(5);
+  auto expected_nodes = [](const std::vector<Facet>& facets) {
+    std::set<Index> all;
+    for (const Facet& f : facets) all.insert(f.nodes.begin(), f.nodes.begin() + f.size);
+    return std::vector<Index>(all.begin(), all.end());
+  };
+  auto check = [&](auto mesh) {
+    constexpr int dim = std::decay_t<decltype(mesh)>::dim;
+    for (int round = 0; round < 5; ++round) {
+      BlockBoundary<dim> boundary(mesh);
+      CHECK(boundary.nodes() == expected_nodes(boundary.facets()));
+      for (Index e = 0; e < mesh.n_elements(); ++e)
+        if (rng() % 5 == 0) mesh.remove_element(ElementId(e));
+    }
+  };
+  check(structured_box({1, 1, 1}, 4, 3, 3, CellShape::tet));
+  check(structured_box({1, 1, 1}, 3, 3, 2, CellShape::hex));
+  check(structured_rectangle({1, 1}, 6, 5, CellShape::triangle));
+  // facets set directly: shared corners, node ids far apart, a quad; and none
+  BlockBoundary<3> set;
+  set.set({Facet{{7, 3, 90000, -1}, 3}, Facet{{3, 7, 12, 5}, 4}, Facet{{0, 90000, 12, -1}, 3}});
+  CHECK(set.nodes() == std::vector<Index>{0, 3, 5, 7, 12, 90000});
+  set.set({});
+  CHECK(set.nodes().empty());
+}
 
 TEST_CASE("exact predicates classify near-degenerate projections that floating point gets wrong",
           "[unit][contact][predicates]") {

@@ -7,6 +7,7 @@
 #include "femdem/mesh/skin.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <vector>
@@ -49,10 +50,17 @@ class BlockBoundary {
 
  private:
   void changed() {
+    // the facets' nodes marked, then read in node order: linear, where sorting every facet's
+    // corners cost n log n at each conversion batch (on every rank)
+    Index top = -1;
+    for (const Facet& f : facets_)
+      for (int k = 0; k < f.size; ++k) top = std::max(top, f.nodes[std::size_t(k)]);
+    std::vector<std::uint8_t> on(std::size_t(top + 1), 0);
+    for (const Facet& f : facets_)
+      for (int k = 0; k < f.size; ++k) on[std::size_t(f.nodes[std::size_t(k)])] = 1;
     nodes_.clear();
-    for (const Facet& f : facets_) nodes_.insert(nodes_.end(), f.nodes.begin(), f.nodes.begin() + f.size);
-    std::sort(nodes_.begin(), nodes_.end());
-    nodes_.erase(std::unique(nodes_.begin(), nodes_.end()), nodes_.end());
+    for (Index i = 0; i <= top; ++i)
+      if (on[std::size_t(i)]) nodes_.push_back(i);
     ++version_;
   }
 
