@@ -160,13 +160,14 @@ class CellGrid {
     facet_members_.resize(std::size_t(slab_total.back()));
     parallel::ChunkPool::instance().run(n_slabs, threads_, enter);
     const Index n = Index(r.size());
-    std::vector<std::int64_t> plane_of(static_cast<std::size_t>(n));  // (each particle's cell plane: its rank on ranks)
+    // each particle's cell plane, which tells the ranks' join whose list holds it (one process: none)
+    std::vector<std::int64_t> plane_of(shared ? static_cast<std::size_t>(n) : 0);
     const auto found = parallel::map_chunks<std::vector<CandidatePair>>(n, threads_, [&](Index lo, Index hi) {
       std::vector<CandidatePair> out;
       for (Index i = lo; i < hi; ++i) {
         const std::int64_t c = linear(cell_coordinates(x, i));
         const std::int64_t plane = c / plane_cells;
-        plane_of[std::size_t(i)] = plane;
+        if (shared) plane_of[std::size_t(i)] = plane;
         if (plane < my_first || plane >= my_first + my_planes) continue;  // another rank's
         // facets are registered in ascending order, so each cell's list is sorted already
         for (std::int64_t s = facet_start_[std::size_t(c)]; s < facet_start_[std::size_t(c) + 1]; ++s) {
