@@ -200,6 +200,36 @@ TEST_CASE("principal stresses in 3D: values, orthonormal axes and the tensor reb
   CHECK(worst_orthonormal <= 1e-14);
 }
 
+TEST_CASE("the cubic's principal values keep half the digits where two nearly coincide, all elsewhere",
+          "[unit][mohr_coulomb]") {
+  // symmetric_eigenvalues3 (the cubic's roots) against long-double QR, on turned tensors whose
+  // values lie apart, two of them 1e-16 to 1 of the scale apart, or all three nearly equal
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  Real worst = 0, worst_apart = 0;  // (apart: every two values at least 10 % of the norm apart)
+  for (int k = 0; k < 200000; ++k) {
+    const Mat<3> R = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    const Real a = 1e7 * u(rng), gap = 1e7 * std::pow(10.0, -16 * std::abs(u(rng)));
+    const Real third = k % 2 ? a + 1e7 * std::pow(10.0, -16 * std::abs(u(rng))) : a + 3e6 * u(rng);
+    const Mat<3> A = R * Vec<3>(a, a + (k % 4 < 2 ? gap : -gap), third).asDiagonal() * R.transpose();
+    const VoigtN<6> s{A(0, 0), A(1, 1), A(2, 2), A(0, 1), A(1, 2), A(0, 2)};
+    Eigen::Matrix<long double, 3, 3> L = A.cast<long double>();
+    const auto exact = Eigen::SelfAdjointEigenSolver<decltype(L)>(L, Eigen::EigenvaluesOnly).eigenvalues();
+    const auto cubic = symmetric_eigenvalues3(s);
+    const Real norm = A.norm();
+    const bool apart = std::min(exact[1] - exact[0], exact[2] - exact[1]) >= 0.1 * norm;
+    for (int i = 0; i < 3; ++i) {
+      const Real error = std::abs(cubic[std::size_t(i)] - Real(exact[i])) / norm;
+      worst = std::max(worst, error);
+      if (apart) worst_apart = std::max(worst_apart, error);
+    }
+  }
+  WARN("the cubic's worst principal value error: " << worst << " of the tensor's norm, " << worst_apart
+                                                   << " where the values lie apart");
+  CHECK(worst <= 2e-8);  // symmetric_eigenvalues3's documented "about 1e-8" (9.9e-9 measured)
+  CHECK(worst_apart <= 1e-14);  // (7.8e-16 measured)
+}
+
 TEST_CASE("Mohr-Coulomb: cohesion softens linearly with e^ps and the limit flags the point", "[unit][mohr_coulomb]") {
   const MohrCoulombSoftening m(seed_rock());
   auto st = m.initial_state({0.01});

@@ -11,7 +11,9 @@
 namespace femdem {
 
 /// The eigenvalues of a symmetric 3 × 3 tensor s in Voigt order (xx, yy, zz, xy, yz, xz), ascending:
-/// the trigonometric roots of the characteristic cubic (accurate to rounding of the tensor's norm).
+/// the trigonometric roots of the characteristic cubic: to rounding of the tensor's norm where the
+/// values lie apart, within about 1e-8 of it where two nearly coincide (the acos of an argument
+/// near ±1 keeps half the digits; symmetric_eigen3's Rayleigh quotients keep them all).
 inline std::array<Real, 3> symmetric_eigenvalues3(const VoigtN<6>& s) {
   const Real a00 = s[0], a11 = s[1], a22 = s[2], a01 = s[3], a12 = s[4], a02 = s[5];
   const Real q = (a00 + a11 + a22) * (1.0 / 3);
