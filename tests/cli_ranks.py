@@ -96,6 +96,13 @@ def compare(what, ranks, run_dir, files, summary):
     """Appends to failures what differs between the serial run and this one."""
     if summary.get("ranks") != ranks:
         failures.append(f"summary.json of {what} says ranks = {summary.get('ranks')}")
+    # more ranks than cores (oversubscribed): a warning that they share cores, and how many to run
+    cores = os.cpu_count() or 1
+    warned = "they share cores" in summary.get("warnings", "")
+    if warned != (ranks > cores):
+        failures.append(f"summary.json of {what} on {cores} cores {'warns' if warned else 'does not warn'} that the ranks share cores")
+    elif warned and f"slower than on {cores} ranks with --threads 1" not in summary["warnings"]:
+        failures.append(f"the warning of {what} on {cores} cores does not name {cores} ranks: {summary['warnings']}")
     if files != base_files:
         failures.append(f"{what} wrote other files: {sorted(set(map(str, files)) ^ set(map(str, base_files)))}")
         return

@@ -354,9 +354,12 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
                      : "add [contact] (its normal_stiffness, shear_stiffness and friction_angle act between the faces)"));
   if (const int local = parallel::launched_ranks_on_this_machine(), machine = int(std::max(1u, std::thread::hardware_concurrency()));
       local > 1 && local * args.threads > machine && args.threads <= parallel::available_cores())
-    warn(fmt::format("{} ranks × {} threads on this machine's {} cores: they share cores (the results are the same bits; "
-                     "the run is slower than with --threads {})",
-                     local, args.threads, machine, std::max(1, machine / local)));
+    warn(fmt::format("{} ranks × {} thread{} on this machine's {} cores: they share cores (the results are the same bits; "
+                     "the run is slower than {})",
+                     local, args.threads, args.threads == 1 ? "" : "s", machine,
+                     // (with as many ranks as cores or more, fewer threads cannot help: fewer ranks can)
+                     local >= machine ? fmt::format("on {} ranks with --threads 1", machine)
+                                      : fmt::format("with --threads {}", machine / local)));
   else if (const int cores = parallel::available_cores(); args.threads > cores)
     warn(fmt::format("--threads {} is more than the {} core{} this process may use: threads share cores (the results are "
                      "the same bits; the run is slower than with --threads {})",
