@@ -27,7 +27,7 @@ struct SimulatorOptions {
   /// again, each rank's share of the cost in proportion to its measured speed (a core slowed by
   /// its neighbours, a region of costlier elements). Results are the same bits for any parts.
   /// 0: the parts stay those of the start.
-  Index balance_interval = 2000;
+  Index balance_interval = 1000;
   Real balance_tolerance = 0.05;
 };
 

@@ -118,13 +118,13 @@ TEST_CASE("Face contact: the same default in the API and in scenes", "[unit][con
   CHECK(off.face_contact() == nullptr);
 }
 
-TEST_CASE("[parallel] balance_interval and balance_tolerance: 2000 steps and 5 % by default, checked, not a label",
+TEST_CASE("[parallel] balance_interval and balance_tolerance: 1000 steps and 5 % by default, checked, not a label",
           "[unit][scene][configure]") {
   const std::string base = test::grain_on_wall_scene("end_time = 0.05\n");
   const io::Scene by_default = io::parse_scene(base, "scene.toml");
   const SimulatorOptions<2> defaults = io::simulator_options<2>(by_default);
   CHECK(defaults.balance_interval == SimulatorOptions<2>{}.balance_interval);
-  CHECK(defaults.balance_interval == 2000);
+  CHECK(defaults.balance_interval == 1000);
   CHECK(defaults.balance_tolerance == 0.05);
   const std::string parallel = base + "\n[parallel]\nbalance_interval = 500\nbalance_tolerance = 0.1\n";
   const io::Scene set = io::parse_scene(parallel, "scene.toml");

@@ -136,7 +136,7 @@ struct Scene {
   long time_step_interval = 1000;
   bool enforce_stable_step = true;
   // [parallel] (femdem's addition): the ranks' balance by measured load (SimulatorOptions)
-  long balance_interval = 2000;  ///< steps between balances (0: none)
+  long balance_interval = 1000;  ///< steps between balances (0: none)
   Real balance_tolerance = 0.05; ///< the slowest rank's excess over the mean that triggers one
 };
 
