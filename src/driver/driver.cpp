@@ -26,6 +26,7 @@
 
 #include <array>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cstdlib>
 #include <cmath>
@@ -142,12 +143,10 @@ Arguments parse_arguments(const std::vector<std::string>& args) {
       if (a.restart->empty()) throw InputError("femdem", "--restart \"\" names no file", "give a checkpoint file");
     } else if (s == "--threads") {
       const std::string v = value("give the number of threads: --threads 4");
-      try {
-        a.threads = std::stoi(v);
-      } catch (...) {
-        a.threads = 0;
-      }
-      if (a.threads < 1) throw InputError("femdem", fmt::format("--threads {} is not a positive integer", v), "e.g. --threads 2");
+      // the whole value, digits only (a stoi read "2x" as 2, "1e3" as 1)
+      const auto [end, error] = std::from_chars(v.data(), v.data() + v.size(), a.threads);
+      if (error != std::errc{} || end != v.data() + v.size() || a.threads < 1)
+        throw InputError("femdem", fmt::format("--threads {} is not a positive integer", v), "e.g. --threads 2");
     } else if (s == "--quiet") a.quiet = true;
     else if (s == "--profile") a.profile = true;
     else if (!s.empty() && s[0] == '-')

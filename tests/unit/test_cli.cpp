@@ -78,6 +78,12 @@ TEST_CASE("femdem --version and usage errors", "[unit][cli]") {
     CHECK(r.status == 1);
     CHECK_THAT(r.output, Contains("unknown option '" + typed + "'") && Contains("did you mean " + meant + "?") && Contains("usage:"));
   }
+  // --threads takes a whole positive integer, not its first digits
+  for (const char* threads : {"2x", "1e3", "0", "-2", "", "99999999999", "two"}) {
+    r = test::run_femdem(std::string("run scene.toml --threads '") + threads + "'");
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Contains(std::string("--threads ") + threads + " is not a positive integer"));
+  }
   r = test::run_femdem("run scene.toml --frobnicate");
   CHECK(r.status == 1);
   CHECK_THAT(r.output, Contains("unknown option '--frobnicate'") && !Contains("did you mean") && Contains("the options are:\nusage:"));
