@@ -191,13 +191,6 @@ class ElementRanks {
     }
   }
 
-  /// values[e] of every element alive in `alive` from the rank that owns it, on every rank
-  /// (this rank sends those of its own; one collective).
-  template <class T>
-  void share_per_element(std::vector<T>& values, const std::vector<std::uint8_t>& alive) const {
-    share_by(values, alive, owner_);
-  }
-
   /// For work that costs the same for every element (the stable step's eigenvalues), unlike the
   /// pass, whose parts weigh yielding elements more: the alive elements split into equal counts
   /// in ascending id, this rank's share as the ids [first, last) (alive ones only count).
