@@ -125,6 +125,11 @@ def compare(what, ranks, run_dir, files, summary):
         values_a = [float(r[j]) for r in rows_a[1:]]
         values_b = [float(r[j]) for r in rows_b[1:]]
         scale = max((abs(v) for v in values_a if math.isfinite(v)), default=0.0)
+        # balance_error is already a fraction of the work, |in - out| / max(in, out): energies
+        # within TOLERANCE of their scale move it by up to about twice that, however small it is
+        # (its own scale, ~1e-6, asked for 1e-15: the last bits of energies summed per rank)
+        if column == "balance_error":
+            scale = max(scale, 1.0)
         for va, vb, sa, sb in zip(values_a, values_b, (r[j] for r in rows_a[1:]), (r[j] for r in rows_b[1:])):
             if sa == sb:
                 same_bits += 1
