@@ -40,6 +40,7 @@
 #include <thread>
 #include <type_traits>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 namespace femdem::cli {
@@ -74,6 +75,14 @@ class StopOnSignals {
   void (*previous_term_)(int) = SIG_DFL;
 };
 
+
+/// This process's peak resident memory so far (getrusage: every page it touched, the libraries'
+/// and MPI's shared buffers included), in bytes; 0 where the system does not say.
+long long peak_resident_bytes() {
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) != 0) return 0;
+  return static_cast<long long>(usage.ru_maxrss) * 1024;  // (Linux counts ru_maxrss in KiB)
+}
 
 /// The cores this process may use — shared among the ranks on this machine when mpirun did not
 /// bind each to its own (--bind-to none): every core the process may use otherwise.
@@ -378,12 +387,15 @@ RunResult run_model(const io::Scene& sc, Mesh<Dim> mesh, std::vector<M> material
     }
   }
 
+  // every rank's peak resident memory, for the summary (a collective: every rank gets here)
+  const long long peak_memory = peak_resident_bytes();
+  const std::vector<long long> peak_memories = parallel::all_gather(ranks, std::span<const long long>(&peak_memory, 1));
   RunFacts facts{status, result.message, wall, args.threads, ranks.size(),
                  static_cast<long long>(sim.element_ranks().bytes_per_step()),
                  static_cast<long long>(sim.element_ranks().shared_nodes()),
                  static_cast<long long>(sim.element_ranks().shared_corners()), warnings,
                  restarting ? fs::absolute(*args.restart).string() : std::string(), n_checkpoints, last_checkpoint.string(),
-                 last_ratio, ratio_lower_quartile, {}};
+                 last_ratio, ratio_lower_quartile, {}, peak_memories};
   for (const auto& [name, value] : history.last_probe_values()) facts.probe_values.set(name, value);
   const io::JsonObject summary = run_summary<Conversion>(sim, facts);
   if (args.profile)

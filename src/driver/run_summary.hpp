@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <type_traits>
@@ -32,6 +33,7 @@ struct RunFacts {
   Real last_ratio = 0;                   ///< the unbalanced-force ratio last observed
   Real ratio_lower_quartile = 0;
   io::JsonObject probe_values;
+  std::vector<long long> peak_memory_bytes;  ///< of each rank, in rank order (getrusage)
 };
 
 /// The step profile as `name seconds (share %)`, comma-separated (the --profile line).
@@ -87,6 +89,14 @@ template <class Conversion, class Sim>
   thread_pool.set("loops_backed_off", static_cast<long long>(pool.loops_backed_off));
   thread_pool.set("back_offs", static_cast<long long>(pool.back_offs));
   summary.set("thread_pool", thread_pool);
+  // the largest rank's peak resident memory: what one machine must hold (each rank holds the
+  // whole model today, docs/performance.md); with ranks, their sum too
+  if (!f.peak_memory_bytes.empty()) {
+    long long largest = 0, all = 0;
+    for (long long b : f.peak_memory_bytes) largest = std::max(largest, b), all += b;
+    summary.set("peak_memory_bytes", largest);
+    if (f.ranks > 1) summary.set("peak_memory_bytes_all_ranks", all);
+  }
   if (f.ranks > 1) {  // what the ranks exchange per step
     summary.set("exchange_bytes_per_step", f.exchange_bytes);
     summary.set("shared_nodes", f.shared_nodes).set("shared_corners", f.shared_corners);
