@@ -178,7 +178,7 @@ void run_bare(benchmark::State& state, const Mesh<S::dim>& mesh) {
     }();
     benchmark::DoNotOptimize(sums);
     benchmark::DoNotOptimize(r);
-    plastic_work += r.plastic_work;
+    plastic_work += r.plastic_work.value();
   }
   state.SetItemsProcessed(state.iterations() * block.size());
   state.counters["elements"] = double(block.size());

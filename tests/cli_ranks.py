@@ -2,11 +2,13 @@
 """Runs a scene, cut short, through the femdem command as one process and under mpirun on
 several ranks, and checks that the ranks give the serial result: the same conversions at the same
 steps (conversions.csv), the same VTU pieces and mesh byte for byte (nodes, particles, stresses,
-states), history.csv's probes, displacements and forces the same bits and its energy terms within
-1e-9 of their scale, summary.json alike (energies within 1e-9) with "ranks": N.
+states), history.csv the same bits in every column (probes, displacements, forces and energy
+terms), summary.json alike with "ranks": N.
 
 The ranks split the elements (METIS) and add the nodal forces in the serial order, so the motion
-is the same bits; only the energy sums over elements are added per rank and then in rank order.
+is the same bits; the energy ledger's sums over nodes and elements are exact (core/exact_sum.hpp),
+so its bits do not depend on the parts either, not even when the balance parts the elements by
+measured times, which differ from run to run.
 
 With --restart, checkpoints too: a run on the first RANKS count writes checkpoints (at 0.3, 0.6
 and 0.9 of the time), and the first is restarted on every RANKS count and on one rank;
@@ -25,7 +27,6 @@ import base64
 import csv
 import filecmp
 import json
-import math
 import os
 import re
 import shutil
@@ -46,8 +47,8 @@ femdem = os.environ.get("FEMDEM", "femdem")
 mpirun = os.environ.get("MPIRUN", "mpirun")
 name = scene.parent.name + "/" + scene.name
 RUN_KEYS = {"wall_seconds", "element_steps_per_second", "particle_steps_per_second", "profile", "threads", "warnings",
-            "thread_pool", "ranks", "restarted_from", "n_checkpoints", "last_checkpoint"}
-TOLERANCE = 1e-9
+            "thread_pool", "ranks", "restarted_from", "n_checkpoints", "last_checkpoint", "peak_memory_bytes",
+            "peak_memory_bytes_all_ranks"}
 
 shutil.rmtree(out, ignore_errors=True)
 try:
@@ -84,18 +85,29 @@ def scene_with_output_keys(file_name, lines):
     return scene_file
 
 
-def close(a, b, scale):
-    return a == b or abs(a - b) <= TOLERANCE * max(scale, abs(a), abs(b))
-
-
 base_dir, base_files, base_summary = run(1)
 failures, notes = [], []
+
+
+def check_memory(what, ranks, summary):
+    """summary.json's peak memory: at least the nodes' vectors on every rank (each holds the
+    whole model), the ranks' sum between the largest rank and that times the ranks."""
+    nodes_bytes = summary["n_nodes"] * 2 * 8 * 6  # x, u, v, f_int, f_ext, f_gravity: 2 components or 3
+    largest, all_ranks = summary.get("peak_memory_bytes", 0), summary.get("peak_memory_bytes_all_ranks")
+    if largest < nodes_bytes:
+        failures.append(f"summary.json of {what}: peak_memory_bytes {largest} is less than the nodes' vectors ({nodes_bytes} B)")
+    if ranks == 1 and all_ranks is not None:
+        failures.append(f"summary.json of {what} has peak_memory_bytes_all_ranks on one rank")
+    if ranks > 1 and not (all_ranks is not None and max(largest, ranks * nodes_bytes) <= all_ranks <= ranks * largest):
+        failures.append(f"summary.json of {what}: peak_memory_bytes_all_ranks {all_ranks} is not between "
+                        f"the largest rank's {largest} (and {ranks} × {nodes_bytes}) and {ranks} × that")
 
 
 def compare(what, ranks, run_dir, files, summary):
     """Appends to failures what differs between the serial run and this one."""
     if summary.get("ranks") != ranks:
         failures.append(f"summary.json of {what} says ranks = {summary.get('ranks')}")
+    check_memory(what, ranks, summary)
     # more ranks than cores (oversubscribed): a warning that they share cores, and how many to run
     cores = os.cpu_count() or 1
     warned = "they share cores" in summary.get("warnings", "")
@@ -111,52 +123,30 @@ def compare(what, ranks, run_dir, files, summary):
             continue
         if not filecmp.cmp(base_dir / f, run_dir / f, shallow=False):
             failures.append(f"{f} differs between 1 rank and {what}")
-    # history.csv: energy columns within the tolerance of the column's scale, the rest the same bits
+    # history.csv: every column the same bits (the energies too: the ledger's sums are exact)
     with open(base_dir / "history.csv") as a, open(run_dir / "history.csv") as b:
         rows_a, rows_b = list(csv.reader(a)), list(csv.reader(b))
     if len(rows_a) != len(rows_b) or rows_a[0] != rows_b[0]:
         failures.append(f"history.csv of {what} has {len(rows_b)} rows, the serial one {len(rows_a)}")
         return
     header = rows_a[0]
-    energy_columns = {j for j, h in enumerate(header) if re.search(r"energy|work|strain_e|kinetic|plastic|damping|contact_e|friction|conversion|balance|hourglass|internal|initial", h)}
     same_bits = 0
-    worst = 0.0
     for j, column in enumerate(header):
-        values_a = [float(r[j]) for r in rows_a[1:]]
-        values_b = [float(r[j]) for r in rows_b[1:]]
-        scale = max((abs(v) for v in values_a if math.isfinite(v)), default=0.0)
-        # balance_error is already a fraction of the work, |in - out| / max(in, out): energies
-        # within TOLERANCE of their scale move it by up to about twice that, however small it is
-        # (its own scale, ~1e-6, asked for 1e-15: the last bits of energies summed per rank)
-        if column == "balance_error":
-            scale = max(scale, 1.0)
-        for va, vb, sa, sb in zip(values_a, values_b, (r[j] for r in rows_a[1:]), (r[j] for r in rows_b[1:])):
-            if sa == sb:
-                same_bits += 1
-                continue
-            if j not in energy_columns:
-                failures.append(f"history.csv column '{column}' differs between 1 rank and {what}: {sa} vs {sb}")
+        for row, (sa, sb) in enumerate(zip((r[j] for r in rows_a[1:]), (r[j] for r in rows_b[1:])), start=1):
+            if sa != sb:
+                failures.append(f"history.csv column '{column}' differs between 1 rank and {what} in row {row}: {sa} vs {sb}")
                 break
-            if not close(va, vb, scale):
-                failures.append(f"history.csv energy '{column}' differs by more than {TOLERANCE:g} of its scale: {sa} vs {sb}")
-                break
-            worst = max(worst, abs(va - vb) / max(scale, 1e-300))
+            same_bits += 1
     cells = (len(rows_a) - 1) * len(header)
-    notes.append(f"{what}: history {same_bits} of {cells} values the same bits, energies within {worst:.1e} of scale")
+    notes.append(f"{what}: history {same_bits} of {cells} values the same bits")
     for k, v in base_summary.items():
         if k in RUN_KEYS:
             continue
         w = summary.get(k)
-        if k == "energy":
-            for term, value in v.items():
-                if not close(value, w.get(term, float("nan")), max(abs(x) for x in v.values())):
-                    failures.append(f"summary.json energy '{term}' of {what}: {w.get(term)} vs {value}")
-        elif k in ("unbalanced_force_ratio", "unbalanced_force_ratio_lower_quartile") and isinstance(v, float):
-            if not close(v, w, abs(v)):
-                failures.append(f"summary.json '{k}' of {what}: {w} vs {v}")
-        elif w != v:
+        if w != v:
             failures.append(f"summary.json '{k}' differs between 1 rank and {what}: {v} vs {w}")
 
+check_memory("1 rank", 1, base_summary)
 for ranks in rank_counts:
     compare(f"{ranks} ranks", ranks, *run(ranks))
 if with_restart:

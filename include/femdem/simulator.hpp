@@ -20,6 +20,7 @@
 #include "femdem/conversion/converter.hpp"
 #include "femdem/core/checkpoint.hpp"
 #include "femdem/core/error.hpp"
+#include "femdem/core/exact_sum.hpp"
 #include "femdem/dem/particle_update.hpp"
 #include "femdem/fem/boundary_conditions.hpp"
 #include "femdem/fem/node_set.hpp"
@@ -380,10 +381,15 @@ class Simulator final : public SimulatorView<Dim> {
     std::vector<Real> internal_force, velocity, particle_force, particle_velocity, moment, angular_velocity;
   };
   StartUp record_start_up() const;
-  /// −Σ F·(v − v⁰) over the nodes this rank books (all on one process).
-  Real start_up_node_sum(const StartUp& s) const;
-  /// The ledger's start-up offset, from the node part of every rank.
-  Real start_up_offset(const StartUp& s, Real node_sum) const;
+  /// The ledger's start-up offset, ¼ Δt Σ F·(v − v⁰) subtracted from the initial energy: the
+  /// part of the nodes this rank books (all on one process), exact, and the particles'.
+  ExactSum start_up_node_offset(const StartUp& s) const;
+  Real start_up_particle_offset(const StartUp& s) const;
+  /// Evaluates the ledger (when due): booked_ with the sums over the nodes and elements, exact
+  /// over the ranks (one collective), so that its bits are those of one process whatever the
+  /// parts. strain_before, hourglass_before: this rank's elements' at the step's start.
+  void evaluate_ledger(const ExactSum& strain_before, const ExactSum& hourglass_before,
+                       const fem::ElementPassResult& pass, Real particle_kinetic);
   /// On ranks: which nodes every rank reads in a step (fem::ElementRanks::watch()).
   void watch_nodes();
   /// On ranks, at the balance interval: parts the elements again by the ranks' measured speeds
@@ -400,7 +406,8 @@ class Simulator final : public SimulatorView<Dim> {
   /// last step, so that no output shows an infinite step); then the fixed step is checked.
   void follow_stable_step();
   void check_time_step() const;
-  void run_checks(const fem::ElementPassResult& pass, bool ledger_due);
+  /// kinetic: of this step's nodes and particles (on ranks every rank's nodes: the same on each).
+  void run_checks(const fem::ElementPassResult& pass, bool ledger_due, Real kinetic);
   /// Energies below this are round-off: the balance of a body strained by ~1e-7 or less.
   Real energy_floor() const;
 
@@ -423,6 +430,12 @@ class Simulator final : public SimulatorView<Dim> {
   StepProfile profile_;
   InitialOverlap initial_overlap_;
   EnergyLedger ledger_, checked_ledger_;  ///< checked: as of the last step that passed the checks
+  /// The ledger's terms that every rank books alike, running: the particles', the contacts',
+  /// what conversion removes, the start. The nodes' works (NodeSet::work_external …) and the
+  /// elements' plastic work (plastic_here_) are added when the ledger is evaluated.
+  EnergyLedger booked_;
+  ExactSum plastic_here_;   ///< the plastic work of this rank's elements since the start (all: one process)
+  ExactSum start_up_here_;  ///< the start-up offset of this rank's nodes (start_up_node_offset)
   bool failed_ = false;
   Index ledger_step_ = 0, checked_ledger_step_ = 0;
   bool force_ledger_ = false;

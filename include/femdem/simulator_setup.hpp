@@ -157,6 +157,7 @@ void FEMDEM_SIMULATOR::prepare_model() {
     initial_overlap_ = contact::measure_initial_overlap<Dim>(*dem_.detector, dem_.particles.radius(), options_.thickness);
   }
   ledger_.initial = ledger_.kinetic + initial_strain + ledger_.contact;
+  booked_ = ledger_;  // (the start, on every rank alike; the nodes' and elements' sums join when evaluated)
   watch_nodes();
   update_stable_step();
   dt_ = automatic_dt_ ? std::min(safety_ * bound_.dt(), bound_.collision_step()) : fixed_dt_;
@@ -267,6 +268,16 @@ void FEMDEM_SIMULATOR::serialize(Archive& ar) {
   }
   ar(converter_, n_alive_, profile_, initial_overlap_, ledger_, checked_ledger_, failed_, ledger_step_,
      checked_ledger_step_, force_ledger_, time_, dt_, dt_prev_, step_, floor_, observers_);
+  // the ledger's running sums: the ranks' exact parts travel as their total, which the first
+  // rank takes on restoring (any number of ranks: the total is what one process holds)
+  const parallel::Communicator& comm = solid_.ranks().communicator();
+  std::array<ExactSum, 2> running{plastic_here_, start_up_here_};
+  if constexpr (!Archive::loading) running = parallel::exact_total_over_ranks<2>(comm, running);
+  ar(booked_, running);
+  if constexpr (Archive::loading) {
+    if (comm.rank() != 0) running = {};
+    plastic_here_ = running[0], start_up_here_ = running[1];
+  }
   // the elements' parts on ranks (balanced by measured load since the start) and what the
   // balance measured: a restart on as many ranks takes the parts, one on another number parts
   // afresh — the bits are the same either way

@@ -141,26 +141,32 @@ void FEMDEM_SIMULATOR::step() {
   const bool ledger_due = force_ledger_ || observers_.due_after_step(time_, dt_, step_) ||
                           (checks_.energy_interval > 0 && (step_ + 1) % checks_.energy_interval == 0);
   force_ledger_ = false;
-  const Real strain_before = ledger_due ? strain_energy_now() : 0;
-  const Real hourglass_before = ledger_due ? solid_.hourglass_energy(mesh_) : 0;
+  // (this rank's elements': the ranks' are added when the ledger is evaluated, below)
+  const ExactSum strain_before = ledger_due ? solid_.strain_energy_here(mesh_, nodes_.x) : ExactSum{};
+  const ExactSum hourglass_before = ledger_due ? solid_.hourglass_energy_here(mesh_) : ExactSum{};
   const Real dt_v = 0.5 * (dt_prev_ + dt_);
   NodeSet<Dim>& n = nodes_;
-  // on ranks each rank updates its part of the nodes and books the sums of those it counts
-  // (fem/element_ranks.hpp); the sums travel with the element pass's forces
+  // on ranks each rank updates its part of the nodes and books the works of those it counts,
+  // node by node (NodeSet::work_external …: the ledger sums them when due); the kinetic energy
+  // of its nodes travels with the element pass's forces, for the checks
   const fem::ElementRanks& ranks = solid_.ranks();
   const std::uint8_t* counted = ranks.distributed() ? ranks.counted() : nullptr;
   if (bcs_.has_loads()) refresh_external_forces(time_);
-  const Real release_power_before = converter_.release_power(n.v, counted);  // with v^{n-½}: before the supports set theirs
-  const auto cw = bcs_.apply_constraints(time_ + 0.5 * dt_, dt_v, n.mass.data(), mesh_.reference_positions().data(),
-                                         n.f_ext.data(), n.f_int.data(), n.v.data(), counted);
+  // the released forces act on the nodes like a vanishing element: their work Δt F·v^n, with
+  // v^n = ½(v^{n-½} + v^{n+½}), leaves through the conversion term, as the element's strain
+  // energy did (the first half with v^{n-½}: before the supports set theirs)
+  converter_.book_release_work(n.v, 0.5 * dt_v, n.work_released.data(), counted);
+  bcs_.apply_constraints(time_ + 0.5 * dt_, dt_v, n.mass.data(), mesh_.reference_positions().data(), n.f_ext.data(),
+                         n.f_int.data(), n.v.data(), counted, n.work_external.data());
   // the first step starts the velocities with half a step: record what it needs (below)
   std::optional<StartUp> start_up;
   if (step_ == 0) start_up = record_start_up();
   const NodeView na = n.view();
+  const time::NodeWorks works{n.work_external.data(), n.work_internal.data(), n.work_damping.data()};
   auto update = [&](const auto& damping) {
-    if (!counted) return time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, damping, options_.threads);
-    time::update_nodes<Dim>(ranks.uncounted_nodes(), na, dt_v, dt_, damping, options_.threads);
-    return time::update_nodes<Dim>(ranks.counted_nodes(), na, dt_v, dt_, damping, options_.threads);
+    if (!counted) return time::update_nodes<Dim>(mesh_.n_nodes(), na, dt_v, dt_, damping, options_.threads, works);
+    time::update_nodes<Dim>(ranks.uncounted_nodes(), na, dt_v, dt_, damping, options_.threads, works);
+    return time::update_nodes<Dim>(ranks.counted_nodes(), na, dt_v, dt_, damping, options_.threads, works);
   };
   time::NodeStepSums sums;
   if constexpr (is_shipped_damping<Damp>)
@@ -168,9 +174,7 @@ void FEMDEM_SIMULATOR::step() {
   else
     sums = update(damping_);
   if (counted) nodes_whole_ = false;
-  // the released forces act on the nodes like a vanishing element: their work Δt F·v^n leaves
-  // through the conversion term, as the element's strain energy did
-  const Real release_work = converter_.releases.empty() ? 0 : dt_v * 0.5 * (release_power_before + converter_.release_power(n.v, counted));
+  converter_.book_release_work(n.v, 0.5 * dt_v, n.work_released.data(), counted);  // (the second half: v^{n+½})
   dem::ParticleStepSums ps;
   if constexpr (has_contact) {
     lap(profile_.fem);
@@ -183,19 +187,17 @@ void FEMDEM_SIMULATOR::step() {
       ps = dem::update_particles<Dim>(dem_.particles, options_.gravity, dt_v, dt_, damping_, options_.threads);
     lap(profile_.particles);
   }
-  std::array<Real, fem::ElementRanks::n_node_values> node_sums{
-      sums.kinetic, sums.external_work, sums.internal_work, sums.damping_work, cw.reaction_work, cw.external_correction,
-      release_work, start_up ? start_up_node_sum(*start_up) : 0};
+  std::array<Real, fem::ElementRanks::n_node_values> node_sums{sums.kinetic};
   auto pass = ledger_due ? solid_.template element_pass<true>(mesh_, n, dt_, node_sums)
                          : solid_.template element_pass<false>(mesh_, n, dt_, node_sums);  // (on ranks: node_sums over them)
-  sums = {node_sums[0], node_sums[1], node_sums[2], node_sums[3]};
-  if (start_up) ledger_.initial -= start_up_offset(*start_up, node_sums[7]);
-  if (!converter_.releases.empty()) ledger_.conversion += node_sums[6];
-  ledger_.external_work += sums.external_work + node_sums[4] + node_sums[5] + ps.gravity_work;
-  ledger_.damping += sums.damping_work + ps.damping_work;
-  ledger_.internal_work += sums.internal_work;
-  ledger_.plastic += pass.plastic_work;
-  ledger_.kinetic = sums.kinetic + ps.kinetic;
+  if (start_up) {
+    start_up_here_ += start_up_node_offset(*start_up);
+    booked_.initial -= start_up_particle_offset(*start_up);
+  }
+  plastic_here_ += pass.plastic_work;
+  booked_.external_work += ps.gravity_work;
+  booked_.damping += ps.damping_work;
+  const Real kinetic = node_sums[0] + ps.kinetic;  // (what every rank's check reads: the ledger's is exact)
   bool contacts_rebuilt = false;
   lap(profile_.fem);
   if constexpr (has_contact) {
@@ -205,13 +207,12 @@ void FEMDEM_SIMULATOR::step() {
     profile_.contact_detection += built;
     lap(profile_.contact_forces);
     profile_.contact_forces -= built;
-    if (ledger_due) ledger_.contact = cp.stored_energy;  // like the strain energy: sampled
-    ledger_.friction += cp.slip_work + cp.damping_work;
+    if (ledger_due) booked_.contact = cp.stored_energy;  // like the strain energy: sampled
+    booked_.friction += cp.slip_work + cp.damping_work;
     contacts_rebuilt = cp.rebuilt;
   }
   if (ledger_due) {
-    ledger_.strain = 0.5 * (strain_before + pass.strain_energy) - 0.5 * pass.shadow;
-    ledger_.hourglass = 0.5 * (hourglass_before + pass.hourglass_energy) - 0.5 * pass.hourglass_shadow;
+    evaluate_ledger(strain_before, hourglass_before, pass, ps.kinetic);
     ledger_step_ = step_ + 1;
   }
   if (!converter_.releases.empty()) converter_.apply_releases(time_ + dt_, n.mass, n.f_int);
@@ -219,7 +220,7 @@ void FEMDEM_SIMULATOR::step() {
   ++step_;
   dt_prev_ = dt_;
   try {
-    run_checks(pass, ledger_due);
+    run_checks(pass, ledger_due, kinetic);
   } catch (...) {
     failed_ = true;  // the state may hold NaN now: energy() reports the last checked ledger
     throw;
@@ -299,12 +300,12 @@ auto FEMDEM_SIMULATOR::record_start_up() const -> StartUp {
 /// overlaps) would show that much as a balance error for the rest of the run.
 
 FEMDEM_SIMULATOR_MEMBER
-Real FEMDEM_SIMULATOR::start_up_node_sum(const StartUp& s) const {
-  Real sum = 0;
+ExactSum FEMDEM_SIMULATOR::start_up_node_offset(const StartUp& s) const {
+  ExactSum sum;
   auto add = [&](Index i) {
     for (int k = 0; k < Dim; ++k) {
       const std::size_t d = std::size_t(i) * Dim + k;
-      sum -= s.internal_force[d] * (nodes_.v[d] - s.velocity[d]);
+      sum += 0.25 * dt_ * (s.internal_force[d] * (nodes_.v[d] - s.velocity[d]));
     }
   };
   if (solid_.ranks().distributed())
@@ -315,8 +316,8 @@ Real FEMDEM_SIMULATOR::start_up_node_sum(const StartUp& s) const {
 }
 
 FEMDEM_SIMULATOR_MEMBER
-Real FEMDEM_SIMULATOR::start_up_offset(const StartUp& s, Real node_sum) const {
-  Real sum = node_sum;
+Real FEMDEM_SIMULATOR::start_up_particle_offset(const StartUp& s) const {
+  Real sum = 0;
   if constexpr (has_contact) {
     const auto& p = dem_.particles;
     const auto v = p.velocities(), w = p.angular_velocities();
@@ -327,12 +328,50 @@ Real FEMDEM_SIMULATOR::start_up_offset(const StartUp& s, Real node_sum) const {
 }
 
 FEMDEM_SIMULATOR_MEMBER
+void FEMDEM_SIMULATOR::evaluate_ledger(const ExactSum& strain_before, const ExactSum& hourglass_before,
+                                       const fem::ElementPassResult& pass, Real particle_kinetic) {
+  // the nodes this rank counts (every node once over the ranks): their works since the start
+  // and their kinetic energy now, each node's term added exactly
+  enum : std::size_t { external, internal, damping, released, kinetic, strain0, strain1, shadow, hourglass0, hourglass1,
+                       hourglass_shadow, plastic, start_up, n_sums };
+  std::array<ExactSum, n_sums> here;
+  const NodeSet<Dim>& n = nodes_;
+  auto add = [&](Index i) {
+    const std::size_t j = std::size_t(i);
+    here[external] += n.work_external[j], here[internal] += n.work_internal[j];
+    here[damping] += n.work_damping[j], here[released] += n.work_released[j];
+    Real v2 = 0;
+    for (int k = 0; k < Dim; ++k) v2 += n.v[j * Dim + k] * n.v[j * Dim + k];
+    here[kinetic] += n.mass[j] * v2;
+  };
+  if (solid_.ranks().distributed())
+    for (Index i : solid_.ranks().counted_nodes()) add(i);
+  else
+    for (Index i = 0; i < mesh_.n_nodes(); ++i) add(i);
+  here[strain0] = strain_before, here[strain1] = pass.strain_energy, here[shadow] = pass.shadow;
+  here[hourglass0] = hourglass_before, here[hourglass1] = pass.hourglass_energy, here[hourglass_shadow] = pass.hourglass_shadow;
+  here[plastic] = plastic_here_, here[start_up] = start_up_here_;
+  const auto all = parallel::exact_over_ranks<n_sums>(solid_.ranks().communicator(), here);
+  ledger_ = booked_;
+  ledger_.initial += all[start_up];
+  ledger_.external_work += all[external];
+  ledger_.internal_work = all[internal];
+  ledger_.damping += all[damping];
+  ledger_.conversion += all[released];
+  ledger_.plastic += all[plastic];
+  ledger_.kinetic = 0.5 * all[kinetic] + particle_kinetic;
+  ledger_.strain = 0.5 * (all[strain0] + all[strain1]) - 0.5 * all[shadow];
+  ledger_.hourglass = 0.5 * (all[hourglass0] + all[hourglass1]) - 0.5 * all[hourglass_shadow];
+}
+
+FEMDEM_SIMULATOR_MEMBER
 void FEMDEM_SIMULATOR::share_node_states() {
   if (!solid_.ranks().distributed() || nodes_whole_) return;
   std::vector<Real> reactions(nodes_.x.size(), 0);
   bcs_.reactions_to(reactions.data());
   const std::array<Real*, 5> fields{nodes_.x.data(), nodes_.v.data(), nodes_.u.data(), nodes_.f_int.data(), reactions.data()};
   solid_.ranks().template share_whole_nodes<Dim>(fields);
+  solid_.ranks().template share_whole_nodes<1>(nodes_.works());  // (per node: the next rank to count a node goes on with its works)
   bcs_.reactions_from(reactions.data());
   nodes_whole_ = true;
 }
@@ -505,9 +544,12 @@ void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
     });
     mesh_.remove_element(element);
   }
-  ledger_.conversion += removed_strain + removed_hourglass + removed_kinetic - added_kinetic;
+  const Real removed = removed_strain + removed_hourglass + removed_kinetic - added_kinetic;
+  booked_.conversion += removed;
   // a ledger evaluated in this step counted the element's strain energy: it has left with it
-  if (ledger_step_ == step_) ledger_.strain -= removed_strain, ledger_.hourglass -= removed_hourglass;
+  // (one evaluated earlier stays as it was then: the next evaluation sees the conversion)
+  const bool evaluated_now = ledger_step_ == step_;
+  if (evaluated_now) ledger_.conversion += removed, ledger_.strain -= removed_strain, ledger_.hourglass -= removed_hourglass;
   converter_.n_removed += Index(ids.size());
   n_alive_ -= Index(ids.size());
   std::sort(touched.begin(), touched.end());
@@ -537,12 +579,14 @@ void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
     dem_.boundary.rebuild(mesh_, options_.threads);
     if constexpr (makes_particles) converter_.place(dem_.boundary.facets(), n.x, dem_.particles, options_.threads);
     // the new particles and faces join the candidate lists now, so that the step bound sees them
-    ledger_.friction += update_contact_lists().slip_work;
+    const Real slip_work = update_contact_lists().slip_work;
+    booked_.friction += slip_work;
+    if (evaluated_now) ledger_.friction += slip_work;
   }
   watch_nodes();  // (the boundary changed)
   // the kinetic energy afresh (the nodes and particles it now holds), not by the difference:
   // a model whose last elements left holds exactly its particles' then
-  ledger_.kinetic = n.kinetic_energy() + particle_kinetic_energy();
+  if (evaluated_now) ledger_.kinetic = n.kinetic_energy() + particle_kinetic_energy();
   profile_.conversion += seconds_since(started);
   const auto bound = Clock::now();
   update_stable_step();
@@ -551,8 +595,8 @@ void FEMDEM_SIMULATOR::remove_elements(const std::vector<Index>& ids) {
 }
 
 FEMDEM_SIMULATOR_MEMBER
-void FEMDEM_SIMULATOR::run_checks(const fem::ElementPassResult& pass, bool ledger_due) {
-  if (!std::isfinite(ledger_.kinetic) || (ledger_due && !std::isfinite(ledger_.strain))) {
+void FEMDEM_SIMULATOR::run_checks(const fem::ElementPassResult& pass, bool ledger_due, Real kinetic) {
+  if (!std::isfinite(kinetic) || (ledger_due && !std::isfinite(ledger_.strain))) {
     share_node_states();  // (every rank is here: the sums are over the ranks)
     const Index bad = nodes_.first_not_finite();
     std::string where = bad >= 0 ? " at " + mesh_.describe(NodeId(bad)) : std::string{};

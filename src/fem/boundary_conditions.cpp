@@ -231,7 +231,7 @@ void BoundaryConditions<Dim>::constrain_inverse_mass(Real* inverse_mass) const {
 template <int Dim>
 typename BoundaryConditions<Dim>::ConstraintWork BoundaryConditions<Dim>::apply_constraints(
     Real t_half, Real dt_v, const Real* mass, const Real* reference, const Real* f_ext, const Real* f_int,
-    Real* velocity, const std::uint8_t* counted) {
+    Real* velocity, const std::uint8_t* counted, Real* work_external) {
   ConstraintWork w;
   for (auto& c : constrained_) {
     const Vec<Dim> X = Eigen::Map<const Vec<Dim>>(reference + std::size_t(c.node) * Dim);
@@ -252,6 +252,7 @@ typename BoundaryConditions<Dim>::ConstraintWork BoundaryConditions<Dim>::apply_
       if (books) {
         w.reaction_work += dt_v * R * vn;
         w.external_correction += dt_v * f_ext[d] * (vn - v_p);
+        if (work_external) work_external[c.node] += dt_v * R * vn + dt_v * f_ext[d] * (vn - v_p);
       }
       velocity[d] = v_p;
       c.reaction[k] = R;

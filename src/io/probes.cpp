@@ -75,13 +75,8 @@ Real Probe<Dim>::evaluate(const SimulatorView<Dim>& sim) const {
       sums[0] += V * sim.element_stress(e)[component_];
       sums[1] += V;
     }
-    if (sim.communicator().distributed()) {
-      const std::vector<ExactSum> all = parallel::all_gather(sim.communicator(), std::span<const ExactSum>(sums));
-      sums = {};
-      for (std::size_t k = 0; k < all.size(); ++k) sums[k % 2] += all[k];
-    }
-    const Real volume = sums[1].value();
-    return volume > 0 ? sums[0].value() / volume : 0;
+    const auto [moment, volume] = parallel::exact_over_ranks<2>(sim.communicator(), sums);
+    return volume > 0 ? moment / volume : 0;
   }
   ExactSum sum;
   for (NodeId n : nodes_) {

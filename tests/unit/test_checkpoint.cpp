@@ -108,8 +108,8 @@ TEST_CASE("damaged, truncated and foreign checkpoints are refused, naming what d
   CHECK_THAT(refusal(""), Catch::Contains("not a femdem checkpoint"));
   // another format version
   std::string future = good;
-  future[8] = 7;
-  CHECK_THAT(refusal(future), Catch::Contains("format version 7"));
+  future[8] = char(CheckpointHeader::current_version + 1);
+  CHECK_THAT(refusal(future), Catch::Contains(fmt::format("format version {}", CheckpointHeader::current_version + 1)));
   // another scene: the differing label is named
   CHECK_THAT(refusal(good, {{"[[material]]", "00ac"}}), Catch::Contains("[[material]] differs") && Catch::Contains("00ab"));
   CHECK_THAT(refusal(good, {{"[[boundary]]", "1234"}}), Catch::Contains("[[boundary]] differs"));

@@ -241,7 +241,11 @@ TEST_CASE("a single element driven to its limit converts to one particle with it
   const auto e_pt = std::find(names.begin(), names.end(), "plastic_tensile_strain") - names.begin();
   REQUIRE(e_pt < Index(names.size()));
   CHECK(event.state[std::size_t(e_pt)] >= 1e-5);
-  // what the element had and the particle lacks (its strain energy, its deformation rate) is booked
+  // what the element had and the particle lacks (its strain energy, its deformation rate) is
+  // booked, and the ledger that next evaluates (energy() is the last evaluated one) holds it
+  sim.request_energy();
+  sim.step();
+  CHECK(sim.energy_step() == sim.step_count());
   CHECK(sim.energy().conversion > 0);
 }
 

@@ -168,8 +168,8 @@ TEST_CASE("Hex8R: the kernel's forces are K du on a distorted element", "[unit][
   const Eigen::Matrix<Real, 24, 1> expected = K * du;  // to first order in du
   CHECK((f - expected).norm() < 1e-7 * expected.norm());
   // the ledger's half-step terms: ½ Δuᵀ K Δu = shadow + hourglass shadow
-  CHECK(res.shadow + res.hourglass_shadow == Approx(0.5 * du.dot(expected)).epsilon(1e-7));
-  CHECK(res.hourglass_energy == Approx(res.hourglass_shadow).epsilon(1e-9));  // from Q = 0, one step
+  CHECK(res.shadow.value() + res.hourglass_shadow.value() == Approx(0.5 * du.dot(expected)).epsilon(1e-7));
+  CHECK(res.hourglass_energy.value() == Approx(res.hourglass_shadow.value()).epsilon(1e-9));  // from Q = 0, one step
 }
 
 TEST_CASE("Hex8R: an hourglass mode strains nothing and is held by kappa alone", "[unit][kernel][hex8r]") {
@@ -193,8 +193,8 @@ TEST_CASE("Hex8R: an hourglass mode strains nothing and is held by kappa alone",
   // on a box γ = h: Q = κ (h · u) = 8 κ × amplitude, and node a feels h_a Q
   CHECK(f[0] == Approx(8 * kappa * 1e-9 * Hex8::reference_nodes[0][0] * Hex8::reference_nodes[0][1]).epsilon(1e-6));
   // the energy it stores: Σ |Q|² / 2κ = ½ κ Σ |γ · u|² = ½ κ ((8e-9)² + (4e-9)²)
-  CHECK(r.hourglass_energy == Approx(0.5 * kappa * 80e-18).epsilon(1e-6));
-  CHECK(r.strain_energy < 1e-9 * r.hourglass_energy);
+  CHECK(r.hourglass_energy.value() == Approx(0.5 * kappa * 80e-18).epsilon(1e-6));
+  CHECK(r.strain_energy.value() < 1e-9 * r.hourglass_energy.value());
 }
 
 TEST_CASE("Hex8R: a rigid rotation carries stress and hourglass resultants with the body", "[unit][kernel][hex8r]") {
@@ -272,15 +272,15 @@ TEST_CASE("Hex8R: the same bits for 1, 2 and 3 threads, and an inverted element 
   const auto start = bs1;
   const auto r1 = s.pass<true>(bs1, mat, 1e-4, 1, first.data());
   CHECK(r1.inverted < 0);
-  CHECK(r1.hourglass_energy > 0);
+  CHECK(r1.hourglass_energy.value() > 0);
   for (int threads : {2, 3}) {
     auto bs = start;
     const auto rt = s.pass<true>(bs, mat, 1e-4, threads, other.data());
     CHECK(std::memcmp(first.data(), other.data(), n_forces * sizeof(Real)) == 0);
     CHECK(std::memcmp(bs1.stress.data(), bs.stress.data(), bs.stress.size() * sizeof(Real)) == 0);
     CHECK(std::memcmp(bs1.hourglass.data(), bs.hourglass.data(), bs.hourglass.size() * sizeof(Real)) == 0);
-    CHECK(rt.strain_energy == r1.strain_energy);
-    CHECK(rt.hourglass_energy == r1.hourglass_energy);
+    CHECK(rt.strain_energy.value() == r1.strain_energy.value());
+    CHECK(rt.hourglass_energy.value() == r1.hourglass_energy.value());
   }
   // collapse element 20 through itself: the pass names it
   const Index* en = s.mesh.block<Hex8R>().nodes(20);

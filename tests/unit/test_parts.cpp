@@ -125,7 +125,12 @@ TEST_CASE("Converter: released forces fall linearly, a new particle shrinks to c
   c.release_time = 1;
   c.releases.push_back({0, 1, {0, 1}, {2, 0, 0, -4}});
   const std::vector<Real> v{1, 0, 0, 0.5};
-  CHECK(c.release_power(v) == Approx(2 * 1 + (-4) * 0.5));
+  std::vector<Real> work{0.25, 0};  // per node, added to: node 0's force (2, 0), node 1's (0, -4)
+  c.book_release_work(v, 0.5, work.data());
+  CHECK(work == std::vector<Real>{0.25 + 0.5 * 2 * 1, 0.5 * (-4) * 0.5});
+  const std::uint8_t counted[2] = {0, 1};  // (on ranks: the nodes this rank counts)
+  c.book_release_work(v, 1, work.data(), counted);
+  CHECK(work == std::vector<Real>{0.25 + 0.5 * 2 * 1, 0.5 * (-4) * 0.5 + (-4) * 0.5});
   std::vector<Real> f_int(4, 0);
   const std::vector<Real> mass{1, 1};
   c.apply_releases(0.25, mass, f_int);

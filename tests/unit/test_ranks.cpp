@@ -47,8 +47,7 @@ struct BurstRun {
   Index* restored_balances = nullptr;          ///< when given: the balances counted just after the restore
 };
 
-/// The fingerprint's last 17 values are the ledger and the run's counts (support_burst.hpp): its
-/// element sums are added per rank and then in rank order, so they may differ in the last bits.
+/// The fingerprint's last 17 values are the ledger and the run's counts (support_burst.hpp).
 constexpr std::size_t ledger_values = 17;
 
 /// The mean stresses of the block (its group "body"), xx and the last normal component, as
@@ -134,8 +133,9 @@ std::vector<Real> burst(const parallel::Communicator* ranks, const BurstRun& how
   return f;
 }
 
-/// Every rank's fingerprint against the one-process one: the state the same bits, the ledger
-/// within 1e-12.
+/// Every rank's fingerprint against the one-process one: the state and the ledger the same bits
+/// (the ledger's sums over nodes and elements are exact, whatever the parts: they may differ
+/// from run to run when the balance follows measured times).
 void check_same(const std::vector<Real>& one, const std::vector<std::vector<Real>>& got, const std::string& what) {
   for (std::size_t r = 0; r < got.size(); ++r) {
     INFO(what << ", rank " << r);
@@ -143,8 +143,10 @@ void check_same(const std::vector<Real>& one, const std::vector<std::vector<Real
     REQUIRE(f.size() == one.size());
     const std::size_t state = one.size() - ledger_values;
     CHECK(test::same_bits(std::span<const Real>(f.data(), state), std::span<const Real>(one.data(), state)));
-    for (std::size_t k = state; k < one.size(); ++k)
-      CHECK(std::abs(f[k] - one[k]) <= 1e-12 * std::max<Real>(1, std::abs(one[k])));
+    for (std::size_t k = state; k < one.size(); ++k) {
+      INFO("ledger value " << k - state << ": " << fmt::format("{:.17g} vs {:.17g}", f[k], one[k]));
+      CHECK(test::same_bits(std::span<const Real>(f.data() + k, 1), std::span<const Real>(one.data() + k, 1)));
+    }
   }
 }
 

@@ -88,8 +88,8 @@ TEST_CASE("batched Tet4 kernel equals the per-element kernel (elastic, with ener
     const auto rb = pass<true, false>(s, b, mat, dt, 1);
     CHECK(max_diff(a.stress, b.stress) <= 1e-12 * max_abs(b.stress));
     CHECK(max_diff(fa, s.f) <= 1e-12 * max_abs(s.f));
-    CHECK(ra.strain_energy == Approx(rb.strain_energy).epsilon(1e-12));
-    CHECK(ra.shadow == Approx(rb.shadow).epsilon(1e-10));
+    CHECK(ra.strain_energy.value() == Approx(rb.strain_energy.value()).epsilon(1e-12));
+    CHECK(ra.shadow.value() == Approx(rb.shadow.value()).epsilon(1e-10));
     CHECK(ra.inverted == -1);
     CHECK(rb.inverted == -1);
     for (std::size_t e = 0; e < s.alive.size(); e += 11) CHECK(a.stress[e * 6] == b.stress[e * 6]);  // dead: untouched
@@ -111,10 +111,10 @@ TEST_CASE("batched Tet4 kernel equals the per-element kernel (softening Mohr–C
     const auto rb = pass<false, false>(s, b, mat, 1e-4, 1);
     CHECK(max_diff(a.stress, b.stress) <= 1e-9 * max_abs(b.stress));
     CHECK(max_diff(fa, s.f) <= 1e-9 * max_abs(s.f));
-    CHECK(ra.plastic_work == Approx(rb.plastic_work).epsilon(1e-9));
+    CHECK(ra.plastic_work.value() == Approx(rb.plastic_work.value()).epsilon(1e-9));
     CHECK(ra.reached_limit == rb.reached_limit);
     limits += ra.reached_limit.size();
-    plastic += ra.plastic_work;
+    plastic += ra.plastic_work.value();
   }
   WARN("Mohr-Coulomb: " << limits << " limits reached, plastic work " << plastic);
   CHECK(plastic > 0);   // the random stresses start beyond the surface: the return is exercised
@@ -185,7 +185,7 @@ TEST_CASE("batched Tet4 kernel: the same bits for 1, 2, 3 and 7 threads, and an 
     const auto r = pass<true, true>(s, bs, mat, 1e-4, threads, many.data());
     CHECK(std::memcmp(one.data(), many.data(), n_forces * sizeof(Real)) == 0);
     CHECK(std::memcmp(bs1.stress.data(), bs.stress.data(), bs.stress.size() * sizeof(Real)) == 0);
-    CHECK(r.strain_energy == r1.strain_energy);
+    CHECK(r.strain_energy.value() == r1.strain_energy.value());
     CHECK(r.inverted == r1.inverted);
   }
 }

@@ -60,15 +60,19 @@ class Converter {
   std::vector<StressRelease> releases;
 
   // -------------------------------------------------------------------- releases --------
-  /// Σ F·v of the released forces now acting (a node without mass takes no force: it is at rest).
-  [[nodiscard]] Real release_power(const std::vector<Real>& v, const std::uint8_t* counted = nullptr) const {
-    Real p = 0;
+  /// Adds factor × the power F·v of the released forces now acting on each node with
+  /// counted[node] != 0 (all when null) to work[node] (per node): the released work, node by
+  /// node, for the energy ledger (NodeSet::work_released). (A node without mass takes no force:
+  /// it is at rest.)
+  void book_release_work(const std::vector<Real>& v, Real factor, Real* work, const std::uint8_t* counted = nullptr) const {
     for (const auto& r : releases)
-      for (std::size_t a = 0; a < r.nodes.size(); ++a)
-        if (!counted || counted[r.nodes[a]])
-          for (int k = 0; k < Dim; ++k)
-            p += r.scale * r.force[a * Dim + std::size_t(k)] * v[std::size_t(r.nodes[a]) * Dim + std::size_t(k)];
-    return p;
+      for (std::size_t a = 0; a < r.nodes.size(); ++a) {
+        if (counted && !counted[r.nodes[a]]) continue;
+        Real p = 0;
+        for (int k = 0; k < Dim; ++k)
+          p += r.scale * r.force[a * Dim + std::size_t(k)] * v[std::size_t(r.nodes[a]) * Dim + std::size_t(k)];
+        work[r.nodes[a]] += factor * p;
+      }
   }
   /// Adds the released forces at time t to f_int (1 − (t − start) / release time of each
   /// element's last forces); drops those that reached zero. Serial, in conversion order.

@@ -37,7 +37,7 @@ using CheckpointLabels = std::vector<std::pair<std::string, std::string>>;
 
 struct CheckpointHeader {
   static constexpr std::string_view magic = "FEMDEMCK";
-  static constexpr std::uint32_t current_version = 6;  // 2: the Simulator saved part by part (Solid, NodeSet, StableStepBound, Converter); 3: face contacts saved beside the detector; 4: 3D blocks include Hex8R (hourglass resultants), the ledger its hourglass energy; 5: the contact detector keeps its reachable facets; 6: the elements' parts on ranks, the count of balances, the balance's state digests and its yield-cost fit
+  static constexpr std::uint32_t current_version = 7;  // 2: the Simulator saved part by part (Solid, NodeSet, StableStepBound, Converter); 3: face contacts saved beside the detector; 4: 3D blocks include Hex8R (hourglass resultants), the ledger its hourglass energy; 5: the contact detector keeps its reachable facets; 6: the elements' parts on ranks, the count of balances, the balance's state digests and its yield-cost fit; 7: the nodes' works, the ledger's booked terms and exact running sums
   std::uint32_t version = current_version;
   std::uint32_t dimension = 0;
   std::string policies;  ///< the Simulator's type: dimension, material, contact law, conversion rule, damping

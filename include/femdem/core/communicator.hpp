@@ -9,6 +9,7 @@
 /// MPI_COMM_WORLD when femdem was built with MPI and the process was started by mpirun (see
 /// `start_ranks()`), else the single rank. The calls are per step, never per element: virtual.
 #include "femdem/core/error.hpp"
+#include "femdem/core/exact_sum.hpp"
 #include "femdem/core/parallel.hpp"
 #include "femdem/core/types.hpp"
 
@@ -126,6 +127,25 @@ template <std::size_t N>
   for (std::size_t q = 0; q * N < all.size(); ++q)
     for (std::size_t k = 0; k < N; ++k) total[k] += all[q * N + k];
   return total;
+}
+
+/// Σ over ranks of each of N exact sums, still exact: the same on every rank, and what one
+/// process that added every term itself holds, however the terms were parted (core/exact_sum.hpp).
+template <std::size_t N>
+[[nodiscard]] std::array<ExactSum, N> exact_total_over_ranks(const Communicator& comm, const std::array<ExactSum, N>& mine) {
+  if (!comm.distributed()) return mine;
+  const std::vector<ExactSum> all = all_gather(comm, std::span<const ExactSum>(mine));
+  std::array<ExactSum, N> total{};
+  for (std::size_t k = 0; k < all.size(); ++k) total[k % N] += all[k];
+  return total;
+}
+/// The same, each rounded once.
+template <std::size_t N>
+[[nodiscard]] std::array<Real, N> exact_over_ranks(const Communicator& comm, const std::array<ExactSum, N>& mine) {
+  const std::array<ExactSum, N> total = exact_total_over_ranks(comm, mine);
+  std::array<Real, N> values{};
+  for (std::size_t k = 0; k < N; ++k) values[k] = total[k].value();
+  return values;
 }
 
 namespace detail {

@@ -1,6 +1,7 @@
 #pragma once
 /// \file fem/block_state.hpp
 /// The per-point state of one shape block and what an element pass returns.
+#include "femdem/core/exact_sum.hpp"
 #include "femdem/core/types.hpp"
 #include "femdem/mesh/shapes.hpp"
 
@@ -37,14 +38,18 @@ struct BlockState {
   }
 };
 
+/// What an element pass returns. Its energies are exact sums (core/exact_sum.hpp), so that
+/// they do not depend on how the elements were split into chunks, threads or ranks' parts; on
+/// ranks they are the sums over this rank's elements (the Simulator adds the ranks' when its
+/// ledger is due).
 struct ElementPassResult {
   std::vector<Index> reached_limit;  ///< elements whose points reached their limit in this pass (ascending id)
-  Real strain_energy = 0;  ///< Σ w(σ^{n+1}) dV (only when requested)
-  Real shadow = 0;         ///< Σ w(Δσ) dV = ½ Δuᵀ K Δu (only when requested; see energy_ledger.hpp)
-  Real plastic_work = 0;   ///< Σ plastic work of the step
+  ExactSum strain_energy;  ///< Σ w(σ^{n+1}) dV (only when requested)
+  ExactSum shadow;         ///< Σ w(Δσ) dV = ½ Δuᵀ K Δu (only when requested; see energy_ledger.hpp)
+  ExactSum plastic_work;   ///< Σ plastic work of the step
   Index inverted = -1;     ///< smallest global id of an element with det J ≤ 0, or -1
-  Real hourglass_energy = 0;  ///< Σ |Q|² / 2κ of the Hex8R elements (only when requested)
-  Real hourglass_shadow = 0;  ///< its part of ½ Δuᵀ K Δu (only when requested)
+  ExactSum hourglass_energy;  ///< Σ |Q|² / 2κ of the Hex8R elements (only when requested)
+  ExactSum hourglass_shadow;  ///< its part of ½ Δuᵀ K Δu (only when requested)
 
   /// The results of consecutive parts of a pass (chunks, blocks) joined in their order.
   template <class Parts>

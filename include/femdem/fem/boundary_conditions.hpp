@@ -52,10 +52,13 @@ class BoundaryConditions {
     Real external_correction = 0;  ///< Δt_n Σ f_ext (v^n − v_p): the node loop saw v_p for v^n
   };
   /// Sets the prescribed velocities of step n (at t_half) and computes the reactions; the work
-  /// sums over the nodes with counted[node] != 0 (all when null: on ranks, those the rank books).
+  /// sums over the nodes with counted[node] != 0 (all when null: on ranks, those the rank books),
+  /// and, with work_external (per node), each such node's two works are added to it too (what
+  /// the energy ledger sums: NodeSet::work_external).
   ConstraintWork apply_constraints(Real t_half, Real dt_velocity, const Real* mass,
                                    const Real* reference, const Real* f_ext, const Real* f_int,
-                                   Real* velocity, const std::uint8_t* counted = nullptr);
+                                   Real* velocity, const std::uint8_t* counted = nullptr,
+                                   Real* work_external = nullptr);
 
   /// Reaction force on a node (zero on free dofs) from the last step.
   [[nodiscard]] Vec<Dim> reaction(NodeId n) const;

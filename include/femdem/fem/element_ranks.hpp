@@ -113,12 +113,13 @@ class ElementRanks {
     plan_messages<Dim>();
   }
 
-  /// Values of a rank's pass that travel with its forces (its energies, its first inverted
-  /// element, how many elements reached their limit, the seconds its kernels took since the
-  /// ranks were set up), and of its node update (node_values): the step needs one collective,
-  /// not three.
-  static constexpr std::size_t n_pass_values = 8;
-  static constexpr std::size_t n_node_values = 8;
+  /// Values of a rank's pass that travel with its forces (its first inverted element, how many
+  /// elements reached their limit, the seconds its kernels took since the ranks were set up),
+  /// and of its node update (node_values: the kinetic energy of the nodes it counts, which every
+  /// rank's check for a blow-up reads): the step needs one collective, not three. (The ledger's
+  /// sums travel only when it is due, exact: Simulator::split_energies.)
+  static constexpr std::size_t n_pass_values = 3;
+  static constexpr std::size_t n_node_values = 1;
   static constexpr std::size_t n_values = n_pass_values + n_node_values;
 
   /// After this rank's pass put its elements' forces in element_forces (and, when

@@ -150,12 +150,12 @@ enum StepFlags : unsigned { step_ok = 0, step_inverted = 1, step_reached_limit =
 ///
 /// With ∂N/∂ξ the reference gradients and J = x ∂Nᵀ/∂ξ: L = (Δu ∂Nᵀ/∂ξ) J_m⁻¹ on x^{n+½}, and
 /// ∇N dV = w adj(J_e)ᵀ ∂N/∂ξ on x^{n+1}, so the force needs no division at all.
-template <ElementShape S, int Dim, PlaneMode P, bool Energy, class M>
+template <ElementShape S, int Dim, PlaneMode P, bool Energy, class M, class Sum>
 inline unsigned element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
                          const Eigen::Matrix<Real, Dim, S::n_nodes>& du, Real thickness,
                          const M& mat, Real* stress, typename M::State* state,
-                         Eigen::Matrix<Real, Dim, S::n_nodes>& f, Real& strain_energy,
-                         Real& shadow, Real& plastic_work,
+                         Eigen::Matrix<Real, Dim, S::n_nodes>& f, Sum& strain_energy,
+                         Sum& shadow, Sum& plastic_work,
                          const detail::PlaneStressFactors* plane_stress_factors = nullptr) {
   using Grad = Eigen::Matrix<Real, Dim, S::n_nodes>;
   detail::PlaneStressFactors plane_stress;

@@ -6,6 +6,7 @@
 #include "femdem/core/node_view.hpp"
 #include "femdem/core/types.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -25,6 +26,13 @@ struct NodeSet {
   std::vector<Real> mass;            ///< per node: lumped mass of its alive elements
   std::vector<Real> weight_mass;     ///< per node: the part of mass that gravity pulls
   std::vector<std::int32_t> n_elements;  ///< per node: alive elements that hold it
+  /// Per node, since the start: the works done on it (Δt_n F · v^n of each step, added step
+  /// after step), which the energy ledger sums exactly over the nodes when it is due. Kept per
+  /// node, not summed per step, so that the ledger's bits do not depend on which rank counted a
+  /// node when (time/central_difference.hpp): external (loads, gravity, supports' reactions),
+  /// internal (the elements' forces), damping (removed, ≥ 0), released (a converted element's
+  /// forces as they fall, booked to conversion).
+  std::vector<Real> work_external, work_internal, work_damping, work_released;
 
   [[nodiscard]] Index size() const { return Index(mass.size()); }
 
@@ -41,6 +49,11 @@ struct NodeSet {
     mass.assign(nd / Dim, 0);
     weight_mass.assign(nd / Dim, 0);
     n_elements.assign(nd / Dim, 0);
+    for (auto* w : {&work_external, &work_internal, &work_damping, &work_released}) w->assign(nd / Dim, 0);
+  }
+  /// The node works' fields (each per node), in one order: what ranks share and sums read.
+  [[nodiscard]] std::array<Real*, 4> works() {
+    return {work_external.data(), work_internal.data(), work_damping.data(), work_released.data()};
   }
 
   [[nodiscard]] static Vec<Dim> at(const std::vector<Real>& field, NodeId n) {
@@ -83,11 +96,14 @@ struct NodeSet {
   template <class Archive>
   void serialize(Archive& ar) {
     const std::size_t nd = x.size();
-    ar(x, u, v, f_int, f_ext, f_gravity, mass, inv_mass, n_elements, weight_mass);
+    ar(x, u, v, f_int, f_ext, f_gravity, mass, inv_mass, n_elements, weight_mass, work_external, work_internal,
+       work_damping, work_released);
     if constexpr (Archive::loading) {
       for (std::size_t s : {x.size(), u.size(), v.size(), f_int.size(), f_ext.size(), f_gravity.size(), inv_mass.size()})
         ar.expect_size("node values", s, nd);
-      for (std::size_t s : {mass.size(), weight_mass.size(), n_elements.size()}) ar.expect_size("nodes", s, nd / Dim);
+      for (std::size_t s : {mass.size(), weight_mass.size(), n_elements.size(), work_external.size(), work_internal.size(),
+                            work_damping.size(), work_released.size()})
+        ar.expect_size("nodes", s, nd / Dim);
     }
   }
 };

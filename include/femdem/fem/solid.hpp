@@ -302,9 +302,7 @@ class Solid {
       for (std::size_t k = 0; k < node_values.size() && k < mine.size(); ++k) mine[k] = node_values[k];
       ranks_.template complete_forces<Dim>(gather_, element_forces_.data(), n.f_int.data(), n.x.data(), n.v.data(),
                                            settings_.threads, direct,
-                                           {total.strain_energy, total.shadow, total.plastic_work, total.hourglass_energy,
-                                            total.hourglass_shadow, Real(total.inverted), Real(total.reached_limit.size()),
-                                            ranks_.kernel_seconds()},
+                                           {Real(total.inverted), Real(total.reached_limit.size()), ranks_.kernel_seconds()},
                                            mine);
       const std::vector<Real>& v = ranks_.pass_values();
       constexpr std::size_t n_values = fem::ElementRanks::n_values;
@@ -317,21 +315,21 @@ class Solid {
     return total;
   }
 
-  /// The pass's results of every rank together (their values came with the forces): the
-  /// energies summed in rank order, the first inverted element, the elements that reached their
-  /// limit in ascending id (gathered only in a step where some did).
+  /// The pass's results of every rank together (their values came with the forces): the first
+  /// inverted element, the elements that reached their limit in ascending id (gathered only in
+  /// a step where some did); the energies stay this rank's (ElementPassResult).
   [[nodiscard]] fem::ElementPassResult over_ranks(const fem::ElementPassResult& mine) const {
     const std::vector<Real>& v = ranks_.pass_values();
     constexpr std::size_t n = fem::ElementRanks::n_values;
     fem::ElementPassResult all;
+    all.strain_energy = mine.strain_energy, all.shadow = mine.shadow, all.plastic_work = mine.plastic_work;
+    all.hourglass_energy = mine.hourglass_energy, all.hourglass_shadow = mine.hourglass_shadow;
     Real reached = 0;
     for (std::size_t q = 0; q * n < v.size(); ++q) {
       const Real* r = v.data() + q * n;
-      all.strain_energy += r[0], all.shadow += r[1], all.plastic_work += r[2];
-      all.hourglass_energy += r[3], all.hourglass_shadow += r[4];
-      const Index inverted = Index(r[5]);
+      const Index inverted = Index(r[0]);
       if (inverted >= 0 && (all.inverted < 0 || inverted < all.inverted)) all.inverted = inverted;
-      reached += r[6];
+      reached += r[1];
     }
     if (reached > 0) {
       all.reached_limit = parallel::all_gather<Index>(ranks_.communicator(), mine.reached_limit);
@@ -453,23 +451,26 @@ class Solid {
     }
     return energy;
   }
-  /// Σ w(σ) dV of the current stresses on the configuration x.
+  /// Σ w(σ) dV of the current stresses on the configuration x (every rank's elements: a
+  /// collective on ranks), summed exactly and rounded once.
   [[nodiscard]] Real strain_energy(const Mesh<Dim>& mesh, const std::vector<Real>& x) const {
+    return parallel::exact_over_ranks<1>(ranks_.communicator(), {strain_energy_here(mesh, x)})[0];
+  }
+  /// The strain energy of this rank's elements (all on one process), exact until read.
+  [[nodiscard]] ExactSum strain_energy_here(const Mesh<Dim>& mesh, const std::vector<Real>& x) const {
     const std::uint8_t* computed = computed_here(mesh);
-    Real total = 0;
+    ExactSum total;
     for_each_block(mesh, [&](const auto& b, const auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
-      const auto part = parallel::sum_chunks<1>(b.size(), settings_.threads, [&](Index lo, Index hi) {
-        std::array<Real, 1> acc{};
-        for (Index e = lo; e < hi; ++e) {
-          if (!computed[b.first + e]) continue;
-          acc[0] += element_strain_energy<S>(bs, e, gather<S>(x, b.nodes(e)));
-        }
-        return acc;
+      const auto parts = parallel::map_chunks<ExactSum>(b.size(), settings_.threads, [&](Index lo, Index hi) {
+        ExactSum part;
+        for (Index e = lo; e < hi; ++e)
+          if (computed[b.first + e]) part += element_strain_energy<S>(bs, e, gather<S>(x, b.nodes(e)));
+        return part;
       });
-      total += part[0];
+      for (const ExactSum& part : parts) total += part;
     });
-    return parallel::sum_over_ranks<1>(ranks_.communicator(), {total})[0];
+    return total;
   }
   /// Σ |Q|² / 2κ of one element's hourglass resultants (0 for shapes without hourglass modes).
   template <class BS>
@@ -486,16 +487,21 @@ class Solid {
     if constexpr (BS::has_hourglass) return bs.hourglass_stiffness[std::size_t(local)];
     else return 0;
   }
-  /// The energy the hourglass stiffness of the alive one-point hexahedra holds.
+  /// The energy the hourglass stiffness of the alive one-point hexahedra holds (every rank's
+  /// elements: a collective on ranks), summed exactly and rounded once.
   [[nodiscard]] Real hourglass_energy(const Mesh<Dim>& mesh) const {
+    return parallel::exact_over_ranks<1>(ranks_.communicator(), {hourglass_energy_here(mesh)})[0];
+  }
+  /// The hourglass energy of this rank's elements (all on one process), exact until read.
+  [[nodiscard]] ExactSum hourglass_energy_here(const Mesh<Dim>& mesh) const {
     const std::uint8_t* computed = computed_here(mesh);
-    Real total = 0;
+    ExactSum total;
     for_each_block(mesh, [&](const auto& b, const auto& bs) {
       if constexpr (std::decay_t<decltype(bs)>::has_hourglass)
         for (Index e = 0; e < b.size(); ++e)
           if (computed[b.first + e]) total += element_hourglass_energy(bs, e);
     });
-    return parallel::sum_over_ranks<1>(ranks_.communicator(), {total})[0];
+    return total;
   }
   /// Below this an energy is round-off: 1e-14 × the largest Young's modulus × the volume.
   [[nodiscard]] Real energy_floor(const Mesh<Dim>& mesh) const {

@@ -28,10 +28,19 @@ struct NodeStepSums {
   Real damping_work = 0;   ///< −Δt_n Σ f_damp · v^n (energy removed by damping, ≥ 0)
 };
 
+/// Where the update adds each node's works of the step, per node (NodeSet's work_external,
+/// work_internal, work_damping), or nowhere (null). Per node, the works of a node add up in step
+/// order whichever rank updates it; a sum over the nodes per step would depend on the parts.
+struct NodeWorks {
+  Real* external = nullptr;
+  Real* internal = nullptr;
+  Real* damping = nullptr;
+};
+
 /// The update of the nodes node_of(0) … node_of(count − 1) (distinct), with their sums.
 template <int Dim, Damping D, class NodeOf>
 NodeStepSums update_nodes_of(Index count, NodeOf node_of, const NodeView& a, Real dt_velocity, Real dt_position,
-                             const D& damping, int threads) {
+                             const D& damping, int threads, const NodeWorks& works = {}) {
   // (each node's dofs summed first, then one term per node: a chain of one add per node)
   const auto s = parallel::sum_chunks<4>(count, threads, [&](Index lo, Index hi) {
     std::array<Real, 4> acc{};
@@ -55,6 +64,11 @@ NodeStepSums update_nodes_of(Index count, NodeOf node_of, const NodeView& a, Rea
         internal_power += fi * vn;
         if constexpr (dissipates<D>) damping_power -= u.force * vn;
       }
+      if (works.external) {
+        works.external[i] += dt_velocity * external_power;
+        works.internal[i] += dt_velocity * internal_power;
+        if constexpr (dissipates<D>) works.damping[i] += dt_velocity * damping_power;
+      }
       acc[0] += m * v2;
       acc[1] += external_power;
       acc[2] += internal_power;
@@ -68,16 +82,16 @@ NodeStepSums update_nodes_of(Index count, NodeOf node_of, const NodeView& a, Rea
 /// Every node's update.
 template <int Dim, Damping D>
 NodeStepSums update_nodes(Index n_nodes, const NodeView& a, Real dt_velocity, Real dt_position, const D& damping,
-                          int threads) {
-  return update_nodes_of<Dim>(n_nodes, [](Index i) { return i; }, a, dt_velocity, dt_position, damping, threads);
+                          int threads, const NodeWorks& works = {}) {
+  return update_nodes_of<Dim>(n_nodes, [](Index i) { return i; }, a, dt_velocity, dt_position, damping, threads, works);
 }
 
 /// The listed nodes' update (a rank's part of the nodes, fem/element_ranks.hpp).
 template <int Dim, Damping D>
 NodeStepSums update_nodes(std::span<const Index> nodes, const NodeView& a, Real dt_velocity, Real dt_position,
-                          const D& damping, int threads) {
+                          const D& damping, int threads, const NodeWorks& works = {}) {
   return update_nodes_of<Dim>(Index(nodes.size()), [nodes](Index j) { return nodes[std::size_t(j)]; }, a, dt_velocity,
-                              dt_position, damping, threads);
+                              dt_position, damping, threads, works);
 }
 
 }  // namespace femdem::time

@@ -9,6 +9,12 @@
 /// differences conserve (Hughes 1987, §9.1). The balance error therefore measures the
 /// consistency of stresses and forces — it is ~1e-8 for a sound elastic run and grows to O(1)
 /// when the integration goes unstable.
+///
+/// How the Simulator sums it: each node's works add up step after step on the node
+/// (NodeSet::work_external …), the elements' plastic work and the sampled energies in exact
+/// accumulators (core/exact_sum.hpp); when the ledger is due these are summed over the nodes and
+/// elements exactly and rounded once. So its bits are the same on one process, on any number of
+/// threads and on any ranks' parts. energy() is the ledger as of the last step that evaluated it.
 #include "femdem/core/types.hpp"
 
 #include <algorithm>
