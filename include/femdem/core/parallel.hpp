@@ -53,6 +53,21 @@ template <class R, class Body>
   return parts;
 }
 
+/// map_chunks() for results that do not depend on where [0, n) is cut — exact sums
+/// (core/exact_sum.hpp), lists joined in chunk order, a first item: as few chunks as keep the
+/// threads busy (one on one thread, eight per thread, never more than ChunkPlan's), so that a
+/// heavy result is made and joined a few times per loop instead of once per 64 items.
+template <class R, class Body>
+[[nodiscard]] std::vector<R> map_coarse_chunks(Index n, int threads, Body&& body) {
+  const Index count = std::min(chunk_count(n), threads <= 1 ? Index(1) : Index(8) * threads);
+  std::vector<R> parts(static_cast<std::size_t>(count));
+  if (count == 0) return parts;
+  const Index size = (n + count - 1) / count;
+  auto run_chunk = [&](Index c) { parts[static_cast<std::size_t>(c)] = body(c * size, std::min(n, (c + 1) * size)); };
+  ChunkPool::instance().run(count, threads, run_chunk);
+  return parts;
+}
+
 /// Sums N quantities over [0, n): body(begin, end) returns the partial sums of one chunk.
 /// The chunk partials are added in chunk order, whatever the thread count.
 template <std::size_t N, class Body>

@@ -18,7 +18,7 @@ template <int NodesPerElement, class Lanes, class Load, class Run>
 ElementPassResult batched_pass(Index first, Index size, const Index* connectivity, const std::uint8_t* alive,
                                const NodeView& nodes, int threads, Load&& load, Run&& run) {
   constexpr int W = Lanes::width;
-  const auto parts = parallel::map_chunks<ElementPassResult>(size, threads, [&](Index lo, Index hi) {
+  const auto parts = parallel::map_coarse_chunks<ElementPassResult>(size, threads, [&](Index lo, Index hi) {
     ElementPassResult r;
     Lanes b;
     Index batch[W];

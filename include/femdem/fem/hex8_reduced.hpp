@@ -333,7 +333,8 @@ ElementPassResult hex8r_pass(Index first, Index size, const Index* connectivity,
       const Index e = batch[l];
       if (!(b.volume_end[l] > 0) && r.inverted < 0) r.inverted = first + e;
       const Real dV = b.volume_end[l];
-      if constexpr (!M::is_elastic) r.plastic_work += lane[l].plastic * dV;
+      if constexpr (!M::is_elastic)
+        if (lane[l].plastic != 0) r.plastic_work += lane[l].plastic * dV;  // (most are elastic: skip the exact add)
       if constexpr (Energy) {
         r.strain_energy += lane[l].energy * dV, r.shadow += lane[l].shadow * dV;
         r.hourglass_energy += hex8r::hourglass_energy(bs.hourglass.data() + std::size_t(e) * nh, b.kappa[l]);

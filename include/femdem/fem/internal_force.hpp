@@ -188,7 +188,8 @@ inline unsigned element_step(const Eigen::Matrix<Real, Dim, S::n_nodes>& xe,
     add_point_force<S, Dim>(f, sig.data(), Je, w, g);
     if constexpr (!M::is_elastic || Energy) {
       const Real dV = w * det;
-      if constexpr (!M::is_elastic) plastic_work += w_plastic * dV;
+      if constexpr (!M::is_elastic)
+        if (w_plastic != 0) plastic_work += w_plastic * dV;  // (most points are elastic: skip the exact add)
       if constexpr (Energy) {
         strain_energy += static_cast<Real>(mat.strain_energy_density(sig, st)) * dV;
         shadow += static_cast<Real>(mat.strain_energy_density(Voigt<Dim>(sig - sig_rotated), st)) * dV;
@@ -231,7 +232,7 @@ ElementPassResult element_pass_per_element(Index first, Index size, const Index*
   Real* const buffer = element_forces.buffer;
   const bool add_to_nodes = element_forces.add_to_nodes;
   const std::uint8_t* const buffered = element_forces.buffered;
-  const auto parts = parallel::map_chunks<ElementPassResult>(size, threads, [&](Index lo, Index hi) {
+  const auto parts = parallel::map_coarse_chunks<ElementPassResult>(size, threads, [&](Index lo, Index hi) {
     ElementPassResult r;
     Grad xe, du, f;
     std::uint16_t last_material = 0xffff;

@@ -462,7 +462,7 @@ class Solid {
     ExactSum total;
     for_each_block(mesh, [&](const auto& b, const auto& bs) {
       using S = typename std::decay_t<decltype(b)>::Shape;
-      const auto parts = parallel::map_chunks<ExactSum>(b.size(), settings_.threads, [&](Index lo, Index hi) {
+      const auto parts = parallel::map_coarse_chunks<ExactSum>(b.size(), settings_.threads, [&](Index lo, Index hi) {
         ExactSum part;
         for (Index e = lo; e < hi; ++e)
           if (computed[b.first + e]) part += element_strain_energy<S>(bs, e, gather<S>(x, b.nodes(e)));

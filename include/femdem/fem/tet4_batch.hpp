@@ -129,7 +129,8 @@ ElementPassResult tet4_pass(Index first, Index size, const Index* connectivity, 
       const Index e = batch[l];
       if (!(b.det_end[l] > 0) && r.inverted < 0) r.inverted = first + e;
       const Real dV = weight * b.det_end[l];
-      if constexpr (!M::is_elastic) r.plastic_work += lane[l].plastic * dV;
+      if constexpr (!M::is_elastic)
+        if (lane[l].plastic != 0) r.plastic_work += lane[l].plastic * dV;  // (most are elastic: skip the exact add)
       if constexpr (Energy) r.strain_energy += lane[l].energy * dV, r.shadow += lane[l].shadow * dV;
       Real f[4][3];
       for (int k = 0; k < 3; ++k) {
