@@ -25,7 +25,8 @@ threads = [int(t) for t in sys.argv[4:]] or [1, 2, 3, 7]
 femdem = os.environ.get("FEMDEM", "femdem")
 name = scene.parent.name + "/" + scene.name
 # what describes the run, not the results
-RUN_KEYS = {"wall_seconds", "element_steps_per_second", "particle_steps_per_second", "profile", "threads", "warnings", "thread_pool"}
+RUN_KEYS = {"wall_seconds", "element_steps_per_second", "particle_steps_per_second", "profile", "threads", "warnings", "thread_pool",
+            "peak_memory_bytes"}
 
 shutil.rmtree(out, ignore_errors=True)
 try:
