@@ -12,7 +12,7 @@
 /// and the shared ones of which it is the lowest rank. The other nodes go stale there, except the
 /// watched ones (what every rank reads in a step — the blocks' boundary for the contacts, the
 /// loaded facets), whose positions and velocities the rank that counts them sends with its forces
-/// to the ranks that do not update them. Every rank's pass and node values (energies, counts,
+/// to the ranks that do not update them. Every rank's pass and node values (counts, the kinetic energy,
 /// kernel seconds) travel in one small all-gather. share_whole_nodes() brings every node to every
 /// rank when the whole model is read (outputs, conversion, checkpoints); share_states() does so
 /// for the elements' stresses and states. What is sent per step: a force per element corner on
@@ -117,7 +117,7 @@ class ElementRanks {
   /// elements reached their limit, the seconds its kernels took since the ranks were set up),
   /// and of its node update (node_values: the kinetic energy of the nodes it counts, which every
   /// rank's check for a blow-up reads): the step needs one collective, not three. (The ledger's
-  /// sums travel only when it is due, exact: Simulator::split_energies.)
+  /// sums travel only when it is due, exact: Simulator::evaluate_ledger.)
   static constexpr std::size_t n_pass_values = 3;
   static constexpr std::size_t n_node_values = 1;
   static constexpr std::size_t n_values = n_pass_values + n_node_values;
